@@ -1,0 +1,521 @@
+//! The robot's configuration (`configs/robot.toml`): every physical number, validated.
+//!
+//! Each section is a serde struct that rejects unknown keys; [`RobotConfig::validate`]
+//! then checks ranges and that the paper's gait is reachable, and names the
+//! offending field (`servo.torque_limit_nm: must be > 0 N m (got -1)`).
+//! `impl Default` is the single source of the defaults; `configs/robot.toml`
+//! mirrors it and a test keeps the two equal.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{CoreError, Result};
+use crate::gait::{StraightGait, TurnGait};
+use crate::robot::kinematics::{inverse_kinematics, JointLimits, LegLengths};
+use crate::robot::mount::{default_mounts, LegMount};
+use crate::validate::{require_in_range, require_positive};
+
+/// Everything physical about the robot and its simulation.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobotConfig {
+    /// Link lengths L1, L2, L3 of eq. (1)-(4).
+    pub leg: LegLengths,
+    /// Joint limits, the same for all six legs (leg frame, paper's angles).
+    pub joint_limits: JointLimits,
+    /// The six leg mounts, legs 1..6 (RF, RM, RR, LR, LM, LF).
+    pub mounts: [LegMount; 6],
+    /// The body (torso) box.
+    pub body: BodyConfig,
+    /// Leg links (coxa, femur, tibia) and feet.
+    pub links: LinkConfig,
+    /// Foot-ground contact (paper Table 1).
+    pub contact: ContactConfig,
+    /// The 18 position-controlled servos.
+    pub servo: ServoConfig,
+    /// Integrator and solver settings.
+    pub physics: PhysicsConfig,
+    /// The two gaits of the paper (section 3).
+    pub gait: GaitConfig,
+}
+
+/// The torso: a box, with its centre of mass at its centre.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyConfig {
+    /// Full box size (length x, width y, height z) in m (default `[0.32, 0.15, 0.05]`).
+    pub size_m: [f64; 3],
+    /// Mass in kg, servos of the root joints and electronics included (default `1.2`).
+    pub mass_kg: f64,
+}
+
+/// The leg links, modelled as capsules along their length.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LinkConfig {
+    /// Coxa (root link, L1) mass in kg, hip servo included (default `0.06`).
+    pub coxa_mass_kg: f64,
+    /// Femur (hip link, L2) mass in kg, knee servo included (default `0.06`).
+    pub femur_mass_kg: f64,
+    /// Tibia (knee link, L3) mass in kg, foot included (default `0.03`).
+    pub tibia_mass_kg: f64,
+    /// Capsule radius of the links in m, for inertia only (default `0.01`).
+    pub radius_m: f64,
+    /// Radius of the spherical foot at the tibia's tip in m (default `0.008`).
+    pub foot_radius_m: f64,
+}
+
+/// Foot-ground contact. See `configs/robot.toml` for how Table 1 maps onto rapier.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactConfig {
+    /// Coulomb coefficient while a foot sticks (default `0.7`, paper Table 1).
+    pub static_friction: f64,
+    /// Coulomb coefficient while a foot slides (default `0.55`, paper Table 1).
+    pub kinetic_friction: f64,
+    /// Slip speed in m/s up to which the static coefficient applies (default `0.1`,
+    /// ADAMS's default stiction transition velocity).
+    pub stiction_velocity_m_s: f64,
+    /// Slip speed in m/s from which the kinetic coefficient applies; linear blend
+    /// between the two (default `1.0`, ADAMS's default friction transition velocity).
+    pub friction_velocity_m_s: f64,
+    /// Natural frequency in Hz of rapier's contact position correction (default `30`).
+    pub natural_frequency_hz: f64,
+    /// Damping ratio of rapier's contact position correction (default `5`).
+    pub damping_ratio: f64,
+}
+
+/// Position-controlled servos (rapier `MotorModel::ForceBased`).
+///
+/// Torque = stiffness * (target - angle) + damping * (0 - velocity), saturated at
+/// `torque_limit_nm`; the target itself moves toward the commanded angle no faster
+/// than `speed_limit_rad_s`, as a hobby servo's internal controller does.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ServoConfig {
+    /// Proportional gain in N m/rad (default `20`).
+    pub stiffness_nm_per_rad: f64,
+    /// Derivative gain in N m s/rad (default `0.5`).
+    pub damping_nms_per_rad: f64,
+    /// Stall torque in N m (default `2.0`, a 20 kg cm hobby servo).
+    pub torque_limit_nm: f64,
+    /// No-load speed in rad/s (default `6.0`, about 0.17 s per 60 deg).
+    pub speed_limit_rad_s: f64,
+    /// Rotor inertia reflected through the gearbox, kg m^2 per joint (default `0.005`).
+    pub armature_kgm2: f64,
+}
+
+/// Integrator and solver settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhysicsConfig {
+    /// Physics step in s (default `0.02`).
+    pub dt_s: f64,
+    /// Solver substeps per step, rapier's `num_solver_iterations` (default `1`).
+    pub substeps: usize,
+    /// Gravity in m/s^2, along -z (default `9.81`).
+    pub gravity_m_s2: f64,
+    /// rapier's `length_unit` in m: scales its tolerances (default `0.1`, the robot's size class).
+    pub length_unit_m: f64,
+    /// How the 18 joints are simulated (default `multibody`).
+    pub joint_model: JointModel,
+}
+
+/// How rapier simulates the robot's joints.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JointModel {
+    /// Reduced coordinates: one multibody, joint angles are exact coordinates.
+    Multibody,
+    /// Maximal coordinates: 19 rigid bodies held together by 18 impulse joints.
+    /// Kept for comparison only: with these light links it cannot hold the
+    /// stance (docs/BENCHMARKS.md).
+    Impulse,
+}
+
+/// The paper's two gaits.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaitConfig {
+    /// Compound-cycloid tripod gait, eq. (5)-(7).
+    pub straight: StraightGait,
+    /// Half-wave-sine turning gait, eq. (8).
+    pub turn: TurnGait,
+}
+
+impl Default for RobotConfig {
+    fn default() -> Self {
+        let deg = std::f64::consts::PI / 180.0;
+        RobotConfig {
+            leg: LegLengths {
+                l1_m: 0.030,
+                l2_m: 0.070,
+                l3_m: 0.100,
+            },
+            joint_limits: JointLimits {
+                alpha_rad: [-75.0 * deg, 75.0 * deg],
+                beta_rad: [-60.0 * deg, 90.0 * deg],
+                gamma_rad: [-160.0 * deg, -5.0 * deg],
+            },
+            mounts: default_mounts(),
+            body: BodyConfig {
+                size_m: [0.32, 0.15, 0.05],
+                mass_kg: 1.2,
+            },
+            links: LinkConfig {
+                coxa_mass_kg: 0.06,
+                femur_mass_kg: 0.06,
+                tibia_mass_kg: 0.03,
+                radius_m: 0.01,
+                foot_radius_m: 0.008,
+            },
+            contact: ContactConfig {
+                static_friction: 0.7,
+                kinetic_friction: 0.55,
+                stiction_velocity_m_s: 0.1,
+                friction_velocity_m_s: 1.0,
+                natural_frequency_hz: 30.0,
+                damping_ratio: 5.0,
+            },
+            servo: ServoConfig {
+                stiffness_nm_per_rad: 20.0,
+                damping_nms_per_rad: 0.5,
+                torque_limit_nm: 2.0,
+                speed_limit_rad_s: 6.0,
+                armature_kgm2: 0.005,
+            },
+            physics: PhysicsConfig {
+                dt_s: 0.02,
+                substeps: 1,
+                gravity_m_s2: 9.81,
+                length_unit_m: 0.1,
+                joint_model: JointModel::Multibody,
+            },
+            gait: GaitConfig::default(),
+        }
+    }
+}
+
+impl RobotConfig {
+    /// Parses and validates a TOML document; `source_name` prefixes parse errors.
+    pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self> {
+        let config: RobotConfig = toml::from_str(text).map_err(|e| CoreError::Parse {
+            source_name: source_name.to_owned(),
+            message: e.to_string(),
+        })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Reads, parses and validates a TOML file.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| CoreError::Io {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })?;
+        Self::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// Total mass in kg: body and the 18 links.
+    pub fn total_mass_kg(&self) -> f64 {
+        let l = &self.links;
+        self.body.mass_kg + 6.0 * (l.coxa_mass_kg + l.femur_mass_kg + l.tibia_mass_kg)
+    }
+
+    /// Checks every range, then that both gaits stay inside the workspace and the limits.
+    pub fn validate(&self) -> Result<()> {
+        self.leg.validate("leg")?;
+        self.joint_limits.validate("joint_limits")?;
+        for (i, mount) in self.mounts.iter().enumerate() {
+            mount.validate(&format!("mounts[{i}]"))?;
+        }
+        self.validate_body()?;
+        self.validate_links()?;
+        self.validate_contact()?;
+        self.validate_servo()?;
+        self.validate_physics()?;
+        self.gait.straight.validate("gait.straight")?;
+        self.gait.turn.validate("gait.turn")?;
+        self.validate_stance_reachable()?;
+        self.validate_gaits_reachable()
+    }
+
+    fn validate_body(&self) -> Result<()> {
+        for (axis, &size) in ["x", "y", "z"].iter().zip(&self.body.size_m) {
+            require_positive(&format!("body.size_m.{axis}"), size, "m")?;
+        }
+        require_positive("body.mass_kg", self.body.mass_kg, "kg")
+    }
+
+    fn validate_links(&self) -> Result<()> {
+        let l = &self.links;
+        require_positive("links.coxa_mass_kg", l.coxa_mass_kg, "kg")?;
+        require_positive("links.femur_mass_kg", l.femur_mass_kg, "kg")?;
+        require_positive("links.tibia_mass_kg", l.tibia_mass_kg, "kg")?;
+        require_positive("links.radius_m", l.radius_m, "m")?;
+        require_positive("links.foot_radius_m", l.foot_radius_m, "m")?;
+        let z0 = self.gait.straight.foot_nominal_m[2];
+        if l.foot_radius_m >= -z0 {
+            return Err(CoreError::config(
+                "links.foot_radius_m",
+                format!(
+                    "must be below the stance depth |z0| = {} m (got {})",
+                    -z0, l.foot_radius_m
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    fn validate_contact(&self) -> Result<()> {
+        let c = &self.contact;
+        require_in_range("contact.static_friction", c.static_friction, 0.0, 2.0)?;
+        require_in_range(
+            "contact.kinetic_friction",
+            c.kinetic_friction,
+            0.0,
+            c.static_friction,
+        )?;
+        require_positive(
+            "contact.stiction_velocity_m_s",
+            c.stiction_velocity_m_s,
+            "m/s",
+        )?;
+        if c.friction_velocity_m_s.is_nan() || c.friction_velocity_m_s <= c.stiction_velocity_m_s {
+            return Err(CoreError::config(
+                "contact.friction_velocity_m_s",
+                format!(
+                    "must be > contact.stiction_velocity_m_s = {} m/s (got {})",
+                    c.stiction_velocity_m_s, c.friction_velocity_m_s
+                ),
+            ));
+        }
+        require_positive("contact.natural_frequency_hz", c.natural_frequency_hz, "Hz")?;
+        require_positive("contact.damping_ratio", c.damping_ratio, "")
+    }
+
+    fn validate_servo(&self) -> Result<()> {
+        let s = &self.servo;
+        require_positive(
+            "servo.stiffness_nm_per_rad",
+            s.stiffness_nm_per_rad,
+            "N m/rad",
+        )?;
+        require_in_range(
+            "servo.damping_nms_per_rad",
+            s.damping_nms_per_rad,
+            0.0,
+            f64::MAX,
+        )?;
+        require_positive("servo.torque_limit_nm", s.torque_limit_nm, "N m")?;
+        require_positive("servo.speed_limit_rad_s", s.speed_limit_rad_s, "rad/s")?;
+        require_in_range("servo.armature_kgm2", s.armature_kgm2, 0.0, f64::MAX)
+    }
+
+    fn validate_physics(&self) -> Result<()> {
+        let p = &self.physics;
+        // Above 20 ms the servos' armature no longer keeps the stance steady.
+        require_in_range("physics.dt_s", p.dt_s, 1e-4, 0.02)?;
+        if !(1..=32).contains(&p.substeps) {
+            return Err(CoreError::config(
+                "physics.substeps",
+                format!("must be in [1, 32] (got {})", p.substeps),
+            ));
+        }
+        require_in_range("physics.gravity_m_s2", p.gravity_m_s2, 0.0, 100.0)?;
+        require_positive("physics.length_unit_m", p.length_unit_m, "m")
+    }
+
+    /// The nominal foot (x0, y0, z0) must be reachable and inside the joint limits.
+    fn validate_stance_reachable(&self) -> Result<()> {
+        let p = self.gait.straight.foot_nominal_m;
+        let ik = inverse_kinematics(&self.leg, p);
+        if ik.clamped || !self.joint_limits.contains(ik.angles) {
+            return Err(CoreError::config(
+                "gait.straight.foot_nominal_m",
+                format!(
+                    "nominal stance {p:?} m is outside the leg's workspace or joint limits \
+                     (reach {} m, {})",
+                    self.leg.l2_m + self.leg.l3_m,
+                    describe_angles(ik.angles)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Samples both gait cycles: every target must be reachable inside the joint limits.
+    fn validate_gaits_reachable(&self) -> Result<()> {
+        let straight = &self.gait.straight;
+        let period = straight.period_s();
+        for k in 0..64 {
+            let t = period * k as f64 / 64.0;
+            let targets = straight.joint_targets(t, &self.leg, &self.mounts);
+            for leg in 0..6 {
+                if targets.clamped[leg] || !self.joint_limits.contains(targets.angles[leg]) {
+                    return Err(CoreError::config(
+                        "gait.straight.stride_length_m",
+                        format!(
+                            "leg {} cannot follow the stride at t = {t:.3} s ({}); \
+                             shorten the stride or the step height",
+                            leg + 1,
+                            describe_angles(targets.angles[leg])
+                        ),
+                    ));
+                }
+            }
+        }
+        let nominal = crate::gait::nominal_stance(&self.leg, straight.foot_nominal_m);
+        let turn = &self.gait.turn;
+        for k in 0..64 {
+            let t = turn.period_s * k as f64 / 64.0;
+            let targets = turn.joint_targets(t, &nominal);
+            for leg in 0..6 {
+                if !self.joint_limits.contains(targets.angles[leg]) {
+                    return Err(CoreError::config(
+                        "gait.turn.root_amplitude_rad",
+                        format!(
+                            "leg {} leaves its joint limits at t = {t:.3} s ({})",
+                            leg + 1,
+                            describe_angles(targets.angles[leg])
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+fn describe_angles(q: [f64; 3]) -> String {
+    let d = 180.0 / std::f64::consts::PI;
+    format!(
+        "alpha {:.1} deg, beta {:.1} deg, gamma {:.1} deg",
+        q[0] * d,
+        q[1] * d,
+        q[2] * d
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn repo_config_path() -> std::path::PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../configs/robot.toml")
+    }
+
+    fn default_toml() -> String {
+        std::fs::read_to_string(repo_config_path()).unwrap()
+    }
+
+    #[test]
+    fn defaults_are_valid() {
+        RobotConfig::default().validate().unwrap();
+    }
+
+    #[test]
+    fn shipped_file_equals_defaults() {
+        let loaded = RobotConfig::load(repo_config_path()).unwrap();
+        assert_eq!(loaded, RobotConfig::default());
+    }
+
+    #[test]
+    fn total_mass_is_small_robot() {
+        let m = RobotConfig::default().total_mass_kg();
+        assert!((1.5..3.0).contains(&m), "mass {m} kg");
+    }
+
+    fn error_of(edit: (&str, &str)) -> CoreError {
+        let text = default_toml().replacen(edit.0, edit.1, 1);
+        assert_ne!(text, default_toml(), "edit {edit:?} did not apply");
+        RobotConfig::from_toml_str(&text, "robot.toml").unwrap_err()
+    }
+
+    #[test]
+    fn negative_length_names_field_and_range() {
+        let err = error_of(("l2_m = 0.070", "l2_m = -0.01"));
+        assert_eq!(
+            err,
+            CoreError::config("leg.l2_m", "must be > 0 m (got -0.01)")
+        );
+    }
+
+    #[test]
+    fn unknown_key_is_rejected_with_its_name() {
+        let err = error_of(("[servo]", "[servo]\nstifness_nm_per_rad = 3.0"));
+        let msg = err.to_string();
+        assert!(msg.starts_with("robot.toml:"), "{msg}");
+        assert!(msg.contains("stifness_nm_per_rad"), "{msg}");
+    }
+
+    #[test]
+    fn wrong_type_is_rejected() {
+        let err = error_of(("torque_limit_nm = 2.0", "torque_limit_nm = \"strong\""));
+        assert!(err.to_string().contains("torque_limit_nm"), "{err}");
+    }
+
+    #[test]
+    fn unreachable_stance_is_rejected() {
+        let err = error_of((
+            "foot_nominal_m = [0.096, 0.0, -0.077]",
+            "foot_nominal_m = [0.3, 0.0, -0.077]",
+        ));
+        match err {
+            CoreError::Config { field, .. } => assert_eq!(field, "gait.straight.foot_nominal_m"),
+            other => panic!("unexpected {other}"),
+        }
+    }
+
+    #[test]
+    fn out_of_range_friction_is_rejected() {
+        let err = error_of(("static_friction = 0.7", "static_friction = -0.2"));
+        assert_eq!(
+            err,
+            CoreError::config("contact.static_friction", "must be in [0, 2] (got -0.2)")
+        );
+    }
+
+    #[test]
+    fn kinetic_above_static_friction_is_rejected() {
+        let err = error_of(("kinetic_friction = 0.55", "kinetic_friction = 0.9"));
+        assert_eq!(
+            err,
+            CoreError::config("contact.kinetic_friction", "must be in [0, 0.7] (got 0.9)")
+        );
+    }
+
+    #[test]
+    fn too_long_stride_is_rejected() {
+        let err = error_of(("stride_length_m = 0.095", "stride_length_m = 0.4"));
+        match err {
+            CoreError::Config { field, .. } => assert_eq!(field, "gait.straight.stride_length_m"),
+            other => panic!("unexpected {other}"),
+        }
+    }
+
+    #[test]
+    fn huge_dt_is_rejected() {
+        let err = error_of(("dt_s = 0.02", "dt_s = 0.5"));
+        assert_eq!(
+            err,
+            CoreError::config("physics.dt_s", "must be in [0.0001, 0.02] (got 0.5)")
+        );
+    }
+
+    #[test]
+    fn empty_and_malformed_files_are_parse_errors() {
+        for text in ["", "leg = [", "[leg]\nl1_m = 0.03"] {
+            let err = RobotConfig::from_toml_str(text, "x.toml").unwrap_err();
+            assert!(matches!(err, CoreError::Parse { .. }), "{text:?}: {err}");
+        }
+    }
+
+    #[test]
+    fn missing_file_is_io_error() {
+        let err = RobotConfig::load("/nonexistent/robot.toml").unwrap_err();
+        assert!(matches!(err, CoreError::Io { .. }), "{err}");
+    }
+}

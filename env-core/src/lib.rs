@@ -1,0 +1,35 @@
+//! The core of `hexapod-gym`, written in Rust: the hexapod of Liu et al. (2020),
+//! "Motion Simulation of Bionic Hexapod Robot Based on ADAMS/MATLAB
+//! Co-simulation" (J. Phys.: Conf. Ser. 1601 062032), simulated with rapier3d.
+//!
+//! The pieces, bottom up:
+//! - [`robot::kinematics`]: one leg's forward and inverse kinematics, eq. (1)-(4);
+//! - [`robot::mount`]: where the six legs sit on the body and their frames;
+//! - [`gait`]: the straight (eq. 5-7) and turning (eq. 8) gaits as pure
+//!   functions of time, giving 18 joint targets;
+//! - [`robot::model`]: the rapier3d multibody with 18 position servos;
+//! - [`terrain`]: the ground it walks on;
+//! - [`walk`]: the paper's experiment, the analytic gait on flat ground.
+//!
+//! All numbers come from [`RobotConfig`] (`configs/robot.toml`).
+//!
+//! ```no_run
+//! use env_core::{gait::{AnalyticGait, GaitKind}, RobotConfig, Walk};
+//! let config = RobotConfig::load("configs/robot.toml")?;
+//! let mut walk = Walk::on_flat_ground(&config, AnalyticGait::new(GaitKind::Straight, &config));
+//! walk.run_for(24.0);
+//! println!("{:?}", walk.summary().displacement_m);
+//! # Ok::<(), env_core::CoreError>(())
+//! ```
+
+pub mod config;
+pub mod error;
+pub mod gait;
+pub mod robot;
+pub mod terrain;
+mod validate;
+pub mod walk;
+
+pub use config::RobotConfig;
+pub use error::{CoreError, Result};
+pub use walk::{Walk, WalkSummary};

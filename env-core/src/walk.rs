@@ -1,0 +1,111 @@
+//! The analytic gait walking on flat ground: the paper's experiment, as used by
+//! the `walk` example, the reproduction tests and the benches.
+
+use crate::config::RobotConfig;
+use crate::gait::AnalyticGait;
+use crate::robot::model::{BodyState, Hexapod};
+use crate::terrain;
+
+/// Settling time in s excluded from the attitude ranges (the first touch-down).
+pub const SETTLE_TIME_S: f64 = 1.0;
+
+/// A hexapod following an [`AnalyticGait`], with the figures the paper reports.
+pub struct Walk {
+    hexapod: Hexapod,
+    gait: AnalyticGait,
+    start: BodyState,
+    yaw_change_rad: f64,
+    last_yaw_rad: f64,
+    roll_range_rad: [f64; 2],
+    pitch_range_rad: [f64; 2],
+}
+
+/// What a walk achieved so far.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WalkSummary {
+    /// Body displacement since the start in m (world x, y, z).
+    pub displacement_m: [f64; 3],
+    /// Unwrapped yaw change since the start in rad (positive = left).
+    pub yaw_change_rad: f64,
+    /// Smallest and largest roll in rad after [`SETTLE_TIME_S`].
+    pub roll_range_rad: [f64; 2],
+    /// Smallest and largest pitch in rad after [`SETTLE_TIME_S`].
+    pub pitch_range_rad: [f64; 2],
+}
+
+impl Walk {
+    /// The robot standing on flat ground in the gait's pose at t = 0.
+    pub fn on_flat_ground(config: &RobotConfig, gait: AnalyticGait) -> Self {
+        let world = terrain::flat_ground(config.contact.static_friction);
+        let initial = gait.joint_targets(0.0).angles;
+        let hexapod = Hexapod::new(config, world, 0.0, &initial);
+        let start = hexapod.body_state();
+        Walk {
+            hexapod,
+            gait,
+            start,
+            yaw_change_rad: 0.0,
+            last_yaw_rad: start.rpy_rad[2],
+            roll_range_rad: [f64::INFINITY, f64::NEG_INFINITY],
+            pitch_range_rad: [f64::INFINITY, f64::NEG_INFINITY],
+        }
+    }
+
+    /// One physics step with the gait's targets at the current time.
+    pub fn step(&mut self) {
+        let targets = self.gait.joint_targets(self.hexapod.time_s());
+        self.hexapod.step(&targets.angles);
+        self.record();
+    }
+
+    /// Steps for `seconds` of simulated time.
+    pub fn run_for(&mut self, seconds: f64) {
+        let steps = (seconds / self.hexapod.dt_s()).round() as usize;
+        for _ in 0..steps {
+            self.step();
+        }
+    }
+
+    /// The simulated robot.
+    pub fn hexapod(&self) -> &Hexapod {
+        &self.hexapod
+    }
+
+    /// The pose the walk started from.
+    pub fn start(&self) -> &BodyState {
+        &self.start
+    }
+
+    /// Displacement, yaw and attitude ranges so far.
+    pub fn summary(&self) -> WalkSummary {
+        let now = self.hexapod.body_state();
+        WalkSummary {
+            displacement_m: [0, 1, 2].map(|i| now.position_m[i] - self.start.position_m[i]),
+            yaw_change_rad: self.yaw_change_rad,
+            roll_range_rad: self.roll_range_rad,
+            pitch_range_rad: self.pitch_range_rad,
+        }
+    }
+
+    fn record(&mut self) {
+        let state = self.hexapod.body_state();
+        let yaw = state.rpy_rad[2];
+        self.yaw_change_rad += wrap_angle(yaw - self.last_yaw_rad);
+        self.last_yaw_rad = yaw;
+        if self.hexapod.time_s() > SETTLE_TIME_S {
+            widen(&mut self.roll_range_rad, state.rpy_rad[0]);
+            widen(&mut self.pitch_range_rad, state.rpy_rad[1]);
+        }
+    }
+}
+
+fn widen(range: &mut [f64; 2], value: f64) {
+    range[0] = range[0].min(value);
+    range[1] = range[1].max(value);
+}
+
+/// Wraps an angle difference into (-pi, pi].
+fn wrap_angle(a: f64) -> f64 {
+    let two_pi = std::f64::consts::TAU;
+    a - two_pi * ((a + std::f64::consts::PI) / two_pi).floor()
+}
