@@ -7,7 +7,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use env_core::gait::{AnalyticGait, GaitKind};
+use env_core::gait::GaitKind;
 use env_core::{RobotConfig, Walk};
 
 fn config() -> RobotConfig {
@@ -21,7 +21,7 @@ fn config() -> RobotConfig {
 /// One physics step of the straight gait, measured mid-walk (feet loaded, some in swing).
 fn physics_step(c: &mut Criterion) {
     let config = config();
-    let mut walk = Walk::on_flat_ground(&config, AnalyticGait::new(GaitKind::Straight, &config));
+    let mut walk = Walk::on_flat_ground(&config, GaitKind::Straight);
     walk.run_for(2.0);
     c.bench_function("physics_step_straight", |b| b.iter(|| walk.step()));
 }
@@ -35,8 +35,7 @@ fn straight_walk_24s(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(20));
     group.bench_function("straight_24s", |b| {
         b.iter(|| {
-            let gait = AnalyticGait::new(GaitKind::Straight, &config);
-            let mut walk = Walk::on_flat_ground(&config, gait);
+            let mut walk = Walk::on_flat_ground(&config, GaitKind::Straight);
             walk.run_for(24.0);
             black_box(walk.summary())
         })

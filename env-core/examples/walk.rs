@@ -10,7 +10,7 @@
 
 use std::process::ExitCode;
 
-use env_core::gait::{AnalyticGait, GaitKind};
+use env_core::gait::GaitKind;
 use env_core::{RobotConfig, Walk};
 
 struct Args {
@@ -66,9 +66,8 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    let gait = AnalyticGait::new(args.gait, &config);
     let seconds = args.seconds.unwrap_or(args.gait.paper_duration_s());
-    let mut walk = Walk::on_flat_ground(&config, gait);
+    let mut walk = Walk::on_flat_ground(&config, args.gait);
     let d = 180.0 / std::f64::consts::PI;
     println!("    t/s     x/mm     y/mm     z/mm  roll/deg pitch/deg  yaw/deg");
     let steps_per_second = (1.0 / config.physics.dt_s).round() as usize;

@@ -21,6 +21,10 @@ pub enum CoreError {
         message: String,
     },
 
+    /// An action batch was rejected before anything was stepped.
+    #[error("action: {0}")]
+    Action(String),
+
     /// A configuration file could not be read.
     #[error("{}: {message}", path.display())]
     Io { path: PathBuf, message: String },

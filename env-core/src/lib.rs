@@ -14,20 +14,23 @@
 //! All numbers come from [`RobotConfig`] (`configs/robot.toml`).
 //!
 //! ```no_run
-//! use env_core::{gait::{AnalyticGait, GaitKind}, RobotConfig, Walk};
+//! use env_core::{gait::GaitKind, RobotConfig, Walk};
 //! let config = RobotConfig::load("configs/robot.toml")?;
-//! let mut walk = Walk::on_flat_ground(&config, AnalyticGait::new(GaitKind::Straight, &config));
+//! let mut walk = Walk::on_flat_ground(&config, GaitKind::Straight);
 //! walk.run_for(24.0);
 //! println!("{:?}", walk.summary().displacement_m);
 //! # Ok::<(), env_core::CoreError>(())
 //! ```
 
 pub mod config;
+pub mod env;
 pub mod error;
 pub mod gait;
 pub mod robot;
+pub mod task;
 pub mod terrain;
 mod validate;
+pub mod vec_env;
 pub mod walk;
 
 pub use config::RobotConfig;

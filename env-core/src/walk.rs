@@ -2,17 +2,18 @@
 //! the `walk` example, the reproduction tests and the benches.
 
 use crate::config::RobotConfig;
-use crate::gait::AnalyticGait;
+use crate::gait::{GaitKind, GaitSchedule};
+use crate::robot::kinematics::wrap_angle;
 use crate::robot::model::{BodyState, Hexapod};
 use crate::terrain;
 
 /// Settling time in s excluded from the attitude ranges (the first touch-down).
 pub const SETTLE_TIME_S: f64 = 1.0;
 
-/// A hexapod following an [`AnalyticGait`], with the figures the paper reports.
+/// A hexapod following one analytic gait, with the figures the paper reports.
 pub struct Walk {
     hexapod: Hexapod,
-    gait: AnalyticGait,
+    gait: GaitSchedule,
     start: BodyState,
     yaw_change_rad: f64,
     last_yaw_rad: f64,
@@ -34,10 +35,11 @@ pub struct WalkSummary {
 }
 
 impl Walk {
-    /// The robot standing on flat ground in the gait's pose at t = 0.
-    pub fn on_flat_ground(config: &RobotConfig, gait: AnalyticGait) -> Self {
+    /// The robot standing on flat ground in the gait's starting pose.
+    pub fn on_flat_ground(config: &RobotConfig, kind: GaitKind) -> Self {
         let world = terrain::flat_ground(config.contact.static_friction);
-        let initial = gait.joint_targets(0.0).angles;
+        let gait = GaitSchedule::single(kind, config);
+        let initial = gait.initial_pose();
         let hexapod = Hexapod::new(config, world, 0.0, &initial);
         let start = hexapod.body_state();
         Walk {
@@ -54,7 +56,7 @@ impl Walk {
     /// One physics step with the gait's targets at the current time.
     pub fn step(&mut self) {
         let targets = self.gait.joint_targets(self.hexapod.time_s());
-        self.hexapod.step(&targets.angles);
+        self.hexapod.step(&targets);
         self.record();
     }
 
@@ -102,10 +104,4 @@ impl Walk {
 fn widen(range: &mut [f64; 2], value: f64) {
     range[0] = range[0].min(value);
     range[1] = range[1].max(value);
-}
-
-/// Wraps an angle difference into (-pi, pi].
-fn wrap_angle(a: f64) -> f64 {
-    let two_pi = std::f64::consts::TAU;
-    a - two_pi * ((a + std::f64::consts::PI) / two_pi).floor()
 }

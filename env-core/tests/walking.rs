@@ -1,7 +1,7 @@
 //! The paper's walking figures (Table 2), reproduced by the analytic gait on
 //! flat ground in the rapier model. Each test runs the whole phase.
 
-use env_core::gait::{AnalyticGait, GaitKind};
+use env_core::gait::GaitKind;
 use env_core::{RobotConfig, Walk};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
@@ -12,8 +12,7 @@ fn walk(kind: GaitKind) -> Walk {
         "/../configs/robot.toml"
     ))
     .expect("shipped config is valid");
-    let gait = AnalyticGait::new(kind, &config);
-    Walk::on_flat_ground(&config, gait)
+    Walk::on_flat_ground(&config, kind)
 }
 
 fn max_abs(range: [f64; 2]) -> f64 {

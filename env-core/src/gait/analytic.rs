@@ -3,12 +3,13 @@
 use std::str::FromStr;
 
 use crate::config::RobotConfig;
-use crate::gait::{nominal_stance, JointTargets, StraightGait, TurnGait};
+use crate::gait::{is_tripod_a, nominal_stance, JointTargets, StraightGait, TurnGait};
 use crate::robot::kinematics::{JointAngles, LegLengths};
 use crate::robot::mount::{LegMount, NUM_LEGS};
 
 /// Which analytic gait to follow.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum GaitKind {
     /// The compound-cycloid tripod gait, eq. (5)-(7).
     Straight,
@@ -72,6 +73,46 @@ impl AnalyticGait {
     /// Which gait this is.
     pub fn kind(&self) -> GaitKind {
         self.kind
+    }
+
+    /// The gait's period in s (`None` for standing).
+    pub fn period_s(&self) -> Option<f64> {
+        match self.kind {
+            GaitKind::Straight => Some(self.straight.period_s()),
+            GaitKind::Turn => Some(self.turn.period_s),
+            GaitKind::Stand => None,
+        }
+    }
+
+    /// Nominal forward speed of the body in m/s: one stride per stance.
+    pub fn forward_speed_m_s(&self) -> f64 {
+        match self.kind {
+            GaitKind::Straight => self.straight.stride_length_m / self.straight.stance_time_s,
+            GaitKind::Turn | GaitKind::Stand => 0.0,
+        }
+    }
+
+    /// The pose the gait starts from on its own: its t = 0 targets for the
+    /// straight gait; the nominal stance for the turn (paper section 3.2:
+    /// "both sets of legs are in the supporting phase in the initial
+    /// position") and for standing.
+    pub fn start_pose(&self) -> [JointAngles; NUM_LEGS] {
+        match self.kind {
+            GaitKind::Straight => self.joint_targets(0.0).angles,
+            GaitKind::Turn | GaitKind::Stand => self.nominal,
+        }
+    }
+
+    /// `(start, duration)` in s of `leg`'s first swing from t = 0 (`None` for standing).
+    pub fn first_swing(&self, leg: usize) -> Option<(f64, f64)> {
+        let (period, swing) = match self.kind {
+            GaitKind::Straight => (self.straight.period_s(), self.straight.swing_time_s),
+            GaitKind::Turn => (self.turn.period_s, 0.5 * self.turn.period_s),
+            GaitKind::Stand => return None,
+        };
+        // Tripod B runs half a period ahead: its cycle restarts (with a swing) at period / 2.
+        let start = if is_tripod_a(leg) { 0.0 } else { 0.5 * period };
+        Some((start, swing))
     }
 
     /// The 18 joint targets at time `t` in s.

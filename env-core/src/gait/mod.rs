@@ -7,10 +7,12 @@
 //! ([`JointTargets`]) at a time `t` in s; joint limits are the caller's job.
 
 mod analytic;
+mod schedule;
 mod straight;
 mod turn;
 
 pub use analytic::{AnalyticGait, GaitKind};
+pub use schedule::GaitSchedule;
 pub use straight::{FootPlan, StraightGait};
 pub use turn::TurnGait;
 

@@ -22,17 +22,21 @@ pub struct TurnGait {
     /// Hip amplitude B in rad, in [0, pi/2] (default `pi / 6`, paper section 3.2).
     pub hip_amplitude_rad: f64,
     /// Cycle period pi / omega in s, > 0: one swing and one stance of a tripod.
-    /// The paper gives no omega; default `4.0` = Tt + Ts of the straight gait.
+    /// The paper gives no omega. Its turn starts from the nominal stance with
+    /// one swing of legs 1, 3, 5 that turns nothing, then every half period a
+    /// tripod in stance turns the body, about 15 deg each with our geometry:
+    /// 90 deg in Table 2's 12 s takes 1 + 6 half periods, so the default is
+    /// `24 / 7` s (`3.4286`).
     pub period_s: f64,
 }
 
 impl Default for TurnGait {
-    /// The paper's A and B (section 3.2) and a 4 s period.
+    /// The paper's A and B (section 3.2) and a 24/7 s period.
     fn default() -> Self {
         TurnGait {
             root_amplitude_rad: 5.0 * PI / 27.0,
             hip_amplitude_rad: PI / 6.0,
-            period_s: 4.0,
+            period_s: 24.0 / 7.0,
         }
     }
 }

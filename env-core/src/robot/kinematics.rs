@@ -147,7 +147,7 @@ fn knee_offset(lengths: &LegLengths, gamma: f64) -> f64 {
 }
 
 /// Wraps an angle in rad into (-pi, pi].
-fn wrap_angle(angle: f64) -> f64 {
+pub(crate) fn wrap_angle(angle: f64) -> f64 {
     use std::f64::consts::{PI, TAU};
     let wrapped = (angle + PI).rem_euclid(TAU) - PI;
     if wrapped <= -PI {

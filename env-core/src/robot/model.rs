@@ -21,9 +21,11 @@ const ANGULAR_X: usize = 3;
 
 /// One simulated hexapod in its own rapier world.
 pub struct Hexapod {
+    config: RobotConfig,
     world: PhysicsWorld,
     friction: SlipFriction,
     body: RigidBodyHandle,
+    body_collider: ColliderHandle,
     /// Every joint, leg-major: index `3 * leg + j`, j = alpha, beta, gamma.
     joints: [Servo; NUM_JOINTS],
     feet: [ColliderHandle; NUM_LEGS],
@@ -31,7 +33,46 @@ pub struct Hexapod {
     setpoints: [f64; NUM_JOINTS],
     limits: [[f64; 2]; 3],
     gains: ServoGains,
+    /// Torque each servo applied in the last step, N m.
+    torques: [f64; NUM_JOINTS],
     time_s: f64,
+}
+
+impl Clone for Hexapod {
+    /// A copy in a fresh world: every set is cloned, the pipelines (caches
+    /// only) are new. Used to reset from a prepared template.
+    fn clone(&self) -> Self {
+        let w = &self.world;
+        let world = PhysicsWorld {
+            gravity: w.gravity,
+            integration_parameters: w.integration_parameters,
+            physics_pipeline: PhysicsPipeline::new(),
+            collision_pipeline: CollisionPipeline::new(),
+            islands: w.islands.clone(),
+            broad_phase: w.broad_phase.clone(),
+            narrow_phase: w.narrow_phase.clone(),
+            bodies: w.bodies.clone(),
+            colliders: w.colliders.clone(),
+            impulse_joints: w.impulse_joints.clone(),
+            multibody_joints: w.multibody_joints.clone(),
+            soft_bodies: w.soft_bodies.clone(),
+            ccd_solver: CCDSolver::new(),
+        };
+        Hexapod {
+            config: self.config.clone(),
+            world,
+            friction: self.friction.clone(),
+            body: self.body,
+            body_collider: self.body_collider,
+            joints: self.joints,
+            feet: self.feet,
+            setpoints: self.setpoints,
+            limits: self.limits,
+            gains: self.gains,
+            torques: self.torques,
+            time_s: self.time_s,
+        }
+    }
 }
 
 /// One joint: its handle in the set of its joint model, the two bodies it
@@ -65,6 +106,43 @@ pub struct BodyState {
     pub linvel_m_s: [f64; 3],
     /// Angular velocity in rad/s, world frame.
     pub angvel_rad_s: [f64; 3],
+    /// Orientation as a unit quaternion `[x, y, z, w]`.
+    pub rotation_xyzw: [f64; 4],
+}
+
+impl BodyState {
+    /// `v` (world frame) expressed in the body frame.
+    pub fn world_to_body(&self, v: [f64; 3]) -> [f64; 3] {
+        let [x, y, z, w] = self.rotation_xyzw;
+        // Rotate by the conjugate quaternion: v' = v + 2 r x (r x v + w v), r = -(x, y, z).
+        let r = [-x, -y, -z];
+        let t = cross(r, v).map(|c| 2.0 * c);
+        let rt = cross(r, t);
+        [0, 1, 2].map(|i| v[i] + w * t[i] + rt[i])
+    }
+
+    /// Angle in rad between the body's up axis and world up.
+    pub fn tilt_rad(&self) -> f64 {
+        let up = self.world_to_body([0.0, 0.0, 1.0]);
+        up[2].clamp(-1.0, 1.0).acos()
+    }
+
+    /// Whether every number is finite.
+    pub fn is_finite(&self) -> bool {
+        let all = [self.position_m, self.linvel_m_s, self.angvel_rad_s];
+        all.iter()
+            .flatten()
+            .chain(&self.rotation_xyzw)
+            .all(|v| v.is_finite())
+    }
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 impl Hexapod {
@@ -79,7 +157,7 @@ impl Hexapod {
         configure_integration(&mut world, config);
         let model = config.physics.joint_model;
         let body_z = ground_z_m + standing_height(config, initial);
-        let body = insert_body(&mut world, config, body_z);
+        let (body, body_collider) = insert_body(&mut world, config, body_z);
         let mut joints = Vec::with_capacity(NUM_JOINTS);
         let mut feet = Vec::with_capacity(NUM_LEGS);
         for leg in 0..NUM_LEGS {
@@ -90,9 +168,11 @@ impl Hexapod {
         let servo = &config.servo;
         let limits = &config.joint_limits;
         let mut hexapod = Hexapod {
+            config: config.clone(),
             world,
             friction: SlipFriction::new(config),
             body,
+            body_collider,
             joints: joints
                 .try_into()
                 .unwrap_or_else(|_| unreachable!("3 joints per leg")),
@@ -107,11 +187,114 @@ impl Hexapod {
                 max_torque: servo.torque_limit_nm,
                 max_step_rad: servo.speed_limit_rad_s * config.physics.dt_s,
             },
+            torques: [0.0; NUM_JOINTS],
             time_s: 0.0,
         };
         hexapod.set_armature_and_damping(servo.armature_kgm2 as Real);
-        hexapod.pose_legs(config, initial);
+        hexapod.pose_legs(initial);
         hexapod
+    }
+
+    /// Puts the robot back at rest: body at (0, 0) facing `yaw_rad`, its
+    /// lowest foot on ground at `ground_z_m`, legs at `angles`, clock at zero.
+    pub fn set_pose(&mut self, angles: &LegAngles, yaw_rad: f64, ground_z_m: f64) {
+        let z = ground_z_m + standing_height(&self.config, angles);
+        let pose = Pose::from_parts(
+            Vector::new(0.0, 0.0, z as Real),
+            Rotation::from_rotation_z(yaw_rad as Real),
+        );
+        let handles: Vec<RigidBodyHandle> = self.world.bodies.iter().map(|(h, _)| h).collect();
+        for handle in handles {
+            let rb = &mut self.world.bodies[handle];
+            if rb.is_dynamic() {
+                rb.set_linvel(Vector::ZERO, true);
+                rb.set_angvel(Vector::ZERO, true);
+            }
+        }
+        self.world.bodies[self.body].set_position(pose, true);
+        for servo in &self.joints {
+            if let Some(handle) = servo.multibody {
+                let (multibody, _) = self
+                    .world
+                    .multibody_joints
+                    .get_mut(handle)
+                    .expect("joint exists");
+                multibody.generalized_velocity_mut().fill(0.0);
+            }
+        }
+        self.pose_legs(angles);
+        self.torques = [0.0; NUM_JOINTS];
+        self.time_s = 0.0;
+    }
+
+    /// Scales both friction coefficients of the feet (domain randomisation).
+    pub fn set_friction_scale(&mut self, scale: f64) {
+        let mut config = self.config.clone();
+        config.contact.static_friction *= scale;
+        config.contact.kinetic_friction *= scale;
+        self.friction = SlipFriction::new(&config);
+    }
+
+    /// Sets the body's mass to `scale` times the configured mass.
+    pub fn set_body_mass_scale(&mut self, scale: f64) {
+        let mass = (self.config.body.mass_kg * scale) as Real;
+        self.world.colliders[self.body_collider].set_mass(mass);
+    }
+
+    /// Scales servo stiffness and torque limit (motor strength randomisation).
+    pub fn set_motor_strength_scale(&mut self, scale: f64) {
+        let servo = &self.config.servo;
+        self.gains.stiffness = (servo.stiffness_nm_per_rad * scale) as Real;
+        self.gains.max_torque = servo.torque_limit_nm * scale;
+        for servo in &self.joints {
+            if let Some(handle) = servo.impulse {
+                let joint = self
+                    .world
+                    .impulse_joints
+                    .get_mut(handle, false)
+                    .expect("joint exists");
+                joint
+                    .data
+                    .set_motor_max_force(JointAxis::AngX, self.gains.max_torque as Real);
+            }
+        }
+    }
+
+    /// Mechanical power of the servos, sum |torque * joint speed|, W.
+    pub fn mechanical_power_w(&self) -> f64 {
+        let speeds = self.joint_velocities();
+        self.torques
+            .iter()
+            .zip(speeds.iter().flatten())
+            .map(|(t, w)| (t * w).abs())
+            .sum()
+    }
+
+    /// Torque each servo applied during the last step, N m, `[alpha, beta, gamma]` per leg.
+    pub fn joint_torques_nm(&self) -> LegAngles {
+        std::array::from_fn(|leg| std::array::from_fn(|j| self.torques[3 * leg + j]))
+    }
+
+    /// Whether the body box touches the terrain.
+    pub fn body_touches_terrain(&self) -> bool {
+        self.world
+            .narrow_phase
+            .contact_pairs_with(self.body_collider)
+            .any(|pair| pair.has_any_active_contact())
+    }
+
+    /// Whether the whole state is finite (rapier quarantines bodies that are not).
+    pub fn is_finite(&self) -> bool {
+        self.body_state().is_finite()
+            && self.joint_angles().iter().flatten().all(|q| q.is_finite())
+            && self.world.quarantine().is_empty()
+    }
+
+    /// Test hook: makes the body's velocity non-finite, as a physics blow-up would.
+    #[doc(hidden)]
+    pub fn corrupt_state_for_testing(&mut self) {
+        let nan = Real::NAN;
+        self.world.bodies[self.body].set_linvel(Vector::new(nan, nan, nan), true);
     }
 
     /// Simulated time in s since construction.
@@ -141,12 +324,14 @@ impl Hexapod {
     /// Body pose and velocities.
     pub fn body_state(&self) -> BodyState {
         let rb = &self.world.bodies[self.body];
-        let (yaw, pitch, roll) = rb.rotation().to_euler(glamx::EulerRot::ZYX);
+        let rotation = rb.rotation();
+        let (yaw, pitch, roll) = rotation.to_euler(glamx::EulerRot::ZYX);
         BodyState {
             position_m: to_array(rb.translation()),
             rpy_rad: [roll as f64, pitch as f64, yaw as f64],
             linvel_m_s: to_array(rb.linvel()),
             angvel_rad_s: to_array(rb.angvel()),
+            rotation_xyzw: [rotation.x, rotation.y, rotation.z, rotation.w].map(|c| c as f64),
         }
     }
 
@@ -177,6 +362,12 @@ impl Hexapod {
     /// The rapier world, for terrain queries and tests.
     pub fn world(&self) -> &PhysicsWorld {
         &self.world
+    }
+
+    /// The rapier world, mutably: for terrain changes between episodes only
+    /// (the robot's bodies and joints are this type's to change).
+    pub fn world_mut(&mut self) -> &mut PhysicsWorld {
+        &mut self.world
     }
 
     fn per_joint(&self, read: impl Fn(&Servo) -> f64) -> LegAngles {
@@ -228,6 +419,10 @@ impl Hexapod {
             max_torque,
             ..
         } = self.gains;
+        let (angle, velocity) = (self.joint_angle(&servo), self.joint_velocity(&servo));
+        let (k, d) = (stiffness as f64, damping as f64);
+        let torque = (k * (target - angle) - d * velocity).clamp(-max_torque, max_torque);
+        self.torques[i] = torque;
         if let Some(handle) = servo.impulse {
             let joint = self
                 .world
@@ -243,9 +438,6 @@ impl Hexapod {
         // damping (stable with stiff gains on light links, and no constraint
         // to solve). Saturation: move the spring's rest point so that the
         // torque at the current state is the clamped PD torque.
-        let (angle, velocity) = (self.joint_angle(&servo), self.joint_velocity(&servo));
-        let (k, d) = (stiffness as f64, damping as f64);
-        let torque = (k * (target - angle) - d * velocity).clamp(-max_torque, max_torque);
         let rest = angle + (torque + d * velocity) / k;
         let handle = servo.multibody.expect("a servo is multibody or impulse");
         let (multibody, link) = self
@@ -277,20 +469,21 @@ impl Hexapod {
 
     /// Moves every leg to `angles` and holds the servos' set-points there
     /// (the first [`Self::step`] aims the servos).
-    fn pose_legs(&mut self, config: &RobotConfig, angles: &LegAngles) {
+    fn pose_legs(&mut self, angles: &LegAngles) {
         self.setpoints = std::array::from_fn(|i| angles[i / 3][i % 3]);
-        self.place_links(config, angles);
+        self.place_links(angles);
         self.set_multibody_coordinates(angles);
     }
 
     /// Places each link's rigid body where forward kinematics puts it for `angles`.
-    fn place_links(&mut self, config: &RobotConfig, angles: &LegAngles) {
-        let lengths = [config.leg.l1_m, config.leg.l2_m, config.leg.l3_m];
-        let body_origin = self.world.bodies[self.body].translation();
-        for (leg, mount) in config.mounts.iter().enumerate() {
+    fn place_links(&mut self, angles: &LegAngles) {
+        let leg_lengths = &self.config.leg;
+        let lengths = [leg_lengths.l1_m, leg_lengths.l2_m, leg_lengths.l3_m];
+        let body_pose = *self.world.bodies[self.body].position();
+        for (leg, mount) in self.config.mounts.iter().enumerate() {
             let u = to_vector(mount.leg_axes(leg)[0]);
-            let mut rotation = Rotation::IDENTITY;
-            let mut origin = body_origin + to_vector(mount.position_m);
+            let mut rotation = body_pose.rotation;
+            let mut origin = body_pose * to_vector(mount.position_m);
             for j in 0..3 {
                 let servo = self.joints[3 * leg + j];
                 rotation *= Rotation::from_axis_angle(servo.axis, angles[leg][j] as Real);
@@ -363,7 +556,11 @@ fn robot_groups() -> InteractionGroups {
     InteractionGroups::new(ROBOT_GROUP, TERRAIN_GROUP, InteractionTestMode::And)
 }
 
-fn insert_body(world: &mut PhysicsWorld, config: &RobotConfig, z: f64) -> RigidBodyHandle {
+fn insert_body(
+    world: &mut PhysicsWorld,
+    config: &RobotConfig,
+    z: f64,
+) -> (RigidBodyHandle, ColliderHandle) {
     let [hx, hy, hz] = config.body.size_m.map(|s| (s / 2.0) as Real);
     let body = RigidBodyBuilder::dynamic()
         .translation(Vector::new(0.0, 0.0, z as Real))
@@ -372,7 +569,7 @@ fn insert_body(world: &mut PhysicsWorld, config: &RobotConfig, z: f64) -> RigidB
         .mass(config.body.mass_kg as Real)
         .collision_groups(robot_groups())
         .friction(config.contact.kinetic_friction as Real);
-    world.insert(body, collider).0
+    world.insert(body, collider)
 }
 
 /// Adds coxa, femur and tibia (with its foot) of one leg, straight out along
@@ -518,6 +715,7 @@ fn to_array(v: Vector) -> [f64; 3] {
 }
 
 /// Static/kinetic Coulomb friction chosen from the slip speed, blended as ADAMS does.
+#[derive(Clone)]
 struct SlipFriction {
     static_mu: Real,
     kinetic_mu: Real,

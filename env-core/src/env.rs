@@ -1,0 +1,474 @@
+//! One environment: reset, step, action composition, observation.
+//!
+//! [`Env`] is the unit the vector env steps in parallel. It owns a prepared
+//! template robot standing on its terrain; a reset clones the template (then
+//! randomises, if the task asks), so a reset costs a copy, not a rebuild.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Normal};
+
+use crate::config::RobotConfig;
+use crate::error::{CoreError, Result};
+use crate::gait::GaitSchedule;
+use crate::robot::kinematics::{forward_kinematics, inverse_kinematics};
+use crate::robot::model::{BodyState, Hexapod, LegAngles};
+use crate::robot::mount::NUM_LEGS;
+use crate::task::{
+    ActionMode, ObsLayout, StepEvidence, TaskConfig, TaskKind, TaskTracker, METRICS, REWARD_TERMS,
+};
+use crate::terrain::{ground_height_by_ray, Terrain};
+
+/// Number of actions: one per joint.
+pub const ACTION_DIM: usize = 3 * NUM_LEGS;
+/// Entries of the pose buffer: x, y, z (m, world), roll, pitch, yaw (rad).
+pub const POSE_DIM: usize = 6;
+/// A foot counts as in contact above this normal force, N.
+const CONTACT_FORCE_N: f64 = 0.1;
+/// Ray casts for the height scan start this far above the body centre, m.
+const SCAN_CLEARANCE_M: f64 = 1.0;
+
+/// The robot and the task: everything an environment is made from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvConfig {
+    /// The robot (`configs/robot.toml`).
+    pub robot: RobotConfig,
+    /// The task (`configs/tasks/<task>.toml`).
+    pub task: TaskConfig,
+}
+
+impl EnvConfig {
+    /// The shipped robot with the shipped configuration of `task`.
+    pub fn builtin(task: TaskKind) -> Self {
+        EnvConfig {
+            robot: RobotConfig::default(),
+            task: TaskConfig::builtin(task),
+        }
+    }
+
+    /// Validates both parts.
+    pub fn validate(&self) -> Result<()> {
+        self.robot.validate()?;
+        self.task.validate()
+    }
+
+    /// Control period in s: `action_repeat` physics steps.
+    pub fn control_dt_s(&self) -> f64 {
+        self.robot.physics.dt_s * self.task.action_repeat as f64
+    }
+
+    /// Control steps per episode before truncation.
+    pub fn max_episode_steps(&self) -> usize {
+        self.task.max_episode_steps(self.robot.physics.dt_s)
+    }
+
+    /// The observation layout of this configuration.
+    pub fn obs_layout(&self) -> ObsLayout {
+        let o = &self.task.observation;
+        let points = if o.height_scan {
+            o.scan_forward_m.len() * o.scan_lateral_m.len()
+        } else {
+            0
+        };
+        ObsLayout::new(points)
+    }
+}
+
+/// What a step did, beyond the buffers it filled.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepOutcome {
+    /// Sum of the reward terms.
+    pub reward: f32,
+    /// The episode ended: a fall, or a physics fault.
+    pub terminated: bool,
+    /// The episode reached the task's duration.
+    pub truncated: bool,
+    /// The physics state became non-finite; the step's buffers hold the last finite values.
+    pub physics_error: bool,
+}
+
+/// Where one environment writes a step's results.
+pub struct StepBuffers<'a> {
+    /// Observation, `obs_layout().dim()` entries.
+    pub obs: &'a mut [f32],
+    /// Reward terms, [`REWARD_TERMS`] order.
+    pub terms: &'a mut [f32],
+    /// Metrics, [`METRICS`] order.
+    pub metrics: &'a mut [f32],
+    /// Body pose, [`POSE_DIM`] entries.
+    pub pose: &'a mut [f32],
+}
+
+/// One hexapod doing one task.
+#[derive(Clone)]
+pub struct Env {
+    config: EnvConfig,
+    layout: ObsLayout,
+    template: Hexapod,
+    template_terrain: Terrain,
+    hexapod: Hexapod,
+    terrain: Terrain,
+    schedule: GaitSchedule,
+    tracker: TaskTracker,
+    rng: ChaCha8Rng,
+    steps: usize,
+    previous_action: [f32; ACTION_DIM],
+    last_obs: Vec<f32>,
+    last_metrics: [f32; METRICS.len()],
+}
+
+impl Env {
+    /// Builds the environment (terrain, template robot) and resets it with `seed`.
+    pub fn new(config: EnvConfig, seed: u64) -> Result<Self> {
+        config.validate()?;
+        let phases: Vec<_> = config
+            .task
+            .phases
+            .iter()
+            .map(|p| (p.gait, p.duration_s))
+            .collect();
+        let schedule = GaitSchedule::new(&phases, &config.robot);
+        let (world, terrain) =
+            Terrain::build(&config.task.terrain, config.robot.contact.static_friction);
+        let initial = schedule.initial_pose();
+        let template = Hexapod::new(&config.robot, world, terrain.height_at(0.0, 0.0), &initial);
+        let layout = config.obs_layout();
+        let tracker = TaskTracker::new(&config.task, terrain.top_height_m());
+        let mut env = Env {
+            hexapod: template.clone(),
+            terrain: terrain.clone(),
+            template,
+            template_terrain: terrain,
+            schedule,
+            tracker,
+            rng: ChaCha8Rng::seed_from_u64(seed),
+            steps: 0,
+            previous_action: [0.0; ACTION_DIM],
+            last_obs: vec![0.0; layout.dim()],
+            last_metrics: [0.0; METRICS.len()],
+            layout,
+            config,
+        };
+        let mut obs = vec![0.0; env.layout.dim()];
+        env.reset(None, &mut obs);
+        Ok(env)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &EnvConfig {
+        &self.config
+    }
+
+    /// The observation layout.
+    pub fn obs_layout(&self) -> &ObsLayout {
+        &self.layout
+    }
+
+    /// Control steps taken in this episode.
+    pub fn episode_steps(&self) -> usize {
+        self.steps
+    }
+
+    /// The simulated robot.
+    pub fn hexapod(&self) -> &Hexapod {
+        &self.hexapod
+    }
+
+    /// The current episode's terrain.
+    pub fn terrain(&self) -> &Terrain {
+        &self.terrain
+    }
+
+    /// The metrics of the last step (or of the reset), [`METRICS`] order.
+    pub fn metrics(&self) -> &[f32] {
+        &self.last_metrics
+    }
+
+    /// Starts a new episode, reseeding first if `seed` is given, and writes the
+    /// first observation into `obs`.
+    pub fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {
+        if let Some(seed) = seed {
+            self.rng = ChaCha8Rng::seed_from_u64(seed);
+        }
+        self.hexapod = self.template.clone();
+        self.terrain = self.template_terrain.clone();
+        self.randomize_episode();
+        self.steps = 0;
+        self.previous_action = [0.0; ACTION_DIM];
+        let body = self.hexapod.body_state();
+        let ground = self.ground_under(&body);
+        self.tracker.start(&body, ground, &mut self.last_metrics);
+        self.write_observation(&body, obs);
+        self.last_obs.copy_from_slice(obs);
+    }
+
+    /// Checks an action without stepping: 18 finite numbers.
+    pub fn check_action(action: &[f32]) -> Result<()> {
+        if action.len() != ACTION_DIM {
+            return Err(CoreError::Action(format!(
+                "expected {ACTION_DIM} values (6 legs x alpha, beta, gamma), got {}",
+                action.len()
+            )));
+        }
+        if let Some(i) = action.iter().position(|a| !a.is_finite()) {
+            return Err(CoreError::Action(format!(
+                "entry {i} is {} (actions must be finite)",
+                action[i]
+            )));
+        }
+        Ok(())
+    }
+
+    /// Advances one control step (`action_repeat` physics steps) with
+    /// `action`, clipped to [-1, 1], and fills `out`. Errors (wrong length,
+    /// non-finite entries) leave the environment untouched.
+    pub fn step(&mut self, action: &[f32], out: StepBuffers) -> Result<StepOutcome> {
+        Self::check_action(action)?;
+        let action: [f32; ACTION_DIM] = std::array::from_fn(|i| action[i].clamp(-1.0, 1.0));
+        let (work_j, finite) = self.simulate(&action);
+        self.steps += 1;
+        if !finite {
+            return Ok(self.fault(out));
+        }
+        let body = self.hexapod.body_state();
+        let ground = self.ground_under(&body);
+        let evidence = StepEvidence {
+            body: &body,
+            ground_m: ground,
+            phase: self.schedule.phase_at(self.hexapod.time_s()),
+            work_j,
+            action: &action,
+            previous_action: &self.previous_action,
+            dt_s: self.config.control_dt_s(),
+        };
+        self.tracker.update(&evidence, out.terms, out.metrics);
+        self.previous_action = action;
+        self.write_observation(&body, out.obs);
+        write_pose(&body, out.pose);
+        self.last_obs.copy_from_slice(out.obs);
+        self.last_metrics.copy_from_slice(out.metrics);
+        Ok(StepOutcome {
+            reward: out.terms.iter().sum(),
+            terminated: self.has_fallen(&body, ground),
+            truncated: self.steps >= self.config.max_episode_steps(),
+            physics_error: false,
+        })
+    }
+
+    /// Test hook: corrupts the physics state, as a blow-up would.
+    #[doc(hidden)]
+    pub fn corrupt_state_for_testing(&mut self) {
+        self.hexapod.corrupt_state_for_testing();
+    }
+
+    /// Runs the physics steps of one control step; returns the servos' work in
+    /// J and whether the state stayed finite. A panic inside rapier (it can
+    /// meet a non-finite multibody) counts as a fault too: the episode is
+    /// over and the next reset replaces the whole world.
+    fn simulate(&mut self, action: &[f32; ACTION_DIM]) -> (f64, bool) {
+        let dt = self.hexapod.dt_s();
+        let mut work_j = 0.0;
+        for _ in 0..self.config.task.action_repeat {
+            if !self.hexapod.body_state().is_finite() {
+                return (work_j, false);
+            }
+            let targets = self.joint_targets(action, self.hexapod.time_s());
+            let hexapod = &mut self.hexapod;
+            let stepped =
+                std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| hexapod.step(&targets)));
+            if stepped.is_err() || !self.hexapod.is_finite() {
+                return (work_j, false);
+            }
+            work_j += self.hexapod.mechanical_power_w() * dt;
+        }
+        (work_j, true)
+    }
+
+    /// A physics fault: the episode ends, buffers keep the last finite values.
+    fn fault(&mut self, out: StepBuffers) -> StepOutcome {
+        out.obs.copy_from_slice(&self.last_obs);
+        out.terms.fill(0.0);
+        out.metrics.copy_from_slice(&self.last_metrics);
+        out.pose.fill(0.0);
+        StepOutcome {
+            reward: 0.0,
+            terminated: true,
+            truncated: false,
+            physics_error: true,
+        }
+    }
+
+    /// The analytic gait's targets at time `t`, with the action applied.
+    fn joint_targets(&self, action: &[f32; ACTION_DIM], t: f64) -> LegAngles {
+        let a = |leg: usize, j: usize| action[3 * leg + j] as f64;
+        let robot = &self.config.robot;
+        let act = &self.config.task.action;
+        if act.mode == ActionMode::JointAbsolute {
+            let limits = &robot.joint_limits;
+            let ranges = [limits.alpha_rad, limits.beta_rad, limits.gamma_rad];
+            return std::array::from_fn(|leg| {
+                std::array::from_fn(|j| {
+                    let [lo, hi] = ranges[j];
+                    lo + 0.5 * (a(leg, j) + 1.0) * (hi - lo)
+                })
+            });
+        }
+        let gait = self.schedule.joint_targets(t);
+        match act.mode {
+            ActionMode::JointResidual => std::array::from_fn(|leg| {
+                std::array::from_fn(|j| gait[leg][j] + act.residual_scale_rad * a(leg, j))
+            }),
+            ActionMode::FootResidual => std::array::from_fn(|leg| {
+                let foot = forward_kinematics(&robot.leg, gait[leg]);
+                let target =
+                    std::array::from_fn(|j| foot[j] + act.foot_residual_scale_m * a(leg, j));
+                inverse_kinematics(&robot.leg, target).angles
+            }),
+            ActionMode::JointAbsolute => unreachable!("handled above"),
+        }
+    }
+
+    /// Terrain height under the body centre, m.
+    fn ground_under(&self, body: &BodyState) -> f64 {
+        self.terrain
+            .height_at(body.position_m[0], body.position_m[1])
+    }
+
+    fn has_fallen(&self, body: &BodyState, ground: f64) -> bool {
+        let t = &self.config.task.termination;
+        body.position_m[2] - ground < t.min_height_m
+            || body.tilt_rad() > t.max_tilt_rad
+            || (t.body_contact && self.hexapod.body_touches_terrain())
+    }
+
+    /// Per-episode randomisation: terrain, friction, mass, motors, start pose.
+    fn randomize_episode(&mut self) {
+        let task = &self.config.task;
+        self.terrain
+            .randomize(self.hexapod.world_mut(), &mut self.rng);
+        let r = &task.randomization;
+        if r.is_active() {
+            let [friction, mass, motor] =
+                [r.friction_scale, r.body_mass_scale, r.motor_strength_scale].map(|[lo, hi]| {
+                    if lo < hi {
+                        self.rng.random_range(lo..=hi)
+                    } else {
+                        lo
+                    }
+                });
+            self.hexapod.set_friction_scale(friction);
+            self.hexapod.set_body_mass_scale(mass);
+            self.hexapod.set_motor_strength_scale(motor);
+        }
+        let reset = &task.reset;
+        if reset.joint_noise_rad > 0.0 || reset.yaw_noise_rad > 0.0 {
+            let mut angles = self.schedule.initial_pose();
+            let (joint, yaw) = (reset.joint_noise_rad, reset.yaw_noise_rad);
+            for q in angles.iter_mut().flatten() {
+                *q += self.rng.random_range(-joint..=joint);
+            }
+            let yaw = self.rng.random_range(-yaw..=yaw);
+            let ground = self.terrain.height_at(0.0, 0.0);
+            self.hexapod.set_pose(&angles, yaw, ground);
+        }
+    }
+
+    /// Writes the observation of the current state (layout of [`ObsLayout`]).
+    fn write_observation(&mut self, body: &BodyState, obs: &mut [f32]) {
+        let t = self.hexapod.time_s();
+        let phase = self.schedule.phase_at(t);
+        let gait = self.schedule.gait(phase);
+        let tau = self.schedule.time_in_phase(phase, t);
+        let cycle = gait
+            .period_s()
+            .map_or(0.0, |p| std::f64::consts::TAU * tau / p);
+        let command = [gait.forward_speed_m_s(), self.tracker.heading_error(phase)];
+        let o = &self.config.task.observation;
+        let rng = &mut self.rng;
+        let mut out = ObsWriter { obs, next: 0 };
+        out.push_all([cycle.sin(), cycle.cos()]);
+        let gravity = body.world_to_body([0.0, 0.0, -1.0]);
+        out.push_all(gravity.map(|g| g + gaussian(rng, o.gravity_noise)));
+        out.push_all(body.world_to_body(body.linvel_m_s));
+        let angvel = body.world_to_body(body.angvel_rad_s);
+        out.push_all(angvel.map(|w| w + gaussian(rng, o.angular_velocity_noise_rad_s)));
+        out.push(
+            body.position_m[2]
+                - self
+                    .terrain
+                    .height_at(body.position_m[0], body.position_m[1]),
+        );
+        let angles = self.hexapod.joint_angles();
+        out.push_all(
+            angles
+                .iter()
+                .flatten()
+                .map(|&q| q + gaussian(rng, o.joint_angle_noise_rad)),
+        );
+        let speeds = self.hexapod.joint_velocities();
+        out.push_all(
+            speeds
+                .iter()
+                .flatten()
+                .map(|&w| w + gaussian(rng, o.joint_velocity_noise_rad_s)),
+        );
+        out.push_all(self.previous_action.iter().map(|&a| a as f64));
+        let forces = self.hexapod.foot_forces_n();
+        out.push_all(forces.map(|f| if f > CONTACT_FORCE_N { 1.0 } else { 0.0 }));
+        out.push_all(command);
+        if o.height_scan {
+            let [x, y, z] = body.position_m;
+            let (sin, cos) = body.rpy_rad[2].sin_cos();
+            for &ahead in &o.scan_forward_m {
+                for &left in &o.scan_lateral_m {
+                    let (px, py) = (x + cos * ahead - sin * left, y + sin * ahead + cos * left);
+                    let hit =
+                        ground_height_by_ray(self.hexapod.world(), px, py, z + SCAN_CLEARANCE_M);
+                    out.push(z - hit.unwrap_or_else(|| self.terrain.height_at(px, py)));
+                }
+            }
+        }
+        debug_assert_eq!(out.next, out.obs.len(), "observation matches its layout");
+    }
+}
+
+/// Fills an observation slice front to back.
+struct ObsWriter<'a> {
+    obs: &'a mut [f32],
+    next: usize,
+}
+
+impl ObsWriter<'_> {
+    fn push(&mut self, value: f64) {
+        self.obs[self.next] = value as f32;
+        self.next += 1;
+    }
+
+    fn push_all(&mut self, values: impl IntoIterator<Item = f64>) {
+        for value in values {
+            self.push(value);
+        }
+    }
+}
+
+/// A normal sample with standard deviation `std` (0 draws nothing).
+fn gaussian(rng: &mut ChaCha8Rng, std: f64) -> f64 {
+    if std > 0.0 {
+        Normal::new(0.0, std).map_or(0.0, |n| n.sample(rng))
+    } else {
+        0.0
+    }
+}
+
+fn write_pose(body: &BodyState, pose: &mut [f32]) {
+    let [x, y, z] = body.position_m;
+    let [roll, pitch, yaw] = body.rpy_rad;
+    for (slot, value) in pose.iter_mut().zip([x, y, z, roll, pitch, yaw]) {
+        *slot = value as f32;
+    }
+}
+
+/// Reward-term and metric counts, for buffer sizes.
+pub const NUM_TERMS: usize = REWARD_TERMS.len();
+/// Number of metrics.
+pub const NUM_METRICS: usize = METRICS.len();

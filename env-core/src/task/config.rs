@@ -1,0 +1,483 @@
+//! A task's configuration (`configs/tasks/<task>.toml`): terrain, control,
+//! actions, observations, reward weights, termination, reset and randomisation.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{CoreError, Result};
+use crate::gait::GaitKind;
+use crate::terrain::TerrainConfig;
+use crate::validate::{require_in_range, require_non_negative, require_positive};
+
+/// The four tasks of the paper's walking plan (Table 2).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TaskKind {
+    /// Phase 1: walk straight along a flat road.
+    Straight,
+    /// Phase 2: turn 90 degrees left in place.
+    Turn,
+    /// Phase 3: climb stepped ground.
+    Stairs,
+    /// All three phases in order on the paper's course.
+    Course,
+}
+
+impl TaskKind {
+    /// Every task, in the order of Table 2.
+    pub const ALL: [TaskKind; 4] = [
+        TaskKind::Straight,
+        TaskKind::Turn,
+        TaskKind::Stairs,
+        TaskKind::Course,
+    ];
+
+    /// The task's name as in its config file and in `gymnasium` ids.
+    pub fn name(self) -> &'static str {
+        match self {
+            TaskKind::Straight => "straight",
+            TaskKind::Turn => "turn",
+            TaskKind::Stairs => "stairs",
+            TaskKind::Course => "course",
+        }
+    }
+
+    /// Looks a task up by name; the error lists the valid names.
+    pub fn from_name(name: &str) -> Result<Self> {
+        TaskKind::ALL
+            .into_iter()
+            .find(|k| k.name() == name)
+            .ok_or_else(|| {
+                CoreError::config(
+                    "task",
+                    format!(
+                        "unknown task {name:?} (expected one of: straight, turn, stairs, course)"
+                    ),
+                )
+            })
+    }
+}
+
+/// Everything about one task.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskConfig {
+    /// Which task this is.
+    pub task: TaskKind,
+    /// Episode length in s before truncation (the paper's phase duration, Table 2).
+    pub duration_s: f64,
+    /// Physics steps per environment step (default `2`: 25 Hz control with 20 ms physics).
+    pub action_repeat: usize,
+    /// The route as a polyline of world (x, y) points in m; one point = stay there.
+    pub route_m: Vec<[f64; 2]>,
+    /// The analytic gait's schedule; the last phase continues past its end.
+    pub phases: Vec<PhaseConfig>,
+    /// The ground the robot walks on.
+    pub terrain: TerrainConfig,
+    /// How actions become joint targets.
+    pub action: ActionConfig,
+    /// What the policy observes.
+    pub observation: ObservationConfig,
+    /// Reward weights; each term is reported as `reward_<term>`.
+    pub reward: RewardWeights,
+    /// When an episode ends early.
+    pub termination: TerminationConfig,
+    /// When the task counts as done.
+    pub success: SuccessConfig,
+    /// The starting state.
+    pub reset: ResetConfig,
+    /// Per-episode domain randomisation (all ranges `[1, 1]`: off).
+    pub randomization: RandomizationConfig,
+}
+
+/// One phase of the walking plan (a row of Table 2).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhaseConfig {
+    /// The analytic gait of the phase (`straight` or `turn`; `stand` holds the stance).
+    pub gait: GaitKind,
+    /// Duration in s.
+    pub duration_s: f64,
+    /// Target heading during the phase, rad from world +x, counter-clockwise.
+    pub heading_rad: f64,
+}
+
+/// How the 18 actions in [-1, 1] become joint targets.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActionConfig {
+    /// `joint_residual` (default), `foot_residual` or `joint_absolute`.
+    pub mode: ActionMode,
+    /// `joint_residual`: target = gait + scale * action, in rad (default `0.3`).
+    pub residual_scale_rad: f64,
+    /// `foot_residual`: foot target = gait foot + scale * action per axis, in m (default `0.03`).
+    pub foot_residual_scale_m: f64,
+}
+
+/// The three action modes of DESIGN.md.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ActionMode {
+    /// Joint-space residual on the analytic gait; a zero action is the paper's gait.
+    JointResidual,
+    /// Leg-frame foot offsets on the gait's foot positions, through the IK.
+    FootResidual,
+    /// No gait: the action spans each joint's limits (the ablation).
+    JointAbsolute,
+}
+
+/// Optional parts of the observation and its noise.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObservationConfig {
+    /// Append terrain heights ahead of the robot, sampled by ray casts (default `false`).
+    pub height_scan: bool,
+    /// Scan points along the body's heading, m ahead of the body centre.
+    pub scan_forward_m: Vec<f64>,
+    /// Scan points across the heading, m to the left of the body centre.
+    pub scan_lateral_m: Vec<f64>,
+    /// Gaussian noise std on joint angles in rad (default `0`).
+    pub joint_angle_noise_rad: f64,
+    /// Gaussian noise std on joint velocities in rad/s (default `0`).
+    pub joint_velocity_noise_rad_s: f64,
+    /// Gaussian noise std on body angular velocity in rad/s (default `0`).
+    pub angular_velocity_noise_rad_s: f64,
+    /// Gaussian noise std on projected gravity, unitless (default `0`).
+    pub gravity_noise: f64,
+}
+
+/// Weights of the reward terms. Rewards are per environment step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RewardWeights {
+    /// Per m of progress along the route (`reward_progress`).
+    pub progress: f64,
+    /// Per m s of distance from the route (`reward_lateral`, a penalty).
+    pub lateral: f64,
+    /// Per rad of heading error removed (`reward_heading`).
+    pub heading: f64,
+    /// Per m of terrain height gained under the body (`reward_height`).
+    pub height: f64,
+    /// Per rad^2 s of roll^2 + pitch^2 (`reward_attitude`, a penalty).
+    pub attitude: f64,
+    /// Per J of mechanical work sum |torque * joint speed| dt (`reward_energy`, a penalty).
+    pub energy: f64,
+    /// Per s of mean squared action (`reward_action`, a penalty).
+    pub action: f64,
+    /// Per s of mean squared action change (`reward_action_rate`, a penalty).
+    pub action_rate: f64,
+    /// Per s alive (`reward_alive`).
+    pub alive: f64,
+}
+
+/// Early termination: a fall.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TerminationConfig {
+    /// Fall if the body centre is lower than this above the terrain, m (default `0.04`).
+    pub min_height_m: f64,
+    /// Fall if the body tilts more than this from upright, rad (default `0.8`, 46 deg).
+    pub max_tilt_rad: f64,
+    /// Fall if the body box touches the terrain (default `true`).
+    pub body_contact: bool,
+}
+
+/// When the task is achieved (`info["success"]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SuccessConfig {
+    /// Distance along the route, m (straight: 90 % of Table 2's 1200 mm).
+    pub distance_m: f64,
+    /// Heading error tolerance at the target heading, rad (turn: 10 deg).
+    pub heading_tolerance_rad: f64,
+    /// Largest distance of the body centre from the route, m.
+    pub max_deviation_m: f64,
+}
+
+/// The starting state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResetConfig {
+    /// Uniform noise half-width on every starting joint angle, rad (default `0`).
+    pub joint_noise_rad: f64,
+    /// Uniform noise half-width on the starting heading, rad (default `0`).
+    pub yaw_noise_rad: f64,
+}
+
+/// Per-episode domain randomisation: uniform scale factors in `[lo, hi]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RandomizationConfig {
+    /// Scale on both friction coefficients (default `[1, 1]`).
+    pub friction_scale: [f64; 2],
+    /// Scale on the body's mass (default `[1, 1]`).
+    pub body_mass_scale: [f64; 2],
+    /// Scale on servo stiffness and torque limit (default `[1, 1]`).
+    pub motor_strength_scale: [f64; 2],
+}
+
+impl RandomizationConfig {
+    /// Whether any range is wider than a point.
+    pub fn is_active(&self) -> bool {
+        [
+            self.friction_scale,
+            self.body_mass_scale,
+            self.motor_strength_scale,
+        ]
+        .iter()
+        .any(|[lo, hi]| lo != hi)
+    }
+}
+
+impl TaskConfig {
+    /// The shipped configuration of `task` (`configs/tasks/<task>.toml`, compiled in).
+    pub fn builtin(task: TaskKind) -> Self {
+        let text = match task {
+            TaskKind::Straight => include_str!("../../../configs/tasks/straight.toml"),
+            TaskKind::Turn => include_str!("../../../configs/tasks/turn.toml"),
+            TaskKind::Stairs => include_str!("../../../configs/tasks/stairs.toml"),
+            TaskKind::Course => include_str!("../../../configs/tasks/course.toml"),
+        };
+        Self::from_toml_str(text, &format!("configs/tasks/{}.toml", task.name()))
+            .expect("shipped task configs are valid (tested)")
+    }
+
+    /// Parses and validates a TOML document; `source_name` prefixes parse errors.
+    pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self> {
+        let config: TaskConfig = toml::from_str(text).map_err(|e| CoreError::Parse {
+            source_name: source_name.to_owned(),
+            message: e.to_string(),
+        })?;
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Number of control steps before truncation.
+    pub fn max_episode_steps(&self, physics_dt_s: f64) -> usize {
+        (self.duration_s / (physics_dt_s * self.action_repeat as f64)).round() as usize
+    }
+
+    /// Checks every range and names the offending field.
+    pub fn validate(&self) -> Result<()> {
+        require_in_range("duration_s", self.duration_s, 0.1, 3600.0)?;
+        if !(1..=100).contains(&self.action_repeat) {
+            return Err(CoreError::config(
+                "action_repeat",
+                format!("must be in [1, 100] (got {})", self.action_repeat),
+            ));
+        }
+        self.validate_route_and_phases()?;
+        self.terrain.validate("terrain")?;
+        self.validate_action()?;
+        self.validate_observation()?;
+        self.validate_rewards()?;
+        self.validate_termination()?;
+        self.validate_reset()?;
+        self.validate_randomization()
+    }
+
+    fn validate_route_and_phases(&self) -> Result<()> {
+        if self.route_m.is_empty() {
+            return Err(CoreError::config("route_m", "needs at least one point"));
+        }
+        for (i, p) in self.route_m.iter().enumerate() {
+            for &c in p {
+                require_in_range(&format!("route_m[{i}]"), c, -1e3, 1e3)?;
+            }
+        }
+        if self.phases.is_empty() {
+            return Err(CoreError::config("phases", "needs at least one phase"));
+        }
+        for (i, phase) in self.phases.iter().enumerate() {
+            require_positive(&format!("phases[{i}].duration_s"), phase.duration_s, "s")?;
+            require_in_range(
+                &format!("phases[{i}].heading_rad"),
+                phase.heading_rad,
+                -10.0,
+                10.0,
+            )?;
+        }
+        Ok(())
+    }
+
+    fn validate_action(&self) -> Result<()> {
+        let a = &self.action;
+        require_in_range("action.residual_scale_rad", a.residual_scale_rad, 0.0, 3.2)?;
+        require_in_range(
+            "action.foot_residual_scale_m",
+            a.foot_residual_scale_m,
+            0.0,
+            0.2,
+        )
+    }
+
+    fn validate_observation(&self) -> Result<()> {
+        let o = &self.observation;
+        let scan = o.scan_forward_m.iter().chain(&o.scan_lateral_m);
+        for (i, &x) in scan.enumerate() {
+            require_in_range(&format!("observation.scan point {i}"), x, -5.0, 5.0)?;
+        }
+        if o.height_scan && (o.scan_forward_m.is_empty() || o.scan_lateral_m.is_empty()) {
+            return Err(CoreError::config(
+                "observation.height_scan",
+                "needs at least one scan_forward_m and one scan_lateral_m point",
+            ));
+        }
+        require_non_negative(
+            "observation.joint_angle_noise_rad",
+            o.joint_angle_noise_rad,
+            "rad",
+        )?;
+        require_non_negative(
+            "observation.joint_velocity_noise_rad_s",
+            o.joint_velocity_noise_rad_s,
+            "rad/s",
+        )?;
+        require_non_negative(
+            "observation.angular_velocity_noise_rad_s",
+            o.angular_velocity_noise_rad_s,
+            "rad/s",
+        )?;
+        require_non_negative("observation.gravity_noise", o.gravity_noise, "")
+    }
+
+    fn validate_rewards(&self) -> Result<()> {
+        let w = &self.reward;
+        let weights = [
+            ("progress", w.progress),
+            ("lateral", w.lateral),
+            ("heading", w.heading),
+            ("height", w.height),
+            ("attitude", w.attitude),
+            ("energy", w.energy),
+            ("action", w.action),
+            ("action_rate", w.action_rate),
+            ("alive", w.alive),
+        ];
+        for (name, weight) in weights {
+            require_non_negative(&format!("reward.{name}"), weight, "")?;
+        }
+        Ok(())
+    }
+
+    fn validate_termination(&self) -> Result<()> {
+        let t = &self.termination;
+        require_in_range("termination.min_height_m", t.min_height_m, 0.0, 0.5)?;
+        require_in_range(
+            "termination.max_tilt_rad",
+            t.max_tilt_rad,
+            0.05,
+            std::f64::consts::PI,
+        )?;
+        let s = &self.success;
+        require_non_negative("success.distance_m", s.distance_m, "m")?;
+        require_positive(
+            "success.heading_tolerance_rad",
+            s.heading_tolerance_rad,
+            "rad",
+        )?;
+        require_positive("success.max_deviation_m", s.max_deviation_m, "m")
+    }
+
+    fn validate_reset(&self) -> Result<()> {
+        require_in_range(
+            "reset.joint_noise_rad",
+            self.reset.joint_noise_rad,
+            0.0,
+            0.5,
+        )?;
+        require_in_range(
+            "reset.yaw_noise_rad",
+            self.reset.yaw_noise_rad,
+            0.0,
+            std::f64::consts::PI,
+        )
+    }
+
+    fn validate_randomization(&self) -> Result<()> {
+        let r = &self.randomization;
+        let ranges = [
+            ("randomization.friction_scale", r.friction_scale, 0.0, 3.0),
+            (
+                "randomization.body_mass_scale",
+                r.body_mass_scale,
+                0.1,
+                10.0,
+            ),
+            (
+                "randomization.motor_strength_scale",
+                r.motor_strength_scale,
+                0.1,
+                10.0,
+            ),
+        ];
+        for (field, [lo, hi], min, max) in ranges {
+            require_in_range(field, lo, min, max)?;
+            require_in_range(field, hi, lo, max)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_shipped_task_loads() {
+        for task in TaskKind::ALL {
+            let config = TaskConfig::builtin(task);
+            assert_eq!(config.task, task);
+            assert!(
+                !config.randomization.is_active(),
+                "{task:?}: randomisation is off by default"
+            );
+        }
+    }
+
+    #[test]
+    fn durations_are_the_papers() {
+        let durations: Vec<f64> = TaskKind::ALL
+            .iter()
+            .map(|&t| TaskConfig::builtin(t).duration_s)
+            .collect();
+        assert_eq!(durations, [24.0, 12.0, 44.0, 80.0]);
+    }
+
+    #[test]
+    fn unknown_task_names_the_valid_ones() {
+        let err = TaskKind::from_name("jump").unwrap_err().to_string();
+        assert!(err.contains("straight, turn, stairs, course"), "{err}");
+    }
+
+    fn straight_text() -> &'static str {
+        include_str!("../../../configs/tasks/straight.toml")
+    }
+
+    #[test]
+    fn unknown_key_is_rejected() {
+        let text = straight_text().replace("[reward]", "[reward]\nspeed = 1.0");
+        let err = TaskConfig::from_toml_str(&text, "straight.toml").unwrap_err();
+        assert!(err.to_string().contains("speed"), "{err}");
+    }
+
+    #[test]
+    fn negative_weight_is_rejected() {
+        let text = straight_text().replacen("energy = ", "energy = -", 1);
+        let err = TaskConfig::from_toml_str(&text, "straight.toml").unwrap_err();
+        assert!(
+            matches!(&err, CoreError::Config { field, .. } if field == "reward.energy"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn reversed_randomisation_range_is_rejected() {
+        let text =
+            straight_text().replace("friction_scale = [1.0, 1.0]", "friction_scale = [1.2, 0.8]");
+        let err = TaskConfig::from_toml_str(&text, "straight.toml").unwrap_err();
+        assert!(
+            matches!(&err, CoreError::Config { field, .. } if field == "randomization.friction_scale"),
+            "{err}"
+        );
+    }
+}

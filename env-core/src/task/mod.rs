@@ -1,0 +1,206 @@
+//! Tasks: what the robot is asked to do, how well it does it, and what it sees.
+//!
+//! A task ([`TaskConfig`]) fixes the terrain, the analytic gait's schedule, the
+//! route and target headings, the reward weights, termination and success.
+//! [`TaskTracker`] turns body states into the named reward terms
+//! ([`REWARD_TERMS`]) and metrics ([`METRICS`]) of every step.
+
+mod config;
+mod observation;
+mod route;
+
+pub use config::{
+    ActionConfig, ActionMode, ObservationConfig, PhaseConfig, RandomizationConfig, ResetConfig,
+    RewardWeights, SuccessConfig, TaskConfig, TaskKind, TerminationConfig,
+};
+pub use observation::{ObsGroup, ObsLayout};
+pub use route::{Route, RoutePosition};
+
+use crate::robot::kinematics::wrap_angle;
+use crate::robot::model::BodyState;
+
+/// Reward terms, in the order of the per-term buffers; `info["reward_<term>"]`.
+pub const REWARD_TERMS: [&str; 9] = [
+    "progress",
+    "lateral",
+    "heading",
+    "height",
+    "attitude",
+    "energy",
+    "action",
+    "action_rate",
+    "alive",
+];
+
+/// Metrics, in the order of the metric buffers; `info["<metric>"]`.
+///
+/// - `distance`: arc length along the route of the nearest route point, m;
+/// - `deviation`: distance from the route, m;
+/// - `yaw`: heading, unwrapped, rad;
+/// - `height_gained`: terrain height under the body minus at the start, m;
+/// - `energy`: mechanical work sum |torque * joint speed| dt this episode, J;
+/// - `phase`: index of the walking-plan phase (Table 2 row - 1);
+/// - `success`: 1 once the task's success condition has held, else 0.
+pub const METRICS: [&str; 7] = [
+    "distance",
+    "deviation",
+    "yaw",
+    "height_gained",
+    "energy",
+    "phase",
+    "success",
+];
+
+/// What one environment step did, as the task sees it.
+#[derive(Clone, Copy, Debug)]
+pub struct StepEvidence<'a> {
+    /// Body state after the step.
+    pub body: &'a BodyState,
+    /// Terrain height under the body centre after the step, m.
+    pub ground_m: f64,
+    /// Index of the current phase in the task's schedule.
+    pub phase: usize,
+    /// Mechanical work done by the servos during the step, J.
+    pub work_j: f64,
+    /// The action of this step and of the step before, in [-1, 1].
+    pub action: &'a [f32],
+    /// The previous step's action.
+    pub previous_action: &'a [f32],
+    /// Control period in s.
+    pub dt_s: f64,
+}
+
+/// Per-episode bookkeeping: progress, heading, height gained, success.
+#[derive(Clone, Debug)]
+pub struct TaskTracker {
+    config: TaskConfig,
+    route: Route,
+    top_height_m: Option<f64>,
+    start_ground_m: f64,
+    last_along_m: f64,
+    last_heading_error: f64,
+    last_ground_m: f64,
+    yaw: f64,
+    last_raw_yaw: f64,
+    energy_j: f64,
+    success: bool,
+}
+
+impl TaskTracker {
+    /// A tracker for `config`; `top_height_m` is the stairs' top, if any.
+    pub fn new(config: &TaskConfig, top_height_m: Option<f64>) -> Self {
+        TaskTracker {
+            config: config.clone(),
+            route: Route::new(config.route_m.clone()),
+            top_height_m,
+            start_ground_m: 0.0,
+            last_along_m: 0.0,
+            last_heading_error: 0.0,
+            last_ground_m: 0.0,
+            yaw: 0.0,
+            last_raw_yaw: 0.0,
+            energy_j: 0.0,
+            success: false,
+        }
+    }
+
+    /// Starts an episode from `body` standing on ground of height `ground_m`;
+    /// writes the starting metrics.
+    pub fn start(&mut self, body: &BodyState, ground_m: f64, metrics: &mut [f32]) {
+        let position = self.route.locate(body.position_m[0], body.position_m[1]);
+        self.yaw = body.rpy_rad[2];
+        self.last_raw_yaw = self.yaw;
+        self.start_ground_m = ground_m;
+        self.last_ground_m = ground_m;
+        self.last_along_m = position.along_m;
+        self.last_heading_error = self.heading_error(0);
+        self.energy_j = 0.0;
+        self.success = false;
+        self.write_metrics(&position, 0, ground_m, metrics);
+    }
+
+    /// Target heading minus the current (unwrapped) heading, rad.
+    pub fn heading_error(&self, phase: usize) -> f64 {
+        self.config.phases[phase].heading_rad - self.yaw
+    }
+
+    /// Accounts one step: writes the unweighted-times-weight reward terms into
+    /// `terms` (order of [`REWARD_TERMS`]) and the metrics into `metrics`
+    /// (order of [`METRICS`]).
+    pub fn update(&mut self, step: &StepEvidence, terms: &mut [f32], metrics: &mut [f32]) {
+        let body = step.body;
+        self.yaw += wrap_angle(body.rpy_rad[2] - self.last_raw_yaw);
+        self.last_raw_yaw = body.rpy_rad[2];
+        self.energy_j += step.work_j;
+        let position = self.route.locate(body.position_m[0], body.position_m[1]);
+        let heading_error = self.heading_error(step.phase);
+        let w = &self.config.reward;
+        let [roll, pitch, _] = body.rpy_rad;
+        let values = [
+            w.progress * (position.along_m - self.last_along_m),
+            -w.lateral * position.deviation_m * step.dt_s,
+            w.heading * (self.last_heading_error.abs() - heading_error.abs()),
+            w.height * (step.ground_m - self.last_ground_m),
+            -w.attitude * (roll * roll + pitch * pitch) * step.dt_s,
+            -w.energy * step.work_j,
+            -w.action * mean_square(step.action.iter().map(|&a| a as f64)) * step.dt_s,
+            -w.action_rate
+                * mean_square(
+                    step.action
+                        .iter()
+                        .zip(step.previous_action)
+                        .map(|(&a, &b)| (a - b) as f64),
+                )
+                * step.dt_s,
+            w.alive * step.dt_s,
+        ];
+        for (term, value) in terms.iter_mut().zip(values) {
+            *term = value as f32;
+        }
+        self.last_along_m = position.along_m;
+        self.last_heading_error = heading_error;
+        self.last_ground_m = step.ground_m;
+        self.success |= self.is_achieved(&position, heading_error, step.ground_m);
+        self.write_metrics(&position, step.phase, step.ground_m, metrics);
+    }
+
+    fn write_metrics(
+        &self,
+        position: &RoutePosition,
+        phase: usize,
+        ground_m: f64,
+        metrics: &mut [f32],
+    ) {
+        let values = [
+            position.along_m,
+            position.deviation_m,
+            self.yaw,
+            ground_m - self.start_ground_m,
+            self.energy_j,
+            phase as f64,
+            if self.success { 1.0 } else { 0.0 },
+        ];
+        for (metric, value) in metrics.iter_mut().zip(values) {
+            *metric = value as f32;
+        }
+    }
+
+    fn is_achieved(&self, position: &RoutePosition, heading_error: f64, ground_m: f64) -> bool {
+        let s = &self.config.success;
+        let on_route = position.deviation_m <= s.max_deviation_m;
+        let goal = match self.config.task {
+            TaskKind::Straight => position.along_m >= s.distance_m,
+            TaskKind::Turn => heading_error.abs() <= s.heading_tolerance_rad,
+            // Standing on the top step: the stairs' top under the body centre.
+            TaskKind::Stairs | TaskKind::Course => {
+                self.top_height_m.is_some_and(|top| ground_m >= top - 1e-3)
+            }
+        };
+        on_route && goal
+    }
+}
+
+fn mean_square(values: impl ExactSizeIterator<Item = f64>) -> f64 {
+    let n = values.len().max(1) as f64;
+    values.map(|v| v * v).sum::<f64>() / n
+}

@@ -1,0 +1,141 @@
+//! The observation's named layout: groups in a fixed order, a name per entry.
+
+use std::ops::Range;
+
+use crate::robot::mount::NUM_LEGS;
+
+/// One contiguous group of the observation vector.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ObsGroup {
+    /// Group name, e.g. `joint_angles`.
+    pub name: &'static str,
+    /// Index range in the observation vector.
+    pub range: Range<usize>,
+    /// Unit of every entry, e.g. `rad`.
+    pub unit: &'static str,
+}
+
+/// The observation layout of DESIGN.md, in order.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ObsLayout {
+    groups: Vec<ObsGroup>,
+    names: Vec<String>,
+}
+
+const JOINTS: [&str; 3] = ["alpha", "beta", "gamma"];
+
+fn per_joint(prefix: &str) -> Vec<String> {
+    (1..=NUM_LEGS)
+        .flat_map(|leg| JOINTS.map(|j| format!("{prefix}_leg{leg}_{j}")))
+        .collect()
+}
+
+fn per_axis(prefix: &str) -> Vec<String> {
+    ["x", "y", "z"].map(|a| format!("{prefix}_{a}")).to_vec()
+}
+
+impl ObsLayout {
+    /// The layout with `scan_points` terrain heights at the end (0 for none).
+    pub fn new(scan_points: usize) -> Self {
+        let mut groups: Vec<(&'static str, &'static str, Vec<String>)> = vec![
+            (
+                "gait_phase",
+                "",
+                vec!["gait_phase_sin".into(), "gait_phase_cos".into()],
+            ),
+            ("projected_gravity", "", per_axis("projected_gravity")),
+            ("linear_velocity", "m/s", per_axis("linear_velocity")),
+            ("angular_velocity", "rad/s", per_axis("angular_velocity")),
+            ("height", "m", vec!["height".into()]),
+            ("joint_angles", "rad", per_joint("joint_angle")),
+            ("joint_velocities", "rad/s", per_joint("joint_velocity")),
+            ("previous_action", "", per_joint("previous_action")),
+            (
+                "foot_contacts",
+                "",
+                (1..=NUM_LEGS)
+                    .map(|leg| format!("foot_contact_leg{leg}"))
+                    .collect(),
+            ),
+            (
+                "command",
+                "",
+                vec![
+                    "command_forward_speed".into(),
+                    "command_heading_error".into(),
+                ],
+            ),
+        ];
+        if scan_points > 0 {
+            let names = (0..scan_points)
+                .map(|i| format!("height_scan_{i}"))
+                .collect();
+            groups.push(("height_scan", "m", names));
+        }
+        let mut layout = ObsLayout {
+            groups: Vec::new(),
+            names: Vec::new(),
+        };
+        for (name, unit, entries) in groups {
+            let start = layout.names.len();
+            layout.names.extend(entries);
+            layout.groups.push(ObsGroup {
+                name,
+                range: start..layout.names.len(),
+                unit,
+            });
+        }
+        layout
+    }
+
+    /// Length of the observation vector.
+    pub fn dim(&self) -> usize {
+        self.names.len()
+    }
+
+    /// The name of every entry, in order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+
+    /// The groups, in order.
+    pub fn groups(&self) -> &[ObsGroup] {
+        &self.groups
+    }
+
+    /// The index range of group `name`, if the layout has it.
+    pub fn range(&self, name: &str) -> Option<Range<usize>> {
+        self.groups
+            .iter()
+            .find(|g| g.name == name)
+            .map(|g| g.range.clone())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn layout_is_contiguous_and_named() {
+        let layout = ObsLayout::new(12);
+        let mut next = 0;
+        for group in layout.groups() {
+            assert_eq!(group.range.start, next, "{}", group.name);
+            next = group.range.end;
+        }
+        assert_eq!(next, layout.dim());
+        assert_eq!(layout.dim(), 2 + 3 + 3 + 3 + 1 + 18 + 18 + 18 + 6 + 2 + 12);
+        assert_eq!(
+            layout.names()[layout.range("joint_angles").unwrap().start],
+            "joint_angle_leg1_alpha"
+        );
+        assert_eq!(layout.names().last().unwrap(), "height_scan_11");
+    }
+
+    #[test]
+    fn scan_is_optional() {
+        assert_eq!(ObsLayout::new(0).range("height_scan"), None);
+        assert_eq!(ObsLayout::new(0).dim(), 74);
+    }
+}
