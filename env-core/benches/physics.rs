@@ -21,7 +21,7 @@ fn config() -> RobotConfig {
 /// One physics step of the straight gait, measured mid-walk (feet loaded, some in swing).
 fn physics_step(c: &mut Criterion) {
     let config = config();
-    let mut walk = Walk::on_flat_ground(&config, GaitKind::Straight);
+    let mut walk = Walk::on_flat_ground(&config, GaitKind::Straight).expect("a valid config");
     walk.run_for(2.0);
     c.bench_function("physics_step_straight", |b| b.iter(|| walk.step()));
 }
@@ -35,7 +35,8 @@ fn straight_walk_24s(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(20));
     group.bench_function("straight_24s", |b| {
         b.iter(|| {
-            let mut walk = Walk::on_flat_ground(&config, GaitKind::Straight);
+            let mut walk =
+                Walk::on_flat_ground(&config, GaitKind::Straight).expect("a valid config");
             walk.run_for(24.0);
             black_box(walk.summary())
         })

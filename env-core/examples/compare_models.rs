@@ -1,4 +1,4 @@
-//! Side-by-side comparison of joint models and step sizes on the paper's walks:
+//! Side-by-side comparison of physics step sizes on the paper's walks:
 //! what each reproduces (Table 2) and what it costs, as a markdown table.
 //!
 //! ```text
@@ -10,45 +10,33 @@
 
 use std::time::Instant;
 
-use env_core::config::JointModel;
 use env_core::gait::GaitKind;
 use env_core::{RobotConfig, Walk};
 
 struct Variant {
     name: &'static str,
-    joint_model: JointModel,
     dt_s: f64,
     substeps: usize,
 }
 
-const VARIANTS: [Variant; 5] = [
+const VARIANTS: [Variant; 4] = [
     Variant {
-        name: "multibody, 20 ms x 1 (default)",
-        joint_model: JointModel::Multibody,
+        name: "20 ms x 1 (default)",
         dt_s: 0.02,
         substeps: 1,
     },
     Variant {
-        name: "multibody, 10 ms x 1",
-        joint_model: JointModel::Multibody,
-        dt_s: 0.01,
-        substeps: 1,
-    },
-    Variant {
-        name: "multibody, 10 ms x 4",
-        joint_model: JointModel::Multibody,
-        dt_s: 0.01,
-        substeps: 4,
-    },
-    Variant {
-        name: "impulse, 20 ms x 1",
-        joint_model: JointModel::Impulse,
+        name: "20 ms x 2",
         dt_s: 0.02,
+        substeps: 2,
+    },
+    Variant {
+        name: "10 ms x 1",
+        dt_s: 0.01,
         substeps: 1,
     },
     Variant {
-        name: "impulse, 10 ms x 4",
-        joint_model: JointModel::Impulse,
+        name: "10 ms x 4",
         dt_s: 0.01,
         substeps: 4,
     },
@@ -56,14 +44,13 @@ const VARIANTS: [Variant; 5] = [
 
 fn config_of(variant: &Variant) -> RobotConfig {
     let mut config = RobotConfig::default();
-    config.physics.joint_model = variant.joint_model;
     config.physics.dt_s = variant.dt_s;
     config.physics.substeps = variant.substeps;
     config
 }
 
 fn run(config: &RobotConfig, kind: GaitKind) -> (Walk, f64) {
-    let mut walk = Walk::on_flat_ground(config, kind);
+    let mut walk = Walk::on_flat_ground(config, kind).expect("a valid config");
     let start = Instant::now();
     walk.run_for(kind.paper_duration_s());
     (walk, start.elapsed().as_secs_f64())
@@ -86,7 +73,7 @@ fn main() {
         }
     }
     let deg = 180.0 / std::f64::consts::PI;
-    println!("| variant | straight x / mm | drift y / mm | max abs roll, pitch / deg | turn yaw / deg | turn centre moved / mm | stand sag / mm | step / us | real-time factor |");
+    println!("| physics step x substeps | straight x / mm | drift y / mm | max abs roll, pitch / deg | turn yaw / deg | turn centre moved / mm | stand sag / mm | step / us | real-time factor |");
     println!("|---|---|---|---|---|---|---|---|---|");
     for (i, variant) in VARIANTS.iter().enumerate() {
         let config = config_of(variant);

@@ -67,7 +67,7 @@ fn main() -> ExitCode {
         }
     };
     let seconds = args.seconds.unwrap_or(args.gait.paper_duration_s());
-    let mut walk = Walk::on_flat_ground(&config, args.gait);
+    let mut walk = Walk::on_flat_ground(&config, args.gait).expect("a valid config");
     let d = 180.0 / std::f64::consts::PI;
     println!("    t/s     x/mm     y/mm     z/mm  roll/deg pitch/deg  yaw/deg");
     let steps_per_second = (1.0 / config.physics.dt_s).round() as usize;

@@ -118,20 +118,6 @@ pub struct PhysicsConfig {
     pub gravity_m_s2: f64,
     /// rapier's `length_unit` in m: scales its tolerances (default `0.1`, the robot's size class).
     pub length_unit_m: f64,
-    /// How the 18 joints are simulated (default `multibody`).
-    pub joint_model: JointModel,
-}
-
-/// How rapier simulates the robot's joints.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum JointModel {
-    /// Reduced coordinates: one multibody, joint angles are exact coordinates.
-    Multibody,
-    /// Maximal coordinates: 19 rigid bodies held together by 18 impulse joints.
-    /// Kept for comparison only: with these light links it cannot hold the
-    /// stance (docs/BENCHMARKS.md).
-    Impulse,
 }
 
 /// The paper's two gaits.
@@ -144,20 +130,28 @@ pub struct GaitConfig {
     pub turn: TurnGait,
 }
 
+const DEG: f64 = std::f64::consts::PI / 180.0;
+
+/// Default link lengths (`configs/robot.toml` explains the choice).
+pub const DEFAULT_LEG: LegLengths = LegLengths {
+    l1_m: 0.030,
+    l2_m: 0.070,
+    l3_m: 0.100,
+};
+
+/// Default joint limits: wide enough for both gaits, narrow enough that the
+/// foot never crosses the root axis (where the IK would flip branch).
+pub const DEFAULT_JOINT_LIMITS: JointLimits = JointLimits {
+    alpha_rad: [-75.0 * DEG, 75.0 * DEG],
+    beta_rad: [-20.0 * DEG, 80.0 * DEG],
+    gamma_rad: [-135.0 * DEG, -5.0 * DEG],
+};
+
 impl Default for RobotConfig {
     fn default() -> Self {
-        let deg = std::f64::consts::PI / 180.0;
         RobotConfig {
-            leg: LegLengths {
-                l1_m: 0.030,
-                l2_m: 0.070,
-                l3_m: 0.100,
-            },
-            joint_limits: JointLimits {
-                alpha_rad: [-75.0 * deg, 75.0 * deg],
-                beta_rad: [-60.0 * deg, 90.0 * deg],
-                gamma_rad: [-160.0 * deg, -5.0 * deg],
-            },
+            leg: DEFAULT_LEG,
+            joint_limits: DEFAULT_JOINT_LIMITS,
             mounts: default_mounts(),
             body: BodyConfig {
                 size_m: [0.32, 0.15, 0.05],
@@ -190,7 +184,6 @@ impl Default for RobotConfig {
                 substeps: 1,
                 gravity_m_s2: 9.81,
                 length_unit_m: 0.1,
-                joint_model: JointModel::Multibody,
             },
             gait: GaitConfig::default(),
         }
@@ -238,8 +231,37 @@ impl RobotConfig {
         self.validate_physics()?;
         self.gait.straight.validate("gait.straight")?;
         self.gait.turn.validate("gait.turn")?;
+        self.validate_limits_keep_foot_ahead()?;
         self.validate_stance_reachable()?;
         self.validate_gaits_reachable()
+    }
+
+    /// Every pose inside the limits must keep the foot off the root (alpha)
+    /// axis: L1 + L2 cos(beta) + L3 cos(beta + gamma) > 0, checked on a grid.
+    fn validate_limits_keep_foot_ahead(&self) -> Result<()> {
+        let [_, [b0, b1], [g0, g1]] = self.joint_limits.ranges();
+        let LegLengths { l1_m, l2_m, l3_m } = self.leg;
+        const N: usize = 64;
+        for i in 0..=N {
+            let beta = b0 + (b1 - b0) * i as f64 / N as f64;
+            for j in 0..=N {
+                let gamma = g0 + (g1 - g0) * j as f64 / N as f64;
+                let reach = l1_m + l2_m * beta.cos() + l3_m * (beta + gamma).cos();
+                if reach <= 0.0 {
+                    return Err(CoreError::config(
+                        "joint_limits.gamma_rad",
+                        format!(
+                            "with beta = {:.1} deg and gamma = {:.1} deg the foot crosses the \
+                             root axis (reach {:.1} mm); narrow beta_rad or gamma_rad",
+                            beta / DEG,
+                            gamma / DEG,
+                            reach * 1e3
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     fn validate_body(&self) -> Result<()> {

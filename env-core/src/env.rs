@@ -131,7 +131,7 @@ impl Env {
         let (world, terrain) =
             Terrain::build(&config.task.terrain, config.robot.contact.static_friction);
         let initial = schedule.initial_pose();
-        let template = Hexapod::new(&config.robot, world, terrain.height_at(0.0, 0.0), &initial);
+        let template = Hexapod::new(&config.robot, world, terrain.height_at(0.0, 0.0), &initial)?;
         let layout = config.obs_layout();
         let tracker = TaskTracker::new(&config.task, terrain.top_height_m());
         let mut env = Env {

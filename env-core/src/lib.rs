@@ -16,7 +16,7 @@
 //! ```no_run
 //! use env_core::{gait::GaitKind, RobotConfig, Walk};
 //! let config = RobotConfig::load("configs/robot.toml")?;
-//! let mut walk = Walk::on_flat_ground(&config, GaitKind::Straight);
+//! let mut walk = Walk::on_flat_ground(&config, GaitKind::Straight)?;
 //! walk.run_for(24.0);
 //! println!("{:?}", walk.summary().displacement_m);
 //! # Ok::<(), env_core::CoreError>(())

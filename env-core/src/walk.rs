@@ -2,6 +2,7 @@
 //! the `walk` example, the reproduction tests and the benches.
 
 use crate::config::RobotConfig;
+use crate::error::Result;
 use crate::gait::{GaitKind, GaitSchedule};
 use crate::robot::kinematics::wrap_angle;
 use crate::robot::model::{BodyState, Hexapod};
@@ -19,6 +20,8 @@ pub struct Walk {
     last_yaw_rad: f64,
     roll_range_rad: [f64; 2],
     pitch_range_rad: [f64; 2],
+    max_offset_m: f64,
+    max_lateral_m: f64,
 }
 
 /// What a walk achieved so far.
@@ -32,17 +35,21 @@ pub struct WalkSummary {
     pub roll_range_rad: [f64; 2],
     /// Smallest and largest pitch in rad after [`SETTLE_TIME_S`].
     pub pitch_range_rad: [f64; 2],
+    /// Largest horizontal distance of the body centre from its start, m.
+    pub max_offset_m: f64,
+    /// Largest sideways (world y) distance of the body centre from its start, m.
+    pub max_lateral_m: f64,
 }
 
 impl Walk {
-    /// The robot standing on flat ground in the gait's starting pose.
-    pub fn on_flat_ground(config: &RobotConfig, kind: GaitKind) -> Self {
+    /// The robot of `config` standing on flat ground in the gait's starting pose.
+    pub fn on_flat_ground(config: &RobotConfig, kind: GaitKind) -> Result<Self> {
         let world = terrain::flat_ground(config.contact.static_friction);
         let gait = GaitSchedule::single(kind, config);
         let initial = gait.initial_pose();
-        let hexapod = Hexapod::new(config, world, 0.0, &initial);
+        let hexapod = Hexapod::new(config, world, 0.0, &initial)?;
         let start = hexapod.body_state();
-        Walk {
+        Ok(Walk {
             hexapod,
             gait,
             start,
@@ -50,7 +57,9 @@ impl Walk {
             last_yaw_rad: start.rpy_rad[2],
             roll_range_rad: [f64::INFINITY, f64::NEG_INFINITY],
             pitch_range_rad: [f64::INFINITY, f64::NEG_INFINITY],
-        }
+            max_offset_m: 0.0,
+            max_lateral_m: 0.0,
+        })
     }
 
     /// One physics step with the gait's targets at the current time.
@@ -86,6 +95,8 @@ impl Walk {
             yaw_change_rad: self.yaw_change_rad,
             roll_range_rad: self.roll_range_rad,
             pitch_range_rad: self.pitch_range_rad,
+            max_offset_m: self.max_offset_m,
+            max_lateral_m: self.max_lateral_m,
         }
     }
 
@@ -94,6 +105,10 @@ impl Walk {
         let yaw = state.rpy_rad[2];
         self.yaw_change_rad += wrap_angle(yaw - self.last_yaw_rad);
         self.last_yaw_rad = yaw;
+        let dx = state.position_m[0] - self.start.position_m[0];
+        let dy = state.position_m[1] - self.start.position_m[1];
+        self.max_offset_m = self.max_offset_m.max(dx.hypot(dy));
+        self.max_lateral_m = self.max_lateral_m.max(dy.abs());
         if self.hexapod.time_s() > SETTLE_TIME_S {
             widen(&mut self.roll_range_rad, state.rpy_rad[0]);
             widen(&mut self.pitch_range_rad, state.rpy_rad[1]);

@@ -12,7 +12,7 @@ fn walk(kind: GaitKind) -> Walk {
         "/../configs/robot.toml"
     ))
     .expect("shipped config is valid");
-    Walk::on_flat_ground(&config, kind)
+    Walk::on_flat_ground(&config, kind).expect("a valid config")
 }
 
 fn max_abs(range: [f64; 2]) -> f64 {
@@ -29,6 +29,8 @@ fn straight_gait_walks_the_paper_distance_in_24_s() {
     eprintln!("straight 24 s: {s:?}");
     assert!((1080.0..=1320.0).contains(&dx), "forward {dx:.1} mm");
     assert!(dy.abs() < 60.0, "lateral drift {dy:.1} mm");
+    let widest = s.max_lateral_m * 1e3;
+    assert!(widest < 60.0, "lateral drift reached {widest:.1} mm");
     assert!(
         max_abs(s.roll_range_rad) < 4.0 * DEG,
         "roll {:?}",
@@ -50,9 +52,11 @@ fn turning_gait_turns_left_90_degrees_in_12_s() {
     eprintln!("turn 12 s: {s:?}");
     let yaw = s.yaw_change_rad / DEG;
     assert!((80.0..=100.0).contains(&yaw), "yaw {yaw:.1} deg");
-    let [dx, dy, _] = s.displacement_m;
-    let moved = dx.hypot(dy) * 1e3;
-    assert!(moved < 60.0, "body centre moved {moved:.1} mm");
+    let farthest = s.max_offset_m * 1e3;
+    assert!(
+        farthest < 60.0,
+        "body centre moved up to {farthest:.1} mm away"
+    );
 }
 
 /// The nominal stance holds still: no sag beyond 2 mm, no jitter.

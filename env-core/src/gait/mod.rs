@@ -93,11 +93,7 @@ mod tests {
 
     #[test]
     fn nominal_stance_is_the_ik_of_the_nominal_foot() {
-        let lengths = LegLengths {
-            l1_m: 0.030,
-            l2_m: 0.070,
-            l3_m: 0.100,
-        };
+        let lengths = crate::config::DEFAULT_LEG;
         let foot = [0.096, 0.0, -0.077];
         let stance = nominal_stance(&lengths, foot);
         let back = crate::robot::kinematics::forward_kinematics(&lengths, stance[3]);

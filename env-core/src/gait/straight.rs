@@ -166,15 +166,10 @@ mod tests {
     use super::*;
     use crate::error::CoreError;
     use crate::gait::nominal_stance;
-    use crate::robot::kinematics::JointLimits;
     use crate::robot::mount::default_mounts;
 
     const DEG: f64 = PI / 180.0;
-    const LENGTHS: LegLengths = LegLengths {
-        l1_m: 0.030,
-        l2_m: 0.070,
-        l3_m: 0.100,
-    };
+    const LENGTHS: LegLengths = crate::config::DEFAULT_LEG;
 
     fn gait() -> StraightGait {
         StraightGait::default()
@@ -352,11 +347,7 @@ mod tests {
     #[test]
     fn default_gait_stays_reachable_and_inside_default_limits() {
         let g = gait();
-        let limits = JointLimits {
-            alpha_rad: [-75.0 * DEG, 75.0 * DEG],
-            beta_rad: [-60.0 * DEG, 90.0 * DEG],
-            gamma_rad: [-160.0 * DEG, -5.0 * DEG],
-        };
+        let limits = crate::config::DEFAULT_JOINT_LIMITS;
         for t in phases(&g, 200) {
             let targets = g.joint_targets(t, &LENGTHS, &default_mounts());
             assert_eq!(targets.clamped, [false; NUM_LEGS], "t {t}");

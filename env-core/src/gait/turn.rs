@@ -115,11 +115,7 @@ mod tests {
     use crate::robot::kinematics::{forward_kinematics, LegLengths};
     use crate::robot::mount::default_mounts;
 
-    const LENGTHS: LegLengths = LegLengths {
-        l1_m: 0.030,
-        l2_m: 0.070,
-        l3_m: 0.100,
-    };
+    const LENGTHS: LegLengths = crate::config::DEFAULT_LEG;
     const FOOT: [f64; 3] = [0.096, 0.0, -0.077];
 
     /// `n` times evenly spread over one period.

@@ -174,7 +174,7 @@ pub struct JointLimits {
 
 impl JointLimits {
     /// The three ranges in joint order, with their field names.
-    fn ranges(&self) -> [(&'static str, [f64; 2]); 3] {
+    fn named_ranges(&self) -> [(&'static str, [f64; 2]); 3] {
         [
             ("alpha_rad", self.alpha_rad),
             ("beta_rad", self.beta_rad),
@@ -182,11 +182,16 @@ impl JointLimits {
         ]
     }
 
+    /// The three ranges `[alpha, beta, gamma]`, each `[min, max]` in rad.
+    pub fn ranges(&self) -> [[f64; 2]; 3] {
+        [self.alpha_rad, self.beta_rad, self.gamma_rad]
+    }
+
     /// `q` with each angle clamped into its range, and whether any angle moved.
     ///
     /// A NaN angle becomes the range's lower bound (and counts as clamped).
     pub fn clamp(&self, q: JointAngles) -> (JointAngles, bool) {
-        let ranges = self.ranges();
+        let ranges = self.named_ranges();
         let mut clamped = false;
         let mut out = q;
         for (angle, (_, [min, max])) in out.iter_mut().zip(ranges) {
@@ -207,13 +212,13 @@ impl JointLimits {
         self.ranges()
             .iter()
             .zip(q)
-            .all(|((_, [min, max]), angle)| (*min..=*max).contains(&angle))
+            .all(|([min, max], angle)| (*min..=*max).contains(&angle))
     }
 
     /// Checks that each range is finite, inside [-pi, pi] and has min <= max.
     pub fn validate(&self, prefix: &str) -> Result<()> {
         use std::f64::consts::PI;
-        for (name, [min, max]) in self.ranges() {
+        for (name, [min, max]) in self.named_ranges() {
             let field = field_name(prefix, name);
             for bound in [min, max] {
                 if !(-PI..=PI).contains(&bound) {
@@ -236,16 +241,8 @@ mod tests {
     use super::*;
 
     const DEG: f64 = std::f64::consts::PI / 180.0;
-    const LENGTHS: LegLengths = LegLengths {
-        l1_m: 0.030,
-        l2_m: 0.070,
-        l3_m: 0.100,
-    };
-    const LIMITS: JointLimits = JointLimits {
-        alpha_rad: [-75.0 * DEG, 75.0 * DEG],
-        beta_rad: [-60.0 * DEG, 90.0 * DEG],
-        gamma_rad: [-160.0 * DEG, -5.0 * DEG],
-    };
+    const LENGTHS: LegLengths = crate::config::DEFAULT_LEG;
+    const LIMITS: JointLimits = crate::config::DEFAULT_JOINT_LIMITS;
 
     /// `n + 1` evenly spaced values from `a` to `b`.
     fn grid(a: f64, b: f64, n: usize) -> impl Iterator<Item = f64> + Clone {
@@ -281,7 +278,7 @@ mod tests {
                     let d = rho.hypot(z_hip);
                     let inside =
                         d > LENGTHS.min_reach_m() + 1e-4 && d < LENGTHS.max_reach_m() - 1e-4;
-                    if rho <= 0.0 || !inside {
+                    if !inside {
                         continue;
                     }
                     let ik = inverse_kinematics(&LENGTHS, p);
@@ -301,16 +298,10 @@ mod tests {
         for alpha in grid(LIMITS.alpha_rad[0], LIMITS.alpha_rad[1], 10) {
             for beta in grid(LIMITS.beta_rad[0], LIMITS.beta_rad[1], 30) {
                 for gamma in grid(LIMITS.gamma_rad[0], LIMITS.gamma_rad[1], 30) {
+                    // No skip: the limits keep the foot off the alpha axis
+                    // (RobotConfig::validate checks it), where atan2 would pick
+                    // the other, equivalent solution.
                     let q = [alpha, beta, gamma];
-                    let reach = LENGTHS.l1_m
-                        + LENGTHS.l2_m * beta.cos()
-                        + LENGTHS.l3_m * (beta + gamma).cos();
-                    // With the foot behind the alpha axis (reach < 0), atan2(y, x)
-                    // picks alpha + pi and the IK returns the other, equivalent
-                    // solution; near reach = 0 alpha is ill-conditioned.
-                    if reach <= 1e-3 {
-                        continue;
-                    }
                     let ik = inverse_kinematics(&LENGTHS, forward_kinematics(&LENGTHS, q));
                     assert!(!ik.clamped, "{q:?} flagged clamped");
                     for (got, want) in ik.angles.iter().zip(q) {
@@ -320,7 +311,7 @@ mod tests {
                 }
             }
         }
-        assert!(checked > 5000, "grid too sparse: {checked}");
+        assert_eq!(checked, 11 * 31 * 31);
     }
 
     /// Targets beyond the annulus land on its boundary, in the target's direction.
@@ -444,7 +435,7 @@ mod tests {
         assert_eq!(LIMITS.clamp(inside), (inside, false));
         let (clamped, moved) = LIMITS.clamp([2.0, -2.0, 0.0]);
         assert!(moved);
-        assert_eq!(clamped, [75.0 * DEG, -60.0 * DEG, -5.0 * DEG]);
+        assert_eq!(clamped, [75.0 * DEG, -20.0 * DEG, -5.0 * DEG]);
         assert!(LIMITS.contains(clamped));
         assert!(!LIMITS.contains([0.0, 0.0, f64::NAN]));
         let (from_nan, moved) = LIMITS.clamp([f64::NAN, 0.0, -1.0]);

@@ -1,13 +1,17 @@
-//! The hexapod in rapier3d: a free body, 18 revolute servos, six spherical feet.
+//! The hexapod in rapier3d: one multibody of a free body, 18 revolute servos
+//! and six spherical feet.
 //!
-//! Links are built with every leg straight out (all angles zero, the paper's
-//! zero), so each joint's own angle *is* the paper's alpha, beta or gamma; the
-//! starting pose is applied afterwards. Two joint models are available
-//! ([`JointModel`]); docs/BENCHMARKS.md compares them.
+//! Reduced coordinates: the robot is a tree, its joint angles are exact
+//! coordinates, and 18 impulse joints on links this light could not hold the
+//! stance (docs/BENCHMARKS.md has both). Links are built with every leg
+//! straight out (all angles zero, the paper's zero), so each joint coordinate
+//! *is* the paper's alpha, beta or gamma; the starting pose is then applied as
+//! a displacement of those coordinates.
 
 use rapier3d::prelude::*;
 
-use crate::config::{JointModel, RobotConfig};
+use crate::config::RobotConfig;
+use crate::error::Result;
 use crate::robot::kinematics::forward_kinematics;
 use crate::robot::mount::NUM_LEGS;
 use crate::terrain::{ROBOT_GROUP, TERRAIN_GROUP};
@@ -18,6 +22,8 @@ pub type LegAngles = [[f64; 3]; NUM_LEGS];
 const NUM_JOINTS: usize = 3 * NUM_LEGS;
 /// Index of a revolute joint's free axis in rapier's 6-dof spatial layout.
 const ANGULAR_X: usize = 3;
+/// Degrees of freedom of the multibody's free root (the body).
+const ROOT_DOFS: usize = 6;
 
 /// One simulated hexapod in its own rapier world.
 pub struct Hexapod {
@@ -26,21 +32,88 @@ pub struct Hexapod {
     friction: SlipFriction,
     body: RigidBodyHandle,
     body_collider: ColliderHandle,
+    /// Any joint of the multibody: the handle to reach it.
+    multibody: MultibodyJointHandle,
     /// Every joint, leg-major: index `3 * leg + j`, j = alpha, beta, gamma.
-    joints: [Servo; NUM_JOINTS],
+    joints: [ServoJoint; NUM_JOINTS],
     feet: [ColliderHandle; NUM_LEGS],
     /// The servo's internal set-point, slewed toward the command at the servo's speed.
     setpoints: [f64; NUM_JOINTS],
-    limits: [[f64; 2]; 3],
     gains: ServoGains,
     /// Torque each servo applied in the last step, N m.
     torques: [f64; NUM_JOINTS],
-    time_s: f64,
+    steps: u64,
+}
+
+/// Where a joint lives in the multibody.
+#[derive(Clone, Copy, Debug)]
+struct ServoJoint {
+    link: usize,
+    dof: usize,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct ServoGains {
+    stiffness: f64,
+    damping: f64,
+    max_torque: f64,
+    max_step_rad: f64,
+}
+
+/// Body pose and velocity in the world frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BodyState {
+    /// Position of the torso's centre (its centre of mass) in m.
+    pub position_m: [f64; 3],
+    /// Roll, pitch, yaw in rad (yaw about world z, then pitch, then roll).
+    pub rpy_rad: [f64; 3],
+    /// Linear velocity in m/s, world frame.
+    pub linvel_m_s: [f64; 3],
+    /// Angular velocity in rad/s, world frame.
+    pub angvel_rad_s: [f64; 3],
+    /// Orientation as a unit quaternion `[x, y, z, w]`.
+    pub rotation_xyzw: [f64; 4],
+}
+
+impl BodyState {
+    /// `v` (world frame) expressed in the body frame.
+    pub fn world_to_body(&self, v: [f64; 3]) -> [f64; 3] {
+        let [x, y, z, w] = self.rotation_xyzw;
+        // Rotate by the conjugate quaternion: v' = v + w t + r x t, t = 2 r x v, r = -(x, y, z).
+        let r = [-x, -y, -z];
+        let t = cross(r, v).map(|c| 2.0 * c);
+        let rt = cross(r, t);
+        [0, 1, 2].map(|i| v[i] + w * t[i] + rt[i])
+    }
+
+    /// Angle in rad between the body's up axis and world up.
+    pub fn tilt_rad(&self) -> f64 {
+        let up = self.world_to_body([0.0, 0.0, 1.0]);
+        up[2].clamp(-1.0, 1.0).acos()
+    }
+
+    /// Whether every number is finite.
+    pub fn is_finite(&self) -> bool {
+        let vectors = [self.position_m, self.linvel_m_s, self.angvel_rad_s];
+        vectors
+            .iter()
+            .flatten()
+            .chain(&self.rotation_xyzw)
+            .all(|v| v.is_finite())
+    }
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
 }
 
 impl Clone for Hexapod {
     /// A copy in a fresh world: every set is cloned, the pipelines (caches
-    /// only) are new. Used to reset from a prepared template.
+    /// only) are new. Resetting from a prepared template is such a copy.
     fn clone(&self) -> Self {
         let w = &self.world;
         let world = PhysicsWorld {
@@ -64,115 +137,54 @@ impl Clone for Hexapod {
             friction: self.friction.clone(),
             body: self.body,
             body_collider: self.body_collider,
+            multibody: self.multibody,
             joints: self.joints,
             feet: self.feet,
             setpoints: self.setpoints,
-            limits: self.limits,
             gains: self.gains,
             torques: self.torques,
-            time_s: self.time_s,
+            steps: self.steps,
         }
     }
 }
 
-/// One joint: its handle in the set of its joint model, the two bodies it
-/// links and its axis in the parent's frame (the same in the child's frame at
-/// the zero pose, where every link has the body's orientation).
-#[derive(Clone, Copy)]
-struct Servo {
-    multibody: Option<MultibodyJointHandle>,
-    impulse: Option<ImpulseJointHandle>,
-    parent: RigidBodyHandle,
-    child: RigidBodyHandle,
-    axis: Vector,
-}
-
-#[derive(Clone, Copy)]
-struct ServoGains {
-    stiffness: Real,
-    damping: Real,
-    max_torque: f64,
-    max_step_rad: f64,
-}
-
-/// Body pose and velocity in the world frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct BodyState {
-    /// Centre of mass position in m.
-    pub position_m: [f64; 3],
-    /// Roll, pitch, yaw in rad (yaw about world z, then pitch, then roll).
-    pub rpy_rad: [f64; 3],
-    /// Linear velocity in m/s, world frame.
-    pub linvel_m_s: [f64; 3],
-    /// Angular velocity in rad/s, world frame.
-    pub angvel_rad_s: [f64; 3],
-    /// Orientation as a unit quaternion `[x, y, z, w]`.
-    pub rotation_xyzw: [f64; 4],
-}
-
-impl BodyState {
-    /// `v` (world frame) expressed in the body frame.
-    pub fn world_to_body(&self, v: [f64; 3]) -> [f64; 3] {
-        let [x, y, z, w] = self.rotation_xyzw;
-        // Rotate by the conjugate quaternion: v' = v + 2 r x (r x v + w v), r = -(x, y, z).
-        let r = [-x, -y, -z];
-        let t = cross(r, v).map(|c| 2.0 * c);
-        let rt = cross(r, t);
-        [0, 1, 2].map(|i| v[i] + w * t[i] + rt[i])
-    }
-
-    /// Angle in rad between the body's up axis and world up.
-    pub fn tilt_rad(&self) -> f64 {
-        let up = self.world_to_body([0.0, 0.0, 1.0]);
-        up[2].clamp(-1.0, 1.0).acos()
-    }
-
-    /// Whether every number is finite.
-    pub fn is_finite(&self) -> bool {
-        let all = [self.position_m, self.linvel_m_s, self.angvel_rad_s];
-        all.iter()
-            .flatten()
-            .chain(&self.rotation_xyzw)
-            .all(|v| v.is_finite())
-    }
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
 impl Hexapod {
-    /// Builds the robot with its legs at `initial`, facing +x, its lowest foot
-    /// resting on ground at height `ground_z_m` of the terrain already in `world`.
+    /// Builds the robot of `config` (validated here) with its legs at
+    /// `initial`, facing +x, its lowest foot resting on ground at height
+    /// `ground_z_m` of the terrain already in `world`.
     pub fn new(
         config: &RobotConfig,
         mut world: PhysicsWorld,
         ground_z_m: f64,
         initial: &LegAngles,
-    ) -> Self {
+    ) -> Result<Self> {
+        config.validate()?;
         configure_integration(&mut world, config);
-        let model = config.physics.joint_model;
         let body_z = ground_z_m + standing_height(config, initial);
         let (body, body_collider) = insert_body(&mut world, config, body_z);
-        let mut joints = Vec::with_capacity(NUM_JOINTS);
+        let mut handles = Vec::with_capacity(NUM_JOINTS);
         let mut feet = Vec::with_capacity(NUM_LEGS);
         for leg in 0..NUM_LEGS {
-            let (servos, foot) = insert_leg(&mut world, config, model, body, leg);
-            joints.extend(servos);
+            let (leg_joints, foot) = insert_leg(&mut world, config, body, leg);
+            handles.extend(leg_joints);
             feet.push(foot);
         }
+        let joints: Vec<ServoJoint> = handles
+            .iter()
+            .map(|&handle| {
+                let (multibody, link) = world.multibody_joints.get(handle).expect("just inserted");
+                let dof = multibody.link(link).expect("just inserted").assembly_id();
+                ServoJoint { link, dof }
+            })
+            .collect();
         let servo = &config.servo;
-        let limits = &config.joint_limits;
         let mut hexapod = Hexapod {
             config: config.clone(),
             world,
             friction: SlipFriction::new(config),
             body,
             body_collider,
+            multibody: handles[0],
             joints: joints
                 .try_into()
                 .unwrap_or_else(|_| unreachable!("3 joints per leg")),
@@ -180,19 +192,18 @@ impl Hexapod {
                 .try_into()
                 .unwrap_or_else(|_| unreachable!("one foot per leg")),
             setpoints: [0.0; NUM_JOINTS],
-            limits: [limits.alpha_rad, limits.beta_rad, limits.gamma_rad],
             gains: ServoGains {
-                stiffness: servo.stiffness_nm_per_rad as Real,
-                damping: servo.damping_nms_per_rad as Real,
+                stiffness: servo.stiffness_nm_per_rad,
+                damping: servo.damping_nms_per_rad,
                 max_torque: servo.torque_limit_nm,
                 max_step_rad: servo.speed_limit_rad_s * config.physics.dt_s,
             },
             torques: [0.0; NUM_JOINTS],
-            time_s: 0.0,
+            steps: 0,
         };
-        hexapod.set_armature_and_damping(servo.armature_kgm2 as Real);
+        hexapod.set_dof_inertia_and_damping();
         hexapod.pose_legs(initial);
-        hexapod
+        Ok(hexapod)
     }
 
     /// Puts the robot back at rest: body at (0, 0) facing `yaw_rad`, its
@@ -203,28 +214,11 @@ impl Hexapod {
             Vector::new(0.0, 0.0, z as Real),
             Rotation::from_rotation_z(yaw_rad as Real),
         );
-        let handles: Vec<RigidBodyHandle> = self.world.bodies.iter().map(|(h, _)| h).collect();
-        for handle in handles {
-            let rb = &mut self.world.bodies[handle];
-            if rb.is_dynamic() {
-                rb.set_linvel(Vector::ZERO, true);
-                rb.set_angvel(Vector::ZERO, true);
-            }
-        }
         self.world.bodies[self.body].set_position(pose, true);
-        for servo in &self.joints {
-            if let Some(handle) = servo.multibody {
-                let (multibody, _) = self
-                    .world
-                    .multibody_joints
-                    .get_mut(handle)
-                    .expect("joint exists");
-                multibody.generalized_velocity_mut().fill(0.0);
-            }
-        }
+        self.multibody_mut().generalized_velocity_mut().fill(0.0);
         self.pose_legs(angles);
         self.torques = [0.0; NUM_JOINTS];
-        self.time_s = 0.0;
+        self.steps = 0;
     }
 
     /// Scales both friction coefficients of the feet (domain randomisation).
@@ -244,35 +238,113 @@ impl Hexapod {
     /// Scales servo stiffness and torque limit (motor strength randomisation).
     pub fn set_motor_strength_scale(&mut self, scale: f64) {
         let servo = &self.config.servo;
-        self.gains.stiffness = (servo.stiffness_nm_per_rad * scale) as Real;
+        self.gains.stiffness = servo.stiffness_nm_per_rad * scale;
         self.gains.max_torque = servo.torque_limit_nm * scale;
-        for servo in &self.joints {
-            if let Some(handle) = servo.impulse {
-                let joint = self
-                    .world
-                    .impulse_joints
-                    .get_mut(handle, false)
-                    .expect("joint exists");
-                joint
-                    .data
-                    .set_motor_max_force(JointAxis::AngX, self.gains.max_torque as Real);
+        self.set_dof_inertia_and_damping();
+    }
+
+    /// Simulated time in s since construction or the last [`Self::set_pose`].
+    pub fn time_s(&self) -> f64 {
+        self.steps as f64 * self.config.physics.dt_s
+    }
+
+    /// Physics step in s.
+    pub fn dt_s(&self) -> f64 {
+        self.config.physics.dt_s
+    }
+
+    /// Advances one physics step with the servos commanded to `command`.
+    ///
+    /// Each command is clamped to its joint limits (a non-finite one to a
+    /// limit); each set-point then slews toward it at the servo's speed.
+    /// Returns how many of the 18 commands were clamped.
+    pub fn step(&mut self, command: &LegAngles) -> usize {
+        let mut clamped = 0;
+        let max_step = self.gains.max_step_rad;
+        for (leg, leg_command) in command.iter().enumerate() {
+            let (wanted, was_clamped) = self.config.joint_limits.clamp(*leg_command);
+            clamped += usize::from(was_clamped);
+            for (j, &q) in wanted.iter().enumerate() {
+                let i = 3 * leg + j;
+                self.setpoints[i] += (q - self.setpoints[i]).clamp(-max_step, max_step);
             }
         }
+        self.aim_servos();
+        self.world.step_with_events(&self.friction, &());
+        self.steps += 1;
+        clamped
+    }
+
+    /// Body pose and velocities.
+    pub fn body_state(&self) -> BodyState {
+        let rb = &self.world.bodies[self.body];
+        let rotation = rb.rotation();
+        let (yaw, pitch, roll) = rotation.to_euler(glamx::EulerRot::ZYX);
+        BodyState {
+            position_m: to_array(rb.translation()),
+            rpy_rad: [roll as f64, pitch as f64, yaw as f64],
+            linvel_m_s: to_array(rb.linvel()),
+            angvel_rad_s: to_array(rb.angvel()),
+            rotation_xyzw: [rotation.x, rotation.y, rotation.z, rotation.w].map(|c| c as f64),
+        }
+    }
+
+    /// Measured joint angles in rad.
+    pub fn joint_angles(&self) -> LegAngles {
+        let multibody = self.multibody();
+        self.per_joint(|joint| {
+            let link = multibody.link(joint.link).expect("link exists");
+            link.joint().coords()[ANGULAR_X] as f64
+        })
+    }
+
+    /// Measured joint velocities in rad/s.
+    pub fn joint_velocities(&self) -> LegAngles {
+        let velocities = self.multibody().generalized_velocity();
+        self.per_joint(|joint| velocities[joint.dof] as f64)
+    }
+
+    /// Torque each servo applied during the last step, N m.
+    pub fn joint_torques_nm(&self) -> LegAngles {
+        self.per_joint_index(|i| self.torques[i])
     }
 
     /// Mechanical power of the servos, sum |torque * joint speed|, W.
     pub fn mechanical_power_w(&self) -> f64 {
         let speeds = self.joint_velocities();
+        let speeds = speeds.iter().flatten();
         self.torques
             .iter()
-            .zip(speeds.iter().flatten())
+            .zip(speeds)
             .map(|(t, w)| (t * w).abs())
             .sum()
     }
 
-    /// Torque each servo applied during the last step, N m, `[alpha, beta, gamma]` per leg.
-    pub fn joint_torques_nm(&self) -> LegAngles {
-        std::array::from_fn(|leg| std::array::from_fn(|j| self.torques[3 * leg + j]))
+    /// Normal force of the terrain on each foot in N (zero in the air).
+    pub fn foot_forces_n(&self) -> [f64; NUM_LEGS] {
+        let inv_dt = 1.0 / self.dt_s();
+        self.feet.map(|foot| {
+            let impulse: Real = self
+                .world
+                .narrow_phase
+                .contact_pairs_with(foot)
+                .map(|pair| pair.total_impulse_magnitude())
+                .sum();
+            impulse as f64 * inv_dt
+        })
+    }
+
+    /// Centres of the six feet in the world frame, m (from the tibias' poses,
+    /// so current even before the first step has moved the colliders).
+    pub fn foot_positions_m(&self) -> [[f64; 3]; NUM_LEGS] {
+        self.feet.map(|foot| {
+            let collider = &self.world.colliders[foot];
+            let tibia = collider.parent().expect("a foot is attached to its tibia");
+            let local = collider
+                .position_wrt_parent()
+                .map_or(Vector::ZERO, |p| p.translation);
+            to_array(*self.world.bodies[tibia].position() * local)
+        })
     }
 
     /// Whether the body box touches the terrain.
@@ -297,68 +369,6 @@ impl Hexapod {
         self.world.bodies[self.body].set_linvel(Vector::new(nan, nan, nan), true);
     }
 
-    /// Simulated time in s since construction.
-    pub fn time_s(&self) -> f64 {
-        self.time_s
-    }
-
-    /// Physics step in s.
-    pub fn dt_s(&self) -> f64 {
-        self.world.integration_parameters.dt as f64
-    }
-
-    /// Advances one physics step with the servos commanded to `command`
-    /// (clamped to the joint limits; each set-point slews at the servo's speed).
-    pub fn step(&mut self, command: &LegAngles) {
-        for i in 0..NUM_JOINTS {
-            let [lo, hi] = self.limits[i % 3];
-            let wanted = command[i / 3][i % 3].clamp(lo, hi);
-            let max_step = self.gains.max_step_rad;
-            self.setpoints[i] += (wanted - self.setpoints[i]).clamp(-max_step, max_step);
-            self.aim_servo(i);
-        }
-        self.world.step_with_events(&self.friction, &());
-        self.time_s += self.dt_s();
-    }
-
-    /// Body pose and velocities.
-    pub fn body_state(&self) -> BodyState {
-        let rb = &self.world.bodies[self.body];
-        let rotation = rb.rotation();
-        let (yaw, pitch, roll) = rotation.to_euler(glamx::EulerRot::ZYX);
-        BodyState {
-            position_m: to_array(rb.translation()),
-            rpy_rad: [roll as f64, pitch as f64, yaw as f64],
-            linvel_m_s: to_array(rb.linvel()),
-            angvel_rad_s: to_array(rb.angvel()),
-            rotation_xyzw: [rotation.x, rotation.y, rotation.z, rotation.w].map(|c| c as f64),
-        }
-    }
-
-    /// Measured joint angles in rad.
-    pub fn joint_angles(&self) -> LegAngles {
-        self.per_joint(|servo| self.joint_angle(servo))
-    }
-
-    /// Measured joint velocities in rad/s.
-    pub fn joint_velocities(&self) -> LegAngles {
-        self.per_joint(|servo| self.joint_velocity(servo))
-    }
-
-    /// Normal force of the terrain on each foot in N (zero in the air).
-    pub fn foot_forces_n(&self) -> [f64; NUM_LEGS] {
-        let inv_dt = 1.0 / self.dt_s();
-        self.feet.map(|foot| {
-            let impulse: Real = self
-                .world
-                .narrow_phase
-                .contact_pairs_with(foot)
-                .map(|pair| pair.total_impulse_magnitude())
-                .sum();
-            impulse as f64 * inv_dt
-        })
-    }
-
     /// The rapier world, for terrain queries and tests.
     pub fn world(&self) -> &PhysicsWorld {
         &self.world
@@ -370,157 +380,98 @@ impl Hexapod {
         &mut self.world
     }
 
-    fn per_joint(&self, read: impl Fn(&Servo) -> f64) -> LegAngles {
-        let mut out = [[0.0; 3]; NUM_LEGS];
-        for (i, servo) in self.joints.iter().enumerate() {
-            out[i / 3][i % 3] = read(servo);
-        }
-        out
+    fn multibody(&self) -> &Multibody {
+        self.world
+            .multibody_joints
+            .get(self.multibody)
+            .expect("robot multibody")
+            .0
     }
 
-    fn joint_angle(&self, servo: &Servo) -> f64 {
-        if let Some(handle) = servo.multibody {
-            let (multibody, link) = self
-                .world
-                .multibody_joints
-                .get(handle)
-                .expect("joint exists");
-            return multibody.link(link).expect("link exists").joint().coords()[ANGULAR_X] as f64;
-        }
-        // Both links had the body's orientation at the zero pose, so their
-        // relative rotation is a pure rotation about the joint axis.
-        let bodies = &self.world.bodies;
-        let relative = bodies[servo.parent].rotation().inverse() * bodies[servo.child].rotation();
-        let sin_half = Vector::new(relative.x, relative.y, relative.z).dot(servo.axis);
-        2.0 * (sin_half as f64).atan2(relative.w as f64)
+    fn multibody_mut(&mut self) -> &mut Multibody {
+        self.world
+            .multibody_joints
+            .get_mut(self.multibody)
+            .expect("robot multibody")
+            .0
     }
 
-    fn joint_velocity(&self, servo: &Servo) -> f64 {
-        if let Some(handle) = servo.multibody {
-            let (multibody, link) = self
-                .world
-                .multibody_joints
-                .get(handle)
-                .expect("joint exists");
-            return multibody.joint_velocity(multibody.link(link).expect("link exists"))[0] as f64;
-        }
-        let parent = &self.world.bodies[servo.parent];
-        let child = &self.world.bodies[servo.child];
-        let axis_world = parent.rotation() * servo.axis;
-        ((child.angvel() - parent.angvel()).dot(axis_world)) as f64
+    fn per_joint(&self, read: impl Fn(&ServoJoint) -> f64) -> LegAngles {
+        self.per_joint_index(|i| read(&self.joints[i]))
     }
 
-    fn aim_servo(&mut self, i: usize) {
-        let servo = self.joints[i];
-        let target = self.setpoints[i];
+    fn per_joint_index(&self, read: impl Fn(usize) -> f64) -> LegAngles {
+        std::array::from_fn(|leg| std::array::from_fn(|j| read(3 * leg + j)))
+    }
+
+    /// Aims every servo at its set-point.
+    ///
+    /// A servo is rapier's implicit joint spring (stiffness k) plus the dof's
+    /// implicit damping: stable with stiff gains on light links, and no
+    /// constraint to solve. Saturation: the spring's rest point is moved so
+    /// that the torque at the current state is the clamped PD torque
+    /// `clamp(k (target - q) - d q', +/- limit)`.
+    fn aim_servos(&mut self) {
         let ServoGains {
-            stiffness,
-            damping,
+            stiffness: k,
+            damping: d,
             max_torque,
             ..
         } = self.gains;
-        let (angle, velocity) = (self.joint_angle(&servo), self.joint_velocity(&servo));
-        let (k, d) = (stiffness as f64, damping as f64);
-        let torque = (k * (target - angle) - d * velocity).clamp(-max_torque, max_torque);
-        self.torques[i] = torque;
-        if let Some(handle) = servo.impulse {
-            let joint = self
-                .world
-                .impulse_joints
-                .get_mut(handle, false)
-                .expect("joint exists");
-            joint
-                .data
-                .set_motor_position(JointAxis::AngX, target as Real, stiffness, damping);
-            return;
+        let angles = self.joint_angles();
+        let speeds = self.joint_velocities();
+        let joints = self.joints;
+        let setpoints = self.setpoints;
+        let mut torques = [0.0; NUM_JOINTS];
+        let multibody = self.multibody_mut();
+        for (i, joint) in joints.iter().enumerate() {
+            let (q, w) = (angles[i / 3][i % 3], speeds[i / 3][i % 3]);
+            let torque = (k * (setpoints[i] - q) - d * w).clamp(-max_torque, max_torque);
+            torques[i] = torque;
+            let rest = q + (torque + d * w) / k;
+            let link = multibody.link_mut(joint.link).expect("link exists");
+            link.joint.set_spring(ANGULAR_X, k as Real, rest as Real);
         }
-        // A multibody servo is an implicit joint spring plus the dof's implicit
-        // damping (stable with stiff gains on light links, and no constraint
-        // to solve). Saturation: move the spring's rest point so that the
-        // torque at the current state is the clamped PD torque.
-        let rest = angle + (torque + d * velocity) / k;
-        let handle = servo.multibody.expect("a servo is multibody or impulse");
-        let (multibody, link) = self
-            .world
-            .multibody_joints
-            .get_mut(handle)
-            .expect("joint exists");
-        let joint = &mut multibody.link_mut(link).expect("link exists").joint;
-        joint.set_spring(ANGULAR_X, stiffness, rest as Real);
+        self.torques = torques;
     }
 
-    /// Rotor inertia and servo damping on every multibody dof (impulse joints
-    /// have neither: one reason the multibody is steadier).
-    fn set_armature_and_damping(&mut self, armature: Real) {
-        let damping = self.gains.damping;
-        for servo in &self.joints {
-            if let Some(handle) = servo.multibody {
-                let (multibody, link) = self
-                    .world
-                    .multibody_joints
-                    .get_mut(handle)
-                    .expect("joint exists");
-                let dof = multibody.link(link).expect("link exists").assembly_id();
-                multibody.armature_mut()[dof] = armature;
-                multibody.damping_mut()[dof] = damping;
-            }
+    /// Rotor inertia (armature) and servo damping on every joint dof; no
+    /// damping on the body's free dofs (rapier's default would drag the body).
+    ///
+    /// The implicit spring already damps by k dt (backward Euler), so the dof
+    /// gets `max(d - k dt, 0)` and the total is the configured d.
+    fn set_dof_inertia_and_damping(&mut self) {
+        let armature = self.config.servo.armature_kgm2 as Real;
+        let implicit = self.gains.stiffness * self.config.physics.dt_s;
+        let damping = (self.gains.damping - implicit).max(0.0) as Real;
+        let joints = self.joints;
+        let multibody = self.multibody_mut();
+        multibody.damping_mut().rows_mut(0, ROOT_DOFS).fill(0.0);
+        for joint in joints {
+            multibody.armature_mut()[joint.dof] = armature;
+            multibody.damping_mut()[joint.dof] = damping;
         }
     }
 
-    /// Moves every leg to `angles` and holds the servos' set-points there
-    /// (the first [`Self::step`] aims the servos).
+    /// Moves every leg to `angles` (coordinates, not motors) and holds the
+    /// servos' set-points there; the body keeps its pose.
     fn pose_legs(&mut self, angles: &LegAngles) {
         self.setpoints = std::array::from_fn(|i| angles[i / 3][i % 3]);
-        self.place_links(angles);
-        self.set_multibody_coordinates(angles);
-    }
-
-    /// Places each link's rigid body where forward kinematics puts it for `angles`.
-    fn place_links(&mut self, angles: &LegAngles) {
-        let leg_lengths = &self.config.leg;
-        let lengths = [leg_lengths.l1_m, leg_lengths.l2_m, leg_lengths.l3_m];
-        let body_pose = *self.world.bodies[self.body].position();
-        for (leg, mount) in self.config.mounts.iter().enumerate() {
-            let u = to_vector(mount.leg_axes(leg)[0]);
-            let mut rotation = body_pose.rotation;
-            let mut origin = body_pose * to_vector(mount.position_m);
-            for j in 0..3 {
-                let servo = self.joints[3 * leg + j];
-                rotation *= Rotation::from_axis_angle(servo.axis, angles[leg][j] as Real);
-                let pose = Pose::from_parts(origin, rotation);
-                self.world.bodies[servo.child].set_position(pose, true);
-                origin += rotation * (u * lengths[j] as Real);
-            }
+        let joints = self.joints;
+        let multibody = self
+            .world
+            .multibody_joints
+            .get_mut(self.multibody)
+            .expect("robot")
+            .0;
+        for (i, joint) in joints.iter().enumerate() {
+            let link = multibody.link_mut(joint.link).expect("link exists");
+            let current = link.joint.coords()[ANGULAR_X];
+            link.joint
+                .apply_displacement(&[angles[i / 3][i % 3] as Real - current]);
         }
-    }
-
-    /// Sets the multibody coordinates (zero at the straight pose) to `angles`;
-    /// the multibody roots keep the poses [`Self::place_links`] gave them.
-    fn set_multibody_coordinates(&mut self, angles: &LegAngles) {
-        for (i, servo) in self.joints.iter().enumerate() {
-            let Some(handle) = servo.multibody else {
-                continue;
-            };
-            let (multibody, link) = self
-                .world
-                .multibody_joints
-                .get_mut(handle)
-                .expect("joint exists");
-            let joint = &mut multibody.link_mut(link).expect("link exists").joint;
-            joint.apply_displacement(&[angles[i / 3][i % 3] as Real]);
-        }
-        for servo in self.joints.iter().skip(2).step_by(3) {
-            let Some(handle) = servo.multibody else {
-                continue;
-            };
-            let (multibody, _) = self
-                .world
-                .multibody_joints
-                .get_mut(handle)
-                .expect("joint exists");
-            multibody.forward_kinematics(&self.world.bodies, true);
-            multibody.update_rigid_bodies(&mut self.world.bodies, true);
-        }
+        multibody.forward_kinematics(&self.world.bodies, true);
+        multibody.update_rigid_bodies(&mut self.world.bodies, true);
     }
 }
 
@@ -532,6 +483,8 @@ fn configure_integration(world: &mut PhysicsWorld, config: &RobotConfig) {
     params.dt = physics.dt_s as Real;
     params.num_solver_iterations = physics.substeps;
     params.length_unit = physics.length_unit_m as Real;
+    // Feet touch fixed terrain only, so the "static" softness is the one used;
+    // both get the configured values.
     let softness = SpringCoefficients::new(
         contact.natural_frequency_hz as Real,
         contact.damping_ratio as Real,
@@ -577,10 +530,9 @@ fn insert_body(
 fn insert_leg(
     world: &mut PhysicsWorld,
     config: &RobotConfig,
-    model: JointModel,
     body: RigidBodyHandle,
     leg: usize,
-) -> ([Servo; 3], ColliderHandle) {
+) -> ([MultibodyJointHandle; 3], ColliderHandle) {
     let mount = &config.mounts[leg];
     let u = to_vector(mount.leg_axes(leg)[0]);
     // Positive beta and gamma raise the outer link: they rotate u toward +z.
@@ -596,11 +548,12 @@ fn insert_leg(
         config.links.femur_mass_kg,
         config.links.tibia_mass_kg,
     ];
+    let ranges = config.joint_limits.ranges();
 
     let mut parent = body;
     let mut anchor_in_parent = to_vector(mount.position_m);
     let mut origin = world.bodies[body].translation() + anchor_in_parent;
-    let mut servos = Vec::with_capacity(3);
+    let mut handles = Vec::with_capacity(3);
     let mut tip = Vector::ZERO;
     for j in 0..3 {
         tip = u * lengths[j] as Real;
@@ -609,77 +562,23 @@ fn insert_leg(
             .can_sleep(false)
             .additional_mass_properties(capsule_mass(masses[j], tip, config.links.radius_m));
         let child = world.insert_body(link);
-        let multibody = model == JointModel::Multibody;
-        let joint = servo_joint(config, axes[j], anchor_in_parent, j, !multibody);
-        servos.push(insert_joint(
-            world, multibody, parent, child, joint, axes[j],
-        ));
+        let [lo, hi] = ranges[j];
+        let joint = RevoluteJointBuilder::new(axes[j])
+            .local_anchor1(anchor_in_parent)
+            .local_anchor2(Vector::ZERO)
+            .limits([lo as Real, hi as Real])
+            .contacts_enabled(false);
+        let handle = world.multibody_joints.insert(parent, child, joint, true);
+        handles.push(handle.expect("a fresh link has no parent yet"));
         parent = child;
         anchor_in_parent = tip;
         origin += tip;
     }
     let foot = insert_foot(world, config, parent, tip);
-    (
-        servos
-            .try_into()
-            .unwrap_or_else(|_| unreachable!("three joints")),
-        foot,
-    )
-}
-
-/// A position servo about `axis`: ForceBased motor (gains in N m/rad) with the torque limit.
-/// A revolute joint about `axis` with the joint limits; impulse joints also get
-/// their position motor (ForceBased: gains in N m/rad, capped at the torque limit).
-fn servo_joint(
-    config: &RobotConfig,
-    axis: Vector,
-    anchor_in_parent: Vector,
-    joint: usize,
-    motor: bool,
-) -> GenericJoint {
-    let servo = &config.servo;
-    let limits = &config.joint_limits;
-    let [lo, hi] = [limits.alpha_rad, limits.beta_rad, limits.gamma_rad][joint];
-    let mut builder = RevoluteJointBuilder::new(axis)
-        .local_anchor1(anchor_in_parent)
-        .local_anchor2(Vector::ZERO)
-        .limits([lo as Real, hi as Real])
-        .contacts_enabled(false);
-    if motor {
-        builder = builder
-            .motor_model(MotorModel::ForceBased)
-            .motor_position(
-                0.0,
-                servo.stiffness_nm_per_rad as Real,
-                servo.damping_nms_per_rad as Real,
-            )
-            .motor_max_force(servo.torque_limit_nm as Real);
-    }
-    builder.build().into()
-}
-
-fn insert_joint(
-    world: &mut PhysicsWorld,
-    multibody: bool,
-    parent: RigidBodyHandle,
-    child: RigidBodyHandle,
-    joint: GenericJoint,
-    axis: Vector,
-) -> Servo {
-    let mut servo = Servo {
-        multibody: None,
-        impulse: None,
-        parent,
-        child,
-        axis,
-    };
-    if multibody {
-        let handle = world.multibody_joints.insert(parent, child, joint, true);
-        servo.multibody = Some(handle.expect("a fresh link has no parent yet"));
-    } else {
-        servo.impulse = Some(world.impulse_joints.insert(parent, child, joint, true));
-    }
-    servo
+    let handles = handles
+        .try_into()
+        .unwrap_or_else(|_| unreachable!("three joints"));
+    (handles, foot)
 }
 
 /// Mass properties of a capsule of total mass `mass_kg` from the origin to `tip`.
@@ -715,7 +614,7 @@ fn to_array(v: Vector) -> [f64; 3] {
 }
 
 /// Static/kinetic Coulomb friction chosen from the slip speed, blended as ADAMS does.
-#[derive(Clone)]
+#[derive(Clone, Debug)]
 struct SlipFriction {
     static_mu: Real,
     kinetic_mu: Real,
@@ -771,6 +670,18 @@ fn slip_speed(context: &ContactModificationContext) -> Real {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::gait::{AnalyticGait, GaitKind};
+    use crate::terrain;
+
+    fn standing() -> (RobotConfig, LegAngles, Hexapod) {
+        let config = RobotConfig::default();
+        let stance = AnalyticGait::new(GaitKind::Stand, &config)
+            .joint_targets(0.0)
+            .angles;
+        let world = terrain::flat_ground(config.contact.static_friction);
+        let hexapod = Hexapod::new(&config, world, 0.0, &stance).unwrap();
+        (config, stance, hexapod)
+    }
 
     #[test]
     fn friction_blends_from_static_to_kinetic() {
@@ -780,5 +691,104 @@ mod tests {
         assert!((friction.coefficient(0.55) - 0.625).abs() < 1e-6);
         assert_eq!(friction.coefficient(1.0), 0.55);
         assert_eq!(friction.coefficient(5.0), 0.55);
+    }
+
+    #[test]
+    fn built_feet_sit_where_the_kinematics_put_them() {
+        let (config, stance, hexapod) = standing();
+        let body = hexapod.body_state().position_m;
+        for (leg, foot) in hexapod.foot_positions_m().iter().enumerate() {
+            let p_leg = forward_kinematics(&config.leg, stance[leg]);
+            let p_body = config.mounts[leg].leg_to_body(leg, p_leg);
+            for k in 0..3 {
+                let expected = body[k] + p_body[k];
+                assert!(
+                    (foot[k] - expected).abs() < 1e-6,
+                    "leg {} axis {k}",
+                    leg + 1
+                );
+            }
+            assert!(
+                (foot[2] - config.links.foot_radius_m).abs() < 1e-6,
+                "foot on the ground"
+            );
+        }
+        assert_eq!(
+            hexapod.joint_angles(),
+            stance.map(|q| q.map(|a| a as Real as f64))
+        );
+    }
+
+    #[test]
+    fn standing_feet_carry_the_weight() {
+        let (config, stance, mut hexapod) = standing();
+        for _ in 0..50 {
+            hexapod.step(&stance);
+        }
+        let total: f64 = hexapod.foot_forces_n().iter().sum();
+        let weight = config.total_mass_kg() * config.physics.gravity_m_s2;
+        assert!(
+            (total - weight).abs() < 0.01 * weight,
+            "{total} N vs {weight} N"
+        );
+    }
+
+    #[test]
+    fn the_friction_hook_sets_every_foot_contact() {
+        let (_, stance, mut hexapod) = standing();
+        for _ in 0..5 {
+            hexapod.step(&stance);
+        }
+        let world = hexapod.world();
+        let mut contacts = 0;
+        for foot in hexapod.feet {
+            for pair in world.narrow_phase.contact_pairs_with(foot) {
+                for manifold in pair.solver_manifolds() {
+                    assert_eq!(manifold.data.friction, 0.7, "a still foot sticks");
+                    contacts += 1;
+                }
+            }
+        }
+        assert!(contacts >= 6, "{contacts} manifolds");
+    }
+
+    #[test]
+    fn a_non_finite_command_is_clamped_not_propagated() {
+        let (_, stance, mut hexapod) = standing();
+        let mut command = stance;
+        command[2][1] = f64::NAN;
+        let clamped = hexapod.step(&command);
+        assert_eq!(clamped, 1);
+        assert!(hexapod.is_finite());
+        assert!(hexapod
+            .joint_angles()
+            .iter()
+            .flatten()
+            .all(|q| q.is_finite()));
+    }
+
+    #[test]
+    fn torque_never_exceeds_the_limit() {
+        let (config, stance, mut hexapod) = standing();
+        let mut command = stance;
+        for leg in &mut command {
+            leg[1] += 1.0; // far from where the legs are: saturate
+        }
+        for _ in 0..20 {
+            hexapod.step(&command);
+            let limit = config.servo.torque_limit_nm;
+            assert!(hexapod
+                .joint_torques_nm()
+                .iter()
+                .flatten()
+                .all(|t| t.abs() <= limit + 1e-9));
+        }
+    }
+
+    #[test]
+    fn the_body_has_no_hidden_damping() {
+        let (_, _, hexapod) = standing();
+        let damping = hexapod.multibody().damping();
+        assert!(damping.rows(0, ROOT_DOFS).iter().all(|&d| d == 0.0));
     }
 }

@@ -91,8 +91,10 @@ mod tests {
 
     #[test]
     fn validate_names_nested_fields() {
-        let mut c = CourseConfig::default();
-        c.straight_length_m = 0.0;
+        let c = CourseConfig {
+            straight_length_m: 0.0,
+            ..Default::default()
+        };
         let message = c.validate("terrain").unwrap_err().to_string();
         assert!(
             message.starts_with("terrain.straight_length_m: must be > 0"),
@@ -105,8 +107,10 @@ mod tests {
             message.starts_with("terrain.stairs.step_rise_m: must be > 0 m and <= 0.1 m"),
             "{message}"
         );
-        let mut c = CourseConfig::default();
-        c.straight_length_m = 19.8;
+        let c = CourseConfig {
+            straight_length_m: 19.8,
+            ..Default::default()
+        };
         let message = c.validate("terrain").unwrap_err().to_string();
         assert!(
             message.starts_with("terrain: the stairs reach x = 20.3 m"),

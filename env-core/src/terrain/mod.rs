@@ -163,7 +163,8 @@ impl Terrain {
     }
 
     /// Exact ground height in m at world (x, y): the top of whatever step is
-    /// there, 0 on flat ground (on a riser, the higher step's top).
+    /// there, 0 on flat ground. Within rounding (about 1e-6 m) of a riser or a
+    /// side edge, either side's height may come out.
     ///
     /// Beyond the ground square (|x| or |y| > 20 m) there is nothing, yet this
     /// still returns 0.
@@ -306,15 +307,11 @@ mod tests {
 
     /// World points over a flight's footprint and beside it.
     fn probe_points(config: &TerrainConfig) -> Vec<(f64, f64)> {
-        let (s, to_world): (&StairsConfig, Box<dyn Fn(f64, f64) -> (f64, f64)>) = match config {
-            TerrainConfig::Stairs(s) => (s, Box::new(|along, across| (along, across))),
-            TerrainConfig::Course(c) => {
-                let x0 = c.straight_length_m;
-                (
-                    &c.stairs,
-                    Box::new(move |along, across| (x0 - across, along)),
-                )
-            }
+        // The course's stairs rise along +y from (straight_length_m, 0), their
+        // left (across > 0) towards -x.
+        let (s, course_x0) = match config {
+            TerrainConfig::Stairs(s) => (s, None),
+            TerrainConfig::Course(c) => (&c.stairs, Some(c.straight_length_m)),
             TerrainConfig::Flat => unreachable!(),
         };
         let half = s.width_m / 2.0;
@@ -328,7 +325,10 @@ mod tests {
                 half + 1e-3,
                 -half - 0.2,
             ] {
-                points.push(to_world(along, across));
+                points.push(match course_x0 {
+                    None => (along, across),
+                    Some(x0) => (x0 - across, along),
+                });
             }
         }
         points
@@ -390,7 +390,12 @@ mod tests {
             assert!((collider.friction() - 0.7).abs() < 1e-6);
             let aabb = collider.compute_aabb();
             let x0 = 0.35 + 0.2 * k as f32;
-            let x1 = if k == 7 { x0 + 0.2 + 0.5 } else { x0 + 0.2 };
+            // All but the last run 1 mm on into the next step, hidden there.
+            let x1 = if k == 7 {
+                x0 + 0.2 + 0.5
+            } else {
+                x0 + 0.2 + 1e-3
+            };
             assert!((aabb.mins.x - x0).abs() < 1e-5 && (aabb.maxs.x - x1).abs() < 1e-5);
             assert!((aabb.maxs.z - 0.02 * (k + 1) as f32).abs() < 1e-6);
             assert!((aabb.mins.z + GROUND_THICKNESS_M).abs() < 1e-6);
@@ -486,10 +491,10 @@ mod tests {
 
     #[test]
     fn randomized_steps_collide_after_a_physics_step() {
-        // A ball dropped on step 3 after randomising rests on the new top.
+        // A ball inserted before randomising (as the robot would be) still falls,
+        // and comes to rest on the new top of step 3.
         let config = with_range(stairs_config(), [0.05, 0.05]);
         let (mut world, mut terrain) = Terrain::build(&config, 0.7);
-        terrain.randomize(&mut world, &mut StdRng::seed_from_u64(0));
         world.gravity = Vector::new(0.0, 0.0, -9.81);
         let x = 0.35 + 0.5;
         let body = RigidBodyBuilder::dynamic().translation(Vector::new(x as Real, 0.0, 0.3));
@@ -499,18 +504,36 @@ mod tests {
             InteractionTestMode::And,
         ));
         let (handle, _) = world.insert(body, ball);
+        terrain.randomize(&mut world, &mut StdRng::seed_from_u64(0));
+        // The ray sees the new steps and ignores the ball above them.
+        let by_ray = ground_height_by_ray(&world, x, 0.0, 1.0).unwrap();
+        assert!((by_ray - 0.15).abs() < TOLERANCE_M, "{by_ray}");
         for _ in 0..120 {
             world.step();
         }
         let z = world.bodies[handle].translation().z as f64;
         assert!((z - 0.02 - 0.15).abs() < 2e-3, "ball at {z}");
         assert!((terrain.height_at(x, 0.0) - 0.15).abs() < 1e-12);
+        // Now in the broad phase, the ball is still not terrain.
+        let ball_x = world.bodies[handle].translation().x as f64;
+        let by_ray = ground_height_by_ray(&world, ball_x, 0.0, 1.0).unwrap();
+        assert!((by_ray - 0.15).abs() < TOLERANCE_M, "{by_ray}");
+        assert!(world
+            .cast_ray(
+                &Ray::new(Vector::new(ball_x as Real, 0.0, 1.0), Vector::NEG_Z),
+                10.0,
+                true,
+                QueryFilter::default()
+            )
+            .is_some_and(|(h, _)| world.colliders[h].parent() == Some(handle)));
     }
 
     #[test]
     fn validate_names_the_field() {
-        let mut s = StairsConfig::default();
-        s.step_rise_m = 0.2;
+        let s = StairsConfig {
+            step_rise_m: 0.2,
+            ..Default::default()
+        };
         let message = TerrainConfig::Stairs(s)
             .validate("terrain")
             .unwrap_err()

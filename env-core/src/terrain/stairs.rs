@@ -19,6 +19,9 @@ pub const MAX_STEP_RISE_M: f64 = 0.1;
 /// Largest number of steps in one flight.
 pub const MAX_STEP_COUNT: usize = 100;
 
+/// Length in m by which each step's box runs on into the next one (hidden there).
+const STEP_OVERLAP_M: f64 = 1e-3;
+
 /// A flight of steps (paper section 4, Table 2: "climb 1600 mm, steps up to 20 mm").
 ///
 /// `start_m`, `step_tread_m` and `top_length_m` are measured along the direction
@@ -196,7 +199,8 @@ impl StairsGeometry {
 
     /// Top in m of the stairs at world (x, y), `None` off their footprint.
     ///
-    /// On a riser (a boundary between two steps) the higher step counts.
+    /// Within rounding (about 1e-6 m) of a riser or an edge either side's
+    /// height may come out, as from a ray cast against the f32 colliders.
     pub fn height_at(&self, x: f64, y: f64) -> Option<f64> {
         let (along, across) = self.local(x, y);
         let s = along - self.start_m;
@@ -212,11 +216,17 @@ impl StairsGeometry {
     /// also the landing) and reaches from the bottom of the ground slab up to
     /// `(k + 1) * rise`, so every box is at least the slab's thickness deep and
     /// no foot can tunnel through it.
+    ///
+    /// All but the last box run [`STEP_OVERLAP_M`] on into the next, taller
+    /// box, where they are hidden: in f32, abutting boxes could leave a hair's
+    /// gap at a riser through which a ray would reach the ground below.
     fn step_box(&self, k: usize) -> (Vector, Vector) {
         let s0 = self.start_m + k as f64 * self.tread_m;
         let mut s1 = s0 + self.tread_m;
         if k + 1 == self.count {
             s1 += self.top_length_m;
+        } else {
+            s1 += STEP_OVERLAP_M.min(self.tread_m / 2.0);
         }
         let top = (k + 1) as f64 * self.rise_m;
         let bottom = -(GROUND_THICKNESS_M as f64);
@@ -326,13 +336,13 @@ mod tests {
     }
 
     #[test]
-    fn step_boxes_tile_the_treads_and_reach_below_the_ground() {
+    fn step_boxes_cover_the_treads_and_reach_below_the_ground() {
         let g = geometry(StairsAxis::PlusX);
         let mut along_end = 1.0 + 0.35;
         for k in 0..8 {
             let (c, h) = g.step_box(k);
             assert!((c.x - h.x - along_end as f32).abs() < 1e-6);
-            along_end = (c.x + h.x) as f64;
+            along_end = (c.x + h.x) as f64 - if k < 7 { STEP_OVERLAP_M } else { 0.0 };
             assert!((c.z + h.z - 0.02 * (k + 1) as f32).abs() < 1e-6);
             assert!((c.z - h.z + GROUND_THICKNESS_M).abs() < 1e-6);
             assert!((c.y + 2.0).abs() < 1e-6 && (h.y - 0.5).abs() < 1e-6);
@@ -347,7 +357,8 @@ mod tests {
             f(&mut c);
             c.validate("terrain").unwrap_err().to_string()
         };
-        let cases: [(fn(&mut StairsConfig), &str); 12] = [
+        type Change = fn(&mut StairsConfig);
+        let cases: [(Change, &str); 12] = [
             (|c| c.start_m = -0.1, "terrain.start_m: must be >= 0"),
             (|c| c.step_rise_m = 0.0, "terrain.step_rise_m: must be > 0"),
             (|c| c.step_rise_m = 0.11, "terrain.step_rise_m: must be > 0"),
@@ -383,8 +394,10 @@ mod tests {
             let message = err(change);
             assert!(message.starts_with(expected), "{message}");
         }
-        let mut c = StairsConfig::default();
-        c.rise_range_m = Some([0.01, 0.1]);
+        let c = StairsConfig {
+            rise_range_m: Some([0.01, 0.1]),
+            ..Default::default()
+        };
         assert!(c.validate("terrain").is_ok());
     }
 }
