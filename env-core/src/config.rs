@@ -70,9 +70,9 @@ pub struct LinkConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ContactConfig {
-    /// Coulomb coefficient while a foot sticks (default `0.7`, paper Table 1).
+    /// Coulomb coefficient while a foot sticks, in [0, 2] (default `0.7`, paper Table 1).
     pub static_friction: f64,
-    /// Coulomb coefficient while a foot slides (default `0.55`, paper Table 1).
+    /// Coulomb coefficient while a foot slides, in [0, static] (default `0.55`, paper Table 1).
     pub kinetic_friction: f64,
     /// Slip speed in m/s up to which the static coefficient applies (default `0.1`,
     /// ADAMS's default stiction transition velocity).
@@ -86,9 +86,9 @@ pub struct ContactConfig {
     pub damping_ratio: f64,
 }
 
-/// Position-controlled servos (rapier `MotorModel::ForceBased`).
+/// Position-controlled servos: rapier implicit joint springs with dof damping.
 ///
-/// Torque = stiffness * (target - angle) + damping * (0 - velocity), saturated at
+/// Torque = stiffness * (target - angle) - damping * velocity, saturated at
 /// `torque_limit_nm`; the target itself moves toward the commanded angle no faster
 /// than `speed_limit_rad_s`, as a hobby servo's internal controller does.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -110,11 +110,11 @@ pub struct ServoConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PhysicsConfig {
-    /// Physics step in s (default `0.02`).
+    /// Physics step in s, in [1e-4, 0.02] (default `0.02`).
     pub dt_s: f64,
-    /// Solver substeps per step, rapier's `num_solver_iterations` (default `1`).
+    /// Solver substeps per step, rapier's `num_solver_iterations`, in [1, 32] (default `1`).
     pub substeps: usize,
-    /// Gravity in m/s^2, along -z (default `9.81`).
+    /// Gravity in m/s^2 along -z, in [0, 100] (default `9.81`).
     pub gravity_m_s2: f64,
     /// rapier's `length_unit` in m: scales its tolerances (default `0.1`, the robot's size class).
     pub length_unit_m: f64,
@@ -191,13 +191,13 @@ impl Default for RobotConfig {
 }
 
 impl RobotConfig {
-    /// Parses and validates a TOML document; `source_name` prefixes parse errors.
+    /// Parses and validates a TOML document; `source_name` prefixes every error.
     pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self> {
         let config: RobotConfig = toml::from_str(text).map_err(|e| CoreError::Parse {
             source_name: source_name.to_owned(),
             message: e.to_string(),
         })?;
-        config.validate()?;
+        config.validate().map_err(|e| e.in_file(source_name))?;
         Ok(config)
     }
 
@@ -338,7 +338,7 @@ impl RobotConfig {
 
     fn validate_physics(&self) -> Result<()> {
         let p = &self.physics;
-        // Above 20 ms the servos' armature no longer keeps the stance steady.
+        // Longer steps are untested against the paper's figures.
         require_in_range("physics.dt_s", p.dt_s, 1e-4, 0.02)?;
         if !(1..=32).contains(&p.substeps) {
             return Err(CoreError::config(
@@ -460,8 +460,8 @@ mod tests {
     fn negative_length_names_field_and_range() {
         let err = error_of(("l2_m = 0.070", "l2_m = -0.01"));
         assert_eq!(
-            err,
-            CoreError::config("leg.l2_m", "must be > 0 m (got -0.01)")
+            err.to_string(),
+            "robot.toml: leg.l2_m: must be > 0 m (got -0.01)"
         );
     }
 
@@ -485,18 +485,15 @@ mod tests {
             "foot_nominal_m = [0.096, 0.0, -0.077]",
             "foot_nominal_m = [0.3, 0.0, -0.077]",
         ));
-        match err {
-            CoreError::Config { field, .. } => assert_eq!(field, "gait.straight.foot_nominal_m"),
-            other => panic!("unexpected {other}"),
-        }
+        assert_eq!(err.field(), Some("gait.straight.foot_nominal_m"), "{err}");
     }
 
     #[test]
     fn out_of_range_friction_is_rejected() {
         let err = error_of(("static_friction = 0.7", "static_friction = -0.2"));
         assert_eq!(
-            err,
-            CoreError::config("contact.static_friction", "must be in [0, 2] (got -0.2)")
+            err.to_string(),
+            "robot.toml: contact.static_friction: must be in [0, 2] (got -0.2)"
         );
     }
 
@@ -504,26 +501,23 @@ mod tests {
     fn kinetic_above_static_friction_is_rejected() {
         let err = error_of(("kinetic_friction = 0.55", "kinetic_friction = 0.9"));
         assert_eq!(
-            err,
-            CoreError::config("contact.kinetic_friction", "must be in [0, 0.7] (got 0.9)")
+            err.to_string(),
+            "robot.toml: contact.kinetic_friction: must be in [0, 0.7] (got 0.9)"
         );
     }
 
     #[test]
     fn too_long_stride_is_rejected() {
         let err = error_of(("stride_length_m = 0.095", "stride_length_m = 0.4"));
-        match err {
-            CoreError::Config { field, .. } => assert_eq!(field, "gait.straight.stride_length_m"),
-            other => panic!("unexpected {other}"),
-        }
+        assert_eq!(err.field(), Some("gait.straight.stride_length_m"), "{err}");
     }
 
     #[test]
     fn huge_dt_is_rejected() {
         let err = error_of(("dt_s = 0.02", "dt_s = 0.5"));
         assert_eq!(
-            err,
-            CoreError::config("physics.dt_s", "must be in [0.0001, 0.02] (got 0.5)")
+            err.to_string(),
+            "robot.toml: physics.dt_s: must be in [0.0001, 0.02] (got 0.5)"
         );
     }
 

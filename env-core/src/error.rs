@@ -8,17 +8,30 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum CoreError {
     /// A configuration value is out of range or inconsistent.
-    ///
-    /// `field` is the dotted TOML path (`leg.l2_m`), `reason` says what is
-    /// allowed and what was given.
     #[error("{field}: {reason}")]
-    Config { field: String, reason: String },
+    Config {
+        /// The dotted TOML path, e.g. `leg.l2_m`.
+        field: String,
+        /// What is allowed and what was given.
+        reason: String,
+    },
 
     /// A TOML document could not be parsed (syntax, wrong type, unknown key).
     #[error("{source_name}: {message}")]
     Parse {
+        /// The file (or other source) the document came from.
         source_name: String,
+        /// The parser's message, with line and column.
         message: String,
+    },
+
+    /// An error in the values of a named file.
+    #[error("{source_name}: {error}")]
+    File {
+        /// The file the values came from.
+        source_name: String,
+        /// What was wrong with them.
+        error: Box<CoreError>,
     },
 
     /// An action batch was rejected before anything was stepped.
@@ -27,10 +40,32 @@ pub enum CoreError {
 
     /// A configuration file could not be read.
     #[error("{}: {message}", path.display())]
-    Io { path: PathBuf, message: String },
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's message.
+        message: String,
+    },
 }
 
 impl CoreError {
+    /// The dotted config field at fault, if the error is about one.
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            CoreError::Config { field, .. } => Some(field),
+            CoreError::File { error, .. } => error.field(),
+            _ => None,
+        }
+    }
+
+    /// This error, said to be about the values of `source_name`.
+    pub fn in_file(self, source_name: &str) -> Self {
+        CoreError::File {
+            source_name: source_name.to_owned(),
+            error: Box::new(self),
+        }
+    }
+
     /// Shorthand for [`CoreError::Config`].
     pub fn config(field: impl Into<String>, reason: impl Into<String>) -> Self {
         CoreError::Config {

@@ -241,13 +241,13 @@ impl TaskConfig {
             .expect("shipped task configs are valid (tested)")
     }
 
-    /// Parses and validates a TOML document; `source_name` prefixes parse errors.
+    /// Parses and validates a TOML document; `source_name` prefixes every error.
     pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self> {
         let config: TaskConfig = toml::from_str(text).map_err(|e| CoreError::Parse {
             source_name: source_name.to_owned(),
             message: e.to_string(),
         })?;
-        config.validate()?;
+        config.validate().map_err(|e| e.in_file(source_name))?;
         Ok(config)
     }
 
@@ -464,10 +464,7 @@ mod tests {
     fn negative_weight_is_rejected() {
         let text = straight_text().replacen("energy = ", "energy = -", 1);
         let err = TaskConfig::from_toml_str(&text, "straight.toml").unwrap_err();
-        assert!(
-            matches!(&err, CoreError::Config { field, .. } if field == "reward.energy"),
-            "{err}"
-        );
+        assert_eq!(err.field(), Some("reward.energy"), "{err}");
     }
 
     #[test]
@@ -475,9 +472,6 @@ mod tests {
         let text =
             straight_text().replace("friction_scale = [1.0, 1.0]", "friction_scale = [1.2, 0.8]");
         let err = TaskConfig::from_toml_str(&text, "straight.toml").unwrap_err();
-        assert!(
-            matches!(&err, CoreError::Config { field, .. } if field == "randomization.friction_scale"),
-            "{err}"
-        );
+        assert_eq!(err.field(), Some("randomization.friction_scale"), "{err}");
     }
 }
