@@ -34,6 +34,17 @@ pub enum CoreError {
         error: Box<CoreError>,
     },
 
+    /// An override named a key that is not in the configuration (or more than one).
+    #[error("{key:?} {reason}; valid keys: {}", valid.join(", "))]
+    UnknownKey {
+        /// The key as given.
+        key: String,
+        /// Why it could not be used.
+        reason: String,
+        /// Every valid key, as full dotted paths.
+        valid: Vec<String>,
+    },
+
     /// An action batch was rejected before anything was stepped.
     #[error("action: {0}")]
     Action(String),

@@ -26,6 +26,7 @@ pub mod config;
 pub mod env;
 pub mod error;
 pub mod gait;
+mod overrides;
 pub mod robot;
 pub mod task;
 pub mod terrain;

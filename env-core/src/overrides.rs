@@ -1,0 +1,194 @@
+//! Config overrides by key: how `HexapodEnv(task="stairs", step_rise_m=0.03)`
+//! changes one number of the shipped configuration.
+//!
+//! A key is either a full dotted path (`task.terrain.step_rise_m`,
+//! `robot.servo.stiffness_nm_per_rad`) or a field name that occurs once
+//! (`step_rise_m`). The changed configuration goes through the same serde
+//! parsing and validation as a config file, so a wrong type or an
+//! out-of-range value is rejected with the field's name.
+
+use toml::{Table, Value};
+
+use crate::config::RobotConfig;
+use crate::env::EnvConfig;
+use crate::error::{CoreError, Result};
+use crate::task::TaskConfig;
+
+/// Keys that cannot be overridden: the task is chosen by name, not by key.
+const FIXED_KEYS: [&str; 1] = ["task.task"];
+
+impl EnvConfig {
+    /// Every key [`EnvConfig::with_overrides`] accepts, as full dotted paths, sorted.
+    pub fn override_keys(&self) -> Vec<String> {
+        let mut keys = Vec::new();
+        collect_leaves(&self.as_table(), "", &mut keys);
+        keys.retain(|k| !FIXED_KEYS.contains(&k.as_str()));
+        keys.sort();
+        keys
+    }
+
+    /// A copy with `overrides` applied, parsed and validated.
+    ///
+    /// Errors: an unknown or ambiguous key ([`CoreError::UnknownKey`], listing
+    /// the valid keys), a value of the wrong type ([`CoreError::Parse`]) or out
+    /// of range ([`CoreError::Config`]).
+    pub fn with_overrides(&self, overrides: &[(String, Value)]) -> Result<EnvConfig> {
+        if overrides.is_empty() {
+            return Ok(self.clone());
+        }
+        let keys = self.override_keys();
+        let mut table = self.as_table();
+        for (key, value) in overrides {
+            let path = resolve(key, &keys)?;
+            set_path(&mut table, &path, value.clone());
+        }
+        let robot: RobotConfig = deserialize(&table, "robot")?;
+        let task: TaskConfig = deserialize(&table, "task")?;
+        let config = EnvConfig { robot, task };
+        config.validate().map_err(|e| e.in_file("overrides"))?;
+        Ok(config)
+    }
+
+    fn as_table(&self) -> Table {
+        let mut table = Table::new();
+        table.insert("robot".into(), to_value(&self.robot));
+        table.insert("task".into(), to_value(&self.task));
+        table
+    }
+}
+
+fn to_value(value: &impl serde::Serialize) -> Value {
+    Value::try_from(value).expect("configs serialise to TOML")
+}
+
+fn deserialize<T: serde::de::DeserializeOwned>(table: &Table, part: &str) -> Result<T> {
+    let value = table.get(part).cloned().expect("both parts are present");
+    value
+        .try_into()
+        .map_err(|e: toml::de::Error| CoreError::Parse {
+            source_name: "overrides".into(),
+            message: format!("{part}: {}", e.message()),
+        })
+}
+
+/// Every leaf (a value that is not a table) below `table`, as dotted paths.
+fn collect_leaves(table: &Table, prefix: &str, out: &mut Vec<String>) {
+    for (name, value) in table {
+        let path = if prefix.is_empty() {
+            name.clone()
+        } else {
+            format!("{prefix}.{name}")
+        };
+        match value {
+            Value::Table(inner) => collect_leaves(inner, &path, out),
+            _ => out.push(path),
+        }
+    }
+}
+
+/// The full path `key` names: itself, or the one path ending in `.key`.
+fn resolve(key: &str, keys: &[String]) -> Result<String> {
+    if keys.iter().any(|k| k == key) {
+        return Ok(key.to_owned());
+    }
+    let suffix = format!(".{key}");
+    let matches: Vec<&String> = keys.iter().filter(|k| k.ends_with(&suffix)).collect();
+    match matches.as_slice() {
+        [one] => Ok((*one).clone()),
+        [] => Err(CoreError::UnknownKey {
+            key: key.to_owned(),
+            reason: "is not a config key".into(),
+            valid: keys.to_vec(),
+        }),
+        many => Err(CoreError::UnknownKey {
+            key: key.to_owned(),
+            reason: format!(
+                "is ambiguous: use one of {}",
+                many.iter()
+                    .map(|k| k.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+            valid: keys.to_vec(),
+        }),
+    }
+}
+
+/// Sets the leaf at dotted `path`; an integer given for a float becomes a float.
+fn set_path(table: &mut Table, path: &str, value: Value) {
+    let (parents, leaf) = path.rsplit_once('.').unwrap_or(("", path));
+    let mut node = table;
+    for name in parents.split('.').filter(|n| !n.is_empty()) {
+        node = match node.get_mut(name) {
+            Some(Value::Table(inner)) => inner,
+            _ => unreachable!("resolved paths run through tables"),
+        };
+    }
+    let value = match (node.get(leaf), value) {
+        (Some(Value::Float(_)), Value::Integer(i)) => Value::Float(i as f64),
+        (_, value) => value,
+    };
+    node.insert(leaf.to_owned(), value);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::task::TaskKind;
+
+    fn stairs() -> EnvConfig {
+        EnvConfig::builtin(TaskKind::Stairs)
+    }
+
+    fn set(key: &str, value: Value) -> Result<EnvConfig> {
+        stairs().with_overrides(&[(key.to_owned(), value)])
+    }
+
+    #[test]
+    fn a_unique_field_name_is_enough() {
+        let config = set("step_rise_m", Value::Float(0.03)).unwrap();
+        let crate::terrain::TerrainConfig::Stairs(s) = &config.task.terrain else {
+            panic!("stairs task has stairs")
+        };
+        assert_eq!(s.step_rise_m, 0.03);
+    }
+
+    #[test]
+    fn full_paths_and_integers_for_floats_work() {
+        let config = set("robot.servo.stiffness_nm_per_rad", Value::Integer(30)).unwrap();
+        assert_eq!(config.robot.servo.stiffness_nm_per_rad, 30.0);
+    }
+
+    #[test]
+    fn an_unknown_key_lists_the_valid_ones() {
+        let err = set("step_height", Value::Float(0.03)).unwrap_err();
+        let CoreError::UnknownKey { key, valid, .. } = &err else {
+            panic!("{err}")
+        };
+        assert_eq!(key, "step_height");
+        assert!(valid.iter().any(|k| k == "task.terrain.step_rise_m"));
+        assert!(err.to_string().contains("step_height"), "{err}");
+    }
+
+    #[test]
+    fn an_ambiguous_key_names_the_candidates() {
+        let keys = ["a.width_m".to_owned(), "b.width_m".to_owned()];
+        let err = resolve("width_m", &keys).unwrap_err();
+        assert!(err.to_string().contains("a.width_m, b.width_m"), "{err}");
+        assert_eq!(resolve("b.width_m", &keys).unwrap(), "b.width_m");
+    }
+
+    #[test]
+    fn wrong_types_and_ranges_are_rejected_naming_the_field() {
+        let err = set("step_rise_m", Value::String("high".into())).unwrap_err();
+        assert!(matches!(err, CoreError::Parse { .. }), "{err}");
+        let err = set("step_rise_m", Value::Float(-0.01)).unwrap_err();
+        assert_eq!(err.field(), Some("terrain.step_rise_m"), "{err}");
+    }
+
+    #[test]
+    fn the_task_kind_is_not_a_key() {
+        assert!(!stairs().override_keys().iter().any(|k| k == "task.task"));
+        assert!(set("task.task", Value::String("turn".into())).is_err());
+    }
+}
