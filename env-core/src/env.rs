@@ -179,6 +179,11 @@ impl Env {
         &self.terrain
     }
 
+    /// Writes the body pose (x, y, z in m, roll, pitch, yaw in rad) into `pose`.
+    pub fn write_pose(&self, pose: &mut [f32]) {
+        write_pose(&self.hexapod.body_state(), pose);
+    }
+
     /// The metrics of the last step (or of the reset), [`METRICS`] order.
     pub fn metrics(&self) -> &[f32] {
         &self.last_metrics

@@ -84,21 +84,17 @@ impl VecEnv {
             .map_err(|e| CoreError::config("num_threads", e.to_string()))?;
         let first = Env::new(config, seed)?;
         let obs_dim = first.obs_layout().dim();
-        let mut envs = vec![first.clone(); num_envs];
-        let mut buffers = VecBuffers::new(num_envs, obs_dim);
-        pool.install(|| {
-            (envs.par_iter_mut(), buffers.obs.par_chunks_mut(obs_dim))
-                .into_par_iter()
-                .enumerate()
-                .for_each(|(i, (env, obs))| env.reset(Some(seed.wrapping_add(i as u64)), obs));
-        });
-        Ok(VecEnv {
+        let envs = vec![first; num_envs];
+        let buffers = VecBuffers::new(num_envs, obs_dim);
+        let mut venv = VecEnv {
             envs,
             running_return: vec![0.0; num_envs],
             pool,
             obs_dim,
             buffers,
-        })
+        };
+        venv.reset(Some(seed));
+        Ok(venv)
     }
 
     /// Number of environments.
@@ -127,21 +123,16 @@ impl VecEnv {
     }
 
     /// Resets every environment (reseeding environment `i` with `seed + i`
-    /// if `seed` is given) and writes the first observations into `obs`.
+    /// if `seed` is given): `obs`, `pose` and `metrics` then describe the
+    /// episodes' starts.
     pub fn reset(&mut self, seed: Option<u64>) {
-        let dim = self.obs_dim;
-        self.running_return.fill(0.0);
-        let buffers = &mut self.buffers;
-        let envs = &mut self.envs;
-        self.pool.install(|| {
-            (envs.par_iter_mut(), buffers.obs.par_chunks_mut(dim))
-                .into_par_iter()
-                .enumerate()
-                .for_each(|(i, (env, obs))| env.reset(seed.map(|s| s.wrapping_add(i as u64)), obs));
-        });
+        let mask = vec![true; self.envs.len()];
+        self.reset_where(&mask, seed)
+            .expect("a full mask has the right length");
     }
 
-    /// Resets the environments where `mask` is true (reseeding with `seed + i`).
+    /// Resets the environments where `mask` is true (reseeding with `seed + i`);
+    /// their rows of `obs`, `pose` and `metrics` then describe the new starts.
     pub fn reset_where(&mut self, mask: &[bool], seed: Option<u64>) -> Result<()> {
         if mask.len() != self.envs.len() {
             return Err(CoreError::Action(format!(
@@ -151,11 +142,27 @@ impl VecEnv {
             )));
         }
         let dim = self.obs_dim;
-        for (i, env) in self.envs.iter_mut().enumerate().filter(|(i, _)| mask[*i]) {
-            let obs = &mut self.buffers.obs[i * dim..(i + 1) * dim];
-            env.reset(seed.map(|s| s.wrapping_add(i as u64)), obs);
-            self.running_return[i] = 0.0;
-        }
+        let b = &mut self.buffers;
+        let rows = (
+            self.envs.par_iter_mut(),
+            b.obs.par_chunks_mut(dim),
+            b.pose.par_chunks_mut(POSE_DIM),
+            b.metrics.par_chunks_mut(NUM_METRICS),
+            self.running_return.par_iter_mut(),
+            mask.par_iter(),
+        );
+        self.pool.install(|| {
+            rows.into_par_iter().enumerate().for_each(
+                |(i, (env, obs, pose, metrics, running, &reset))| {
+                    if reset {
+                        env.reset(seed.map(|s| s.wrapping_add(i as u64)), obs);
+                        env.write_pose(pose);
+                        metrics.copy_from_slice(env.metrics());
+                        *running = 0.0;
+                    }
+                },
+            );
+        });
         Ok(())
     }
 
