@@ -222,7 +222,21 @@ impl RobotConfig {
         self.leg.validate("leg")?;
         self.joint_limits.validate("joint_limits")?;
         for (i, mount) in self.mounts.iter().enumerate() {
-            mount.validate(&format!("mounts[{i}]"))?;
+            let field = format!("mounts[{i}]");
+            mount.validate(&field)?;
+            // Legs 1-3 are on the right (y < 0), 4-6 on the left.
+            let y = mount.position_m[1];
+            if (i < 3 && y >= 0.0) || (i >= 3 && y <= 0.0) {
+                let side = if i < 3 {
+                    "right (y < 0)"
+                } else {
+                    "left (y > 0)"
+                };
+                return Err(CoreError::config(
+                    format!("{field}.position_m"),
+                    format!("leg {} is on the {side} side (got y = {y} m)", i + 1),
+                ));
+            }
         }
         self.validate_body()?;
         self.validate_links()?;
@@ -278,13 +292,16 @@ impl RobotConfig {
         require_positive("links.tibia_mass_kg", l.tibia_mass_kg, "kg")?;
         require_positive("links.radius_m", l.radius_m, "m")?;
         require_positive("links.foot_radius_m", l.foot_radius_m, "m")?;
-        let z0 = self.gait.straight.foot_nominal_m[2];
-        if l.foot_radius_m >= -z0 {
+        // Standing, the body centre is |z0| + foot radius up: its box must clear the ground.
+        let standing_height = -self.gait.straight.foot_nominal_m[2] + l.foot_radius_m;
+        let half_height = self.body.size_m[2] / 2.0;
+        if half_height >= standing_height {
             return Err(CoreError::config(
-                "links.foot_radius_m",
+                "body.size_m.z",
                 format!(
-                    "must be below the stance depth |z0| = {} m (got {})",
-                    -z0, l.foot_radius_m
+                    "must be below twice the standing height of the body centre, \
+                     2 x {standing_height} m (got {}): the box would touch the ground",
+                    self.body.size_m[2]
                 ),
             ));
         }
@@ -395,13 +412,25 @@ impl RobotConfig {
             let t = turn.period_s * k as f64 / 64.0;
             let targets = turn.joint_targets(t, &nominal);
             for leg in 0..6 {
-                if !self.joint_limits.contains(targets.angles[leg]) {
+                let (_, clamped) = self.joint_limits.clamp(targets.angles[leg]);
+                if clamped {
+                    let [alpha, beta, _] = self.joint_limits.ranges();
+                    let q = targets.angles[leg];
+                    let field = if (alpha[0]..=alpha[1]).contains(&q[0]) {
+                        if (beta[0]..=beta[1]).contains(&q[1]) {
+                            "gait.turn"
+                        } else {
+                            "gait.turn.hip_amplitude_rad"
+                        }
+                    } else {
+                        "gait.turn.root_amplitude_rad"
+                    };
                     return Err(CoreError::config(
-                        "gait.turn.root_amplitude_rad",
+                        field,
                         format!(
                             "leg {} leaves its joint limits at t = {t:.3} s ({})",
                             leg + 1,
-                            describe_angles(targets.angles[leg])
+                            describe_angles(q)
                         ),
                     ));
                 }
@@ -510,6 +539,30 @@ mod tests {
     fn too_long_stride_is_rejected() {
         let err = error_of(("stride_length_m = 0.095", "stride_length_m = 0.4"));
         assert_eq!(err.field(), Some("gait.straight.stride_length_m"), "{err}");
+    }
+
+    #[test]
+    fn a_body_too_tall_to_stand_is_rejected() {
+        let err = error_of(("size_m = [0.32, 0.15, 0.05]", "size_m = [0.32, 0.15, 0.2]"));
+        assert_eq!(err.field(), Some("body.size_m.z"), "{err}");
+    }
+
+    #[test]
+    fn a_leg_on_the_wrong_side_is_rejected() {
+        let err = error_of((
+            "position_m = [0.0, -0.085, 0.0]",
+            "position_m = [0.0, 0.085, 0.0]",
+        ));
+        assert_eq!(err.field(), Some("mounts[1].position_m"), "{err}");
+    }
+
+    #[test]
+    fn a_hip_swing_beyond_the_limits_names_the_hip_amplitude() {
+        let err = error_of((
+            "hip_amplitude_rad = 0.5235987755982988",
+            "hip_amplitude_rad = 1.5",
+        ));
+        assert_eq!(err.field(), Some("gait.turn.hip_amplitude_rad"), "{err}");
     }
 
     #[test]

@@ -7,11 +7,23 @@
 //! - [`robot::mount`]: where the six legs sit on the body and their frames;
 //! - [`gait`]: the straight (eq. 5-7) and turning (eq. 8) gaits as pure
 //!   functions of time, giving 18 joint targets;
+//! - [`gait::GaitSchedule`]: the walking plan of Table 2, gait after gait;
 //! - [`robot::model`]: the rapier3d multibody with 18 position servos;
-//! - [`terrain`]: the ground it walks on;
-//! - [`walk`]: the paper's experiment, the analytic gait on flat ground.
+//! - [`terrain`]: flat road and pad, stairs, the paper's course;
+//! - [`walk`]: the paper's experiment, the analytic gait on flat ground;
+//! - [`task`]: routes, reward terms, metrics, success, the observation layout;
+//! - [`env`]: one environment (reset, step, residual actions on the gait);
+//! - [`vec_env`]: many environments on a rayon pool, with preallocated
+//!   buffers and autoreset; results do not depend on the thread count.
 //!
-//! All numbers come from [`RobotConfig`] (`configs/robot.toml`).
+//! All numbers come from [`RobotConfig`] (`configs/robot.toml`) and
+//! [`task::TaskConfig`] (`configs/tasks/*.toml`); [`env::EnvConfig::with_overrides`]
+//! changes any of them by key.
+//!
+//! # Threads
+//! rayon pools do not survive `fork()`: create a [`vec_env::VecEnv`] in the
+//! process that steps it (one `VecEnv` is already parallel; a process pool of
+//! them only oversubscribes the cores).
 //!
 //! ```no_run
 //! use env_core::{gait::GaitKind, RobotConfig, Walk};
@@ -21,6 +33,8 @@
 //! println!("{:?}", walk.summary().displacement_m);
 //! # Ok::<(), env_core::CoreError>(())
 //! ```
+
+#![warn(missing_docs)]
 
 pub mod config;
 pub mod env;
