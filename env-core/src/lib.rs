@@ -12,7 +12,7 @@
 //! - [`terrain`]: flat road and pad, stairs, the paper's course;
 //! - [`walk`]: the paper's experiment, the analytic gait on flat ground;
 //! - [`task`]: routes, reward terms, metrics, success, the observation layout;
-//! - [`env`]: one environment (reset, step, residual actions on the gait);
+//! - [`mod@env`]: one environment (reset, step, residual actions on the gait);
 //! - [`vec_env`]: many environments on a rayon pool, with preallocated
 //!   buffers and autoreset; results do not depend on the thread count.
 //!
