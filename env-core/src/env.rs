@@ -97,6 +97,8 @@ pub struct StepBuffers<'a> {
     pub metrics: &'a mut [f32],
     /// Body pose, [`POSE_DIM`] entries.
     pub pose: &'a mut [f32],
+    /// Normal force of the terrain on each foot in N, legs 1..6.
+    pub foot_forces: &'a mut [f32],
 }
 
 /// One hexapod doing one task.
@@ -179,6 +181,13 @@ impl Env {
         &self.terrain
     }
 
+    /// Writes the feet's normal forces in N (legs 1..6) into `forces`.
+    pub fn write_foot_forces(&self, forces: &mut [f32]) {
+        for (slot, force) in forces.iter_mut().zip(self.hexapod.foot_forces_n()) {
+            *slot = force as f32;
+        }
+    }
+
     /// Writes the body pose (x, y, z in m, roll, pitch, yaw in rad) into `pose`.
     pub fn write_pose(&self, pose: &mut [f32]) {
         write_pose(&self.hexapod.body_state(), pose);
@@ -250,6 +259,7 @@ impl Env {
         self.previous_action = action;
         self.write_observation(&body, out.obs);
         write_pose(&body, out.pose);
+        self.write_foot_forces(out.foot_forces);
         self.last_obs.copy_from_slice(out.obs);
         self.last_metrics.copy_from_slice(out.metrics);
         Ok(StepOutcome {
@@ -295,6 +305,7 @@ impl Env {
         out.terms.fill(0.0);
         out.metrics.copy_from_slice(&self.last_metrics);
         out.pose.fill(0.0);
+        out.foot_forces.fill(0.0);
         StepOutcome {
             reward: 0.0,
             terminated: true,

@@ -15,6 +15,7 @@ use crate::env::{
     Env, EnvConfig, StepBuffers, StepOutcome, ACTION_DIM, NUM_METRICS, NUM_TERMS, POSE_DIM,
 };
 use crate::error::{CoreError, Result};
+use crate::robot::mount::NUM_LEGS;
 
 /// The batch buffers, row-major `[N, ...]`, overwritten by every step.
 #[derive(Clone, Debug, Default)]
@@ -35,6 +36,8 @@ pub struct VecBuffers {
     pub metrics: Vec<f32>,
     /// Body pose `[N, 6]` after this step: x, y, z, roll, pitch, yaw.
     pub pose: Vec<f32>,
+    /// Normal force on each foot `[N, 6]` after this step, N.
+    pub foot_forces: Vec<f32>,
     /// Last observation of the episode that ended `[N, obs_dim]` (valid where ended).
     pub terminal_obs: Vec<f32>,
     /// Return of the episode that ended `[N]` (valid where ended).
@@ -54,6 +57,7 @@ impl VecBuffers {
             terms: vec![0.0; num_envs * NUM_TERMS],
             metrics: vec![0.0; num_envs * NUM_METRICS],
             pose: vec![0.0; num_envs * POSE_DIM],
+            foot_forces: vec![0.0; num_envs * NUM_LEGS],
             terminal_obs: vec![0.0; num_envs * obs_dim],
             episode_return: vec![0.0; num_envs],
             episode_length: vec![0; num_envs],
@@ -147,16 +151,18 @@ impl VecEnv {
             self.envs.par_iter_mut(),
             b.obs.par_chunks_mut(dim),
             b.pose.par_chunks_mut(POSE_DIM),
+            b.foot_forces.par_chunks_mut(NUM_LEGS),
             b.metrics.par_chunks_mut(NUM_METRICS),
             self.running_return.par_iter_mut(),
             mask.par_iter(),
         );
         self.pool.install(|| {
             rows.into_par_iter().enumerate().for_each(
-                |(i, (env, obs, pose, metrics, running, &reset))| {
+                |(i, (env, obs, pose, forces, metrics, running, &reset))| {
                     if reset {
                         env.reset(seed.map(|s| s.wrapping_add(i as u64)), obs);
                         env.write_pose(pose);
+                        env.write_foot_forces(forces);
                         metrics.copy_from_slice(env.metrics());
                         *running = 0.0;
                     }
@@ -179,7 +185,10 @@ impl VecEnv {
             b.terminal_obs.par_chunks_mut(dim),
             b.terms.par_chunks_mut(NUM_TERMS),
             b.metrics.par_chunks_mut(NUM_METRICS),
-            b.pose.par_chunks_mut(POSE_DIM),
+            (
+                b.pose.par_chunks_mut(POSE_DIM),
+                b.foot_forces.par_chunks_mut(NUM_LEGS),
+            ),
             self.running_return.par_iter_mut(),
             (
                 b.rewards.par_iter_mut(),
@@ -201,7 +210,7 @@ impl VecEnv {
                     terminal_obs,
                     terms,
                     metrics,
-                    pose,
+                    (pose, foot_forces),
                     running,
                     flags,
                     episode,
@@ -213,6 +222,7 @@ impl VecEnv {
                         terms,
                         metrics,
                         pose,
+                        foot_forces,
                     };
                     let outcome = env
                         .step(action, out)

@@ -31,6 +31,7 @@ fn run_zero_action(config: EnvConfig) -> Record {
             terms: &mut terms,
             metrics: &mut metrics,
             pose: &mut pose,
+            foot_forces: &mut [0.0; 6],
         };
         let outcome = env.step(&[0.0; ACTION_DIM], out).unwrap();
         record.metrics.push(metrics);
