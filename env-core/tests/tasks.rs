@@ -126,3 +126,151 @@ fn turn_task_turns_90_degrees_left() {
     assert!(m[metric("deviation")] < 0.06);
     assert_eq!(m[metric("success")], 1.0);
 }
+
+/// Steps `env` with zero actions for `steps` control steps; returns the last pose.
+fn walk_env(env: &mut Env, steps: usize) -> [f32; POSE_DIM] {
+    let dim = env.obs_layout().dim();
+    let (mut obs, mut terms) = (vec![0.0; dim], [0.0; NUM_TERMS]);
+    let (mut metrics, mut pose) = ([0.0; NUM_METRICS], [0.0; POSE_DIM]);
+    for _ in 0..steps {
+        let out = StepBuffers {
+            obs: &mut obs,
+            terms: &mut terms,
+            metrics: &mut metrics,
+            pose: &mut pose,
+            foot_forces: &mut [0.0; 6],
+        };
+        env.step(&[0.0; ACTION_DIM], out).unwrap();
+    }
+    pose
+}
+
+#[test]
+fn zero_residual_is_exactly_the_analytic_gait() {
+    use env_core::gait::GaitKind;
+    let config = EnvConfig::builtin(TaskKind::Straight);
+    let mut env = Env::new(config.clone(), 0).unwrap();
+    walk_env(&mut env, 50);
+    let mut walk = env_core::Walk::on_flat_ground(&config.robot, GaitKind::Straight).unwrap();
+    walk.run_for(50.0 * config.control_dt_s());
+    assert_eq!(
+        env.hexapod().body_state(),
+        walk.hexapod().body_state(),
+        "bit for bit"
+    );
+}
+
+#[test]
+fn zero_foot_residual_follows_the_gait_too() {
+    let mut joint = Env::new(EnvConfig::builtin(TaskKind::Straight), 0).unwrap();
+    let mut config = EnvConfig::builtin(TaskKind::Straight);
+    config.task.action.mode = env_core::task::ActionMode::FootResidual;
+    let mut foot = Env::new(config, 0).unwrap();
+    let (a, b) = (walk_env(&mut joint, 100), walk_env(&mut foot, 100));
+    // IK(FK(q)) = q to about 1e-12 rad: the two runs stay within a millimetre.
+    assert!(
+        (a[0] - b[0]).abs() < 1e-3 && (a[1] - b[1]).abs() < 1e-3,
+        "{a:?} vs {b:?}"
+    );
+    assert!(a[0] > 0.15, "it walked: {a:?}");
+}
+
+#[test]
+fn joint_absolute_spans_the_limits_and_has_no_gait() {
+    let mut config = EnvConfig::builtin(TaskKind::Straight);
+    config.task.action.mode = env_core::task::ActionMode::JointAbsolute;
+    config.task.duration_s = 4.0;
+    let mut env = Env::new(config, 0).unwrap();
+    let pose = walk_env(&mut env, 50);
+    // Zero action = mid-range of every joint: the robot does not walk.
+    assert!(pose[0].abs() < 0.05, "{pose:?}");
+}
+
+fn standing_height_after(config: EnvConfig) -> f64 {
+    let mut config = config;
+    config.task.phases[0].gait = env_core::gait::GaitKind::Stand;
+    let mut env = Env::new(config, 3).unwrap();
+    walk_env(&mut env, 25);
+    env.hexapod().body_state().position_m[2]
+}
+
+#[test]
+fn randomisation_changes_the_physics_and_is_off_by_default() {
+    let base = EnvConfig::builtin(TaskKind::Straight);
+    let nominal = standing_height_after(base.clone());
+    let mut heavy = base.clone();
+    heavy.task.randomization.body_mass_scale = [3.0, 3.0];
+    let mut weak = base.clone();
+    weak.task.randomization.motor_strength_scale = [0.25, 0.25];
+    let (heavy, weak) = (standing_height_after(heavy), standing_height_after(weak));
+    assert!(
+        nominal - heavy > 0.5e-3,
+        "a 3x body sags more: {nominal} vs {heavy}"
+    );
+    assert!(
+        nominal - weak > 0.5e-3,
+        "half-strength servos sag more: {nominal} vs {weak}"
+    );
+    // Friction: every foot contact uses the scaled coefficient (a foot at
+    // rest: the static one, 0.7 x 0.5). The quasi-static gait barely needs
+    // friction on flat ground, so the coefficient is checked, not the walk.
+    let mut slippery = base;
+    slippery.task.randomization.friction_scale = [0.5, 0.5];
+    let mut env = Env::new(slippery, 0).unwrap();
+    walk_env(&mut env, 5);
+    let frictions: Vec<f32> = env
+        .hexapod()
+        .world()
+        .narrow_phase
+        .contact_pairs()
+        .flat_map(|pair| pair.solver_manifolds().iter().map(|m| m.data.friction))
+        .collect();
+    assert!(frictions.len() >= 3, "{frictions:?}");
+    assert!(
+        frictions.iter().all(|&f| (0.275..=0.35).contains(&f)),
+        "{frictions:?}"
+    );
+}
+
+#[test]
+fn reset_noise_moves_the_start_and_follows_the_seed() {
+    let mut config = EnvConfig::builtin(TaskKind::Straight);
+    config.task.reset.joint_noise_rad = 0.05;
+    config.task.reset.yaw_noise_rad = 0.2;
+    let angles = |seed| {
+        let env = Env::new(config.clone(), seed).unwrap();
+        (
+            env.hexapod().joint_angles(),
+            env.hexapod().body_state().rpy_rad[2],
+        )
+    };
+    assert_eq!(angles(1), angles(1));
+    assert_ne!(angles(1), angles(2));
+    let (_, yaw) = angles(1);
+    assert!(yaw.abs() <= 0.2 && yaw != 0.0);
+}
+
+#[test]
+fn the_height_scan_sees_the_first_step() {
+    let mut config = EnvConfig::builtin(TaskKind::Stairs);
+    config.task.observation.height_scan = true;
+    config.task.observation.scan_forward_m = vec![0.1, 0.4];
+    config.task.observation.scan_lateral_m = vec![0.0];
+    let mut env = Env::new(config, 0).unwrap();
+    let layout = env.obs_layout().clone();
+    let scan = layout.range("height_scan").unwrap();
+    let mut obs = vec![0.0; layout.dim()];
+    env.reset(None, &mut obs);
+    let z = env.hexapod().body_state().position_m[2] as f32;
+    // 0.1 m ahead is flat ground, 0.4 m ahead is the first 20 mm step (riser at 0.3 m).
+    assert!(
+        (obs[scan.start] - z).abs() < 1e-4,
+        "{:?}",
+        &obs[scan.clone()]
+    );
+    assert!(
+        (obs[scan.start + 1] - (z - 0.02)).abs() < 1e-4,
+        "{:?}",
+        &obs[scan]
+    );
+}

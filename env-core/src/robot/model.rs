@@ -734,6 +734,22 @@ mod tests {
     }
 
     #[test]
+    fn a_heavier_body_loads_the_feet_more() {
+        let (config, stance, mut hexapod) = standing();
+        hexapod.set_body_mass_scale(3.0);
+        for _ in 0..50 {
+            hexapod.step(&stance);
+        }
+        let total: f64 = hexapod.foot_forces_n().iter().sum();
+        let weight =
+            (config.total_mass_kg() + 2.0 * config.body.mass_kg) * config.physics.gravity_m_s2;
+        assert!(
+            (total - weight).abs() < 0.01 * weight,
+            "{total} N vs {weight} N"
+        );
+    }
+
+    #[test]
     fn the_friction_hook_sets_every_foot_contact() {
         let (_, stance, mut hexapod) = standing();
         for _ in 0..5 {

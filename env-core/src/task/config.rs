@@ -216,7 +216,7 @@ pub struct RandomizationConfig {
 }
 
 impl RandomizationConfig {
-    /// Whether any range is wider than a point.
+    /// Whether any scale can differ from 1.
     pub fn is_active(&self) -> bool {
         [
             self.friction_scale,
@@ -224,7 +224,7 @@ impl RandomizationConfig {
             self.motor_strength_scale,
         ]
         .iter()
-        .any(|[lo, hi]| lo != hi)
+        .any(|&range| range != [1.0, 1.0])
     }
 }
 
