@@ -1,0 +1,97 @@
+//! `Batch`: the results of one batch step as fresh numpy arrays.
+//!
+//! Every array is a new copy of the core's buffers, so a caller may keep it
+//! across steps (Gymnasium requires that returned data is never reused).
+//! One step makes eleven small arrays and no per-environment Python objects.
+
+use env_core::vec_env::VecBuffers;
+use numpy::{Element, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
+use pyo3::prelude::*;
+
+/// The results of one `VecCore.step`, row `i` for environment `i`.
+///
+/// Where an episode ended (`terminated | truncated`), the core has already
+/// reset that environment: `obs` is the new episode's first observation,
+/// `terminal_obs` the ended episode's last, and `terms`, `metrics`, `pose`
+/// describe the step that ended it.
+#[pyclass(module = "hexapod_gym._core", name = "Batch", frozen)]
+pub struct PyBatch {
+    /// Observations, float32 [N, obs_dim].
+    #[pyo3(get)]
+    obs: Py<PyArray2<f32>>,
+    /// Rewards (sum of the terms), float32 [N].
+    #[pyo3(get)]
+    rewards: Py<PyArray1<f32>>,
+    /// A fall or a physics fault ended the episode, bool [N].
+    #[pyo3(get)]
+    terminated: Py<PyArray1<bool>>,
+    /// The task's duration ended the episode, bool [N].
+    #[pyo3(get)]
+    truncated: Py<PyArray1<bool>>,
+    /// The physics state became non-finite (implies terminated), bool [N].
+    #[pyo3(get)]
+    physics_error: Py<PyArray1<bool>>,
+    /// Weighted reward terms, float32 [N, len(REWARD_TERMS)].
+    #[pyo3(get)]
+    terms: Py<PyArray2<f32>>,
+    /// Task metrics, float32 [N, len(METRICS)].
+    #[pyo3(get)]
+    metrics: Py<PyArray2<f32>>,
+    /// Body pose x, y, z (m, world) and roll, pitch, yaw (rad), float32 [N, 6].
+    #[pyo3(get)]
+    pose: Py<PyArray2<f32>>,
+    /// Last observation of the episode that ended, float32 [N, obs_dim] (valid where ended).
+    #[pyo3(get)]
+    terminal_obs: Py<PyArray2<f32>>,
+    /// Return of the episode that ended, float32 [N] (valid where ended).
+    #[pyo3(get)]
+    episode_return: Py<PyArray1<f32>>,
+    /// Length in steps of the episode that ended, uint32 [N] (valid where ended).
+    #[pyo3(get)]
+    episode_length: Py<PyArray1<u32>>,
+}
+
+impl PyBatch {
+    /// Copies the core's buffers for `num_envs` environments.
+    pub fn copy_from(py: Python<'_>, b: &VecBuffers, num_envs: usize) -> PyResult<Self> {
+        Ok(PyBatch {
+            obs: rows(py, &b.obs, num_envs)?,
+            rewards: column(py, &b.rewards),
+            terminated: column(py, &b.terminated),
+            truncated: column(py, &b.truncated),
+            physics_error: column(py, &b.physics_error),
+            terms: rows(py, &b.terms, num_envs)?,
+            metrics: rows(py, &b.metrics, num_envs)?,
+            pose: rows(py, &b.pose, num_envs)?,
+            terminal_obs: rows(py, &b.terminal_obs, num_envs)?,
+            episode_return: column(py, &b.episode_return),
+            episode_length: column(py, &b.episode_length),
+        })
+    }
+}
+
+#[pymethods]
+impl PyBatch {
+    fn __repr__(&self, py: Python<'_>) -> String {
+        format!("Batch(num_envs={})", self.rewards.bind(py).shape()[0])
+    }
+}
+
+/// A fresh 1-D array holding `data`.
+pub fn column<T: Element + Copy>(py: Python<'_>, data: &[T]) -> Py<PyArray1<T>> {
+    PyArray1::from_slice(py, data).unbind()
+}
+
+/// A fresh C-contiguous `[num_rows, data.len() / num_rows]` array holding `data`.
+pub fn rows<T: Element + Copy>(
+    py: Python<'_>,
+    data: &[T],
+    num_rows: usize,
+) -> PyResult<Py<PyArray2<T>>> {
+    let cols = data.len().checked_div(num_rows).unwrap_or(0);
+    // SAFETY: the array is fully written by `copy_from_slice` before Python sees it.
+    let array = unsafe { PyArray2::<T>::new(py, [num_rows, cols], false) };
+    // SAFETY: the array is new, so no other reference to its data exists.
+    unsafe { array.as_slice_mut()? }.copy_from_slice(data);
+    Ok(array.unbind())
+}

@@ -1,0 +1,42 @@
+//! `hexapod_gym._core`: the Python binding of `env-core`, with no logic of its
+//! own: it converts Python values and numpy arrays to the core's types and back.
+//!
+//! - [`config`]: `Config`, a task's configuration with keyword overrides;
+//! - [`vec_core`]: `VecCore`, N environments stepped in parallel, GIL released;
+//! - [`batch`]: `Batch`, one step's results as fresh numpy arrays;
+//! - [`error`]: `to_py_err`, core errors as `HexapodError` subclasses that are
+//!   also `ValueError`, `TypeError` or `OSError`.
+//!
+//! The Python faces (`HexapodEnv`, `HexapodVectorEnv`, `HexapodVecEnv`) live
+//! in `hexapod_gym/python/hexapod_gym/` and are all built on `VecCore`.
+
+mod batch;
+mod config;
+mod error;
+mod vec_core;
+
+use env_core::env::{ACTION_DIM, POSE_DIM};
+use env_core::task::{TaskKind, METRICS, REWARD_TERMS};
+use pyo3::prelude::*;
+
+/// The extension module.
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<config::PyConfig>()?;
+    m.add_class::<vec_core::PyVecCore>()?;
+    m.add_class::<batch::PyBatch>()?;
+    m.add("HexapodError", py.get_type::<error::HexapodError>())?;
+    let errors = error::error_types(py)?;
+    m.add("ConfigError", errors.config.clone_ref(py))?;
+    m.add("ActionError", errors.action.clone_ref(py))?;
+    m.add("UnknownKeyError", errors.unknown_key.clone_ref(py))?;
+    m.add("ConfigReadError", errors.read.clone_ref(py))?;
+    m.add("ACTION_DIM", ACTION_DIM)?;
+    m.add("POSE_DIM", POSE_DIM)?;
+    m.add("REWARD_TERMS", REWARD_TERMS.to_vec())?;
+    m.add("METRICS", METRICS.to_vec())?;
+    m.add("TASKS", TaskKind::ALL.map(TaskKind::name).to_vec())?;
+    Ok(())
+}

@@ -1,0 +1,269 @@
+//! `VecCore`: the core's vector environment seen from Python.
+//!
+//! It converts and forwards, nothing more: actions come in as a C-contiguous
+//! float32 `[N, 18]` numpy array, results go out as fresh numpy arrays
+//! ([`PyBatch`]), and the GIL is released while the rayon pool steps the
+//! environments.
+//!
+//! Fork safety: the rayon pool's threads do not survive `fork()`, so a
+//! `VecCore` used in a forked child would wait forever for them. Every call
+//! checks the process id and raises `RuntimeError` instead. The core is
+//! already parallel: SB3's `SubprocVecEnv` is neither needed nor safe here.
+
+use env_core::env::ACTION_DIM;
+use env_core::vec_env::VecEnv;
+use numpy::{PyArray2, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyAnyMethods;
+
+use crate::batch::{column, rows, PyBatch};
+use crate::config::PyConfig;
+use crate::error::to_py_err;
+
+/// `num_envs` hexapods of one configuration, stepped in parallel.
+#[pyclass(module = "hexapod_gym._core", name = "VecCore")]
+pub struct PyVecCore {
+    inner: VecEnv,
+    config: Py<PyConfig>,
+    /// The actions of the step in progress, copied out of the caller's array
+    /// so that no Python object is touched while the GIL is released.
+    actions: Vec<f32>,
+    /// The process that made the pool (see the module docs on fork).
+    pid: u32,
+}
+
+#[pymethods]
+impl PyVecCore {
+    /// Builds `num_envs` environments of `config` on a pool of `num_threads`
+    /// threads (0: one per core); environment `i` is seeded with `seed + i`.
+    ///
+    /// Raises:
+    ///     ConfigError (ValueError): num_envs < 1, a negative count or seed, or a
+    ///         configuration the physics cannot build.
+    #[new]
+    #[pyo3(signature = (config, num_envs = 1, num_threads = 0, seed = 0))]
+    fn new(
+        config: Bound<'_, PyConfig>,
+        num_envs: i64,
+        num_threads: i64,
+        seed: i128,
+    ) -> PyResult<Self> {
+        let num_envs = non_negative("num_envs", num_envs)?;
+        let num_threads = non_negative("num_threads", num_threads)?;
+        let seed = to_seed(seed)?;
+        let env_config = config.get().inner.clone();
+        let py = config.py();
+        let inner = py
+            .detach(|| VecEnv::new(env_config, num_envs, num_threads, seed))
+            .map_err(to_py_err)?;
+        Ok(PyVecCore {
+            actions: vec![0.0; num_envs * ACTION_DIM],
+            inner,
+            config: config.unbind(),
+            pid: std::process::id(),
+        })
+    }
+
+    /// Number of environments.
+    #[getter]
+    fn num_envs(&self) -> usize {
+        self.inner.num_envs()
+    }
+
+    /// Threads in the pool.
+    #[getter]
+    fn num_threads(&self) -> usize {
+        self.inner.num_threads()
+    }
+
+    /// Length of one observation.
+    #[getter]
+    fn obs_dim(&self) -> usize {
+        self.inner.obs_dim()
+    }
+
+    /// The configuration the environments were built from.
+    #[getter]
+    fn config(&self, py: Python<'_>) -> Py<PyConfig> {
+        self.config.clone_ref(py)
+    }
+
+    /// Resets every environment (environment `i` reseeded with `seed + i` if
+    /// `seed` is given) and returns the first observations, float32 [N, obs_dim].
+    #[pyo3(signature = (seed = None))]
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<i128>) -> PyResult<Py<PyArray2<f32>>> {
+        self.check_process()?;
+        let seed = seed.map(to_seed).transpose()?;
+        let inner = &mut self.inner;
+        py.detach(|| inner.reset(seed));
+        self.observations(py)
+    }
+
+    /// Resets the environments where `mask` (bool [N]) is true, reseeding
+    /// environment `i` with `seed + i` if `seed` is given; returns every
+    /// environment's current observation, float32 [N, obs_dim].
+    #[pyo3(signature = (mask, seed = None))]
+    fn reset_where<'py>(
+        &mut self,
+        py: Python<'py>,
+        mask: Vec<bool>,
+        seed: Option<i128>,
+    ) -> PyResult<Py<PyArray2<f32>>> {
+        self.check_process()?;
+        let seed = seed.map(to_seed).transpose()?;
+        let inner = &mut self.inner;
+        py.detach(|| inner.reset_where(&mask, seed))
+            .map_err(to_py_err)?;
+        self.observations(py)
+    }
+
+    /// One batch step. `actions` must be a C-contiguous float32 array of shape
+    /// (num_envs, 18); values outside [-1, 1] are clipped by the core.
+    ///
+    /// Raises:
+    ///     ValueError: wrong shape, or not C-contiguous.
+    ///     TypeError: not a numpy array, or not float32.
+    ///     ActionError (ValueError): a non-finite entry (nothing is stepped).
+    fn step(&mut self, py: Python<'_>, actions: &Bound<'_, PyAny>) -> PyResult<PyBatch> {
+        self.check_process()?;
+        self.copy_actions(actions)?;
+        let (inner, actions) = (&mut self.inner, &self.actions);
+        py.detach(|| inner.step(actions)).map_err(to_py_err)?;
+        PyBatch::copy_from(py, self.inner.buffers(), self.inner.num_envs())
+    }
+
+    /// Every environment's current observation, float32 [N, obs_dim].
+    fn observations(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f32>>> {
+        rows(py, &self.inner.buffers().obs, self.inner.num_envs())
+    }
+
+    /// Every environment's current body pose, float32 [N, 6]: x, y, z (m,
+    /// world) and roll, pitch, yaw (rad). After an automatic reset this is the
+    /// new episode's start (the `Batch` of that step has the ended one's).
+    fn current_pose(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f32>>> {
+        let envs = self.inner.envs();
+        let mut pose = vec![0.0; envs.len() * env_core::env::POSE_DIM];
+        for (env, row) in envs.iter().zip(pose.chunks_mut(env_core::env::POSE_DIM)) {
+            env.write_pose(row);
+        }
+        rows(py, &pose, envs.len())
+    }
+
+    /// Every environment's current metrics, float32 [N, len(METRICS)]. After
+    /// an automatic reset these are the new episode's starting values.
+    fn current_metrics(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f32>>> {
+        let envs = self.inner.envs();
+        let metrics: Vec<f32> = envs
+            .iter()
+            .flat_map(|e| e.metrics().iter().copied())
+            .collect();
+        rows(py, &metrics, envs.len())
+    }
+
+    /// Control steps taken in each environment's current episode, uint32 [N].
+    fn episode_steps(&self, py: Python<'_>) -> Py<numpy::PyArray1<u32>> {
+        let steps: Vec<u32> = self
+            .inner
+            .envs()
+            .iter()
+            .map(|e| e.episode_steps() as u32)
+            .collect();
+        column(py, &steps)
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        format!(
+            "VecCore(task={:?}, num_envs={}, num_threads={})",
+            self.config.bind(py).get().inner.task.task.name(),
+            self.inner.num_envs(),
+            self.inner.num_threads()
+        )
+    }
+}
+
+impl PyVecCore {
+    /// Checks `actions` (shape, dtype, layout) and copies it into `self.actions`.
+    fn copy_actions(&mut self, actions: &Bound<'_, PyAny>) -> PyResult<()> {
+        let expected = [self.inner.num_envs(), ACTION_DIM];
+        let untyped = actions.cast::<PyUntypedArray>().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "actions: expected a numpy float32 array of shape {}, got {}",
+                shape_str(&expected),
+                type_name(actions)
+            ))
+        })?;
+        if untyped.shape() != expected {
+            return Err(PyValueError::new_err(format!(
+                "actions: expected shape {}, got {}",
+                shape_str(&expected),
+                shape_str(untyped.shape())
+            )));
+        }
+        let array = actions.cast::<PyArray2<f32>>().map_err(|_| {
+            PyTypeError::new_err(format!(
+                "actions: expected dtype float32, got {}",
+                untyped.dtype()
+            ))
+        })?;
+        if !untyped.is_c_contiguous() {
+            return Err(PyValueError::new_err(
+                "actions: expected a C-contiguous array (use np.ascontiguousarray)",
+            ));
+        }
+        let readonly = array
+            .try_readonly()
+            .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
+        let slice = readonly.as_slice().map_err(|_| {
+            PyValueError::new_err(
+                "actions: expected a C-contiguous array (use np.ascontiguousarray)",
+            )
+        })?;
+        self.actions.copy_from_slice(slice);
+        Ok(())
+    }
+
+    fn check_process(&self) -> PyResult<()> {
+        if std::process::id() == self.pid {
+            Ok(())
+        } else {
+            Err(PyRuntimeError::new_err(
+                "this VecCore was created in another process and its thread pool did not survive \
+                 fork(); create the environment in the process that uses it (it is already \
+                 parallel: SubprocVecEnv is not needed)",
+            ))
+        }
+    }
+}
+
+fn non_negative(name: &str, value: i64) -> PyResult<usize> {
+    usize::try_from(value)
+        .map_err(|_| PyValueError::new_err(format!("{name} must be >= 0 (got {value})")))
+}
+
+fn to_seed(value: i128) -> PyResult<u64> {
+    u64::try_from(value)
+        .map_err(|_| PyValueError::new_err(format!("seed must be in [0, 2**64) (got {value})")))
+}
+
+fn shape_str(shape: &[usize]) -> String {
+    match shape {
+        [one] => format!("({one},)"),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(|d| d.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+fn type_name(value: &Bound<'_, PyAny>) -> String {
+    value
+        .get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "an object of unknown type".into())
+}
