@@ -2,7 +2,7 @@
 //!
 //! Every array is a new copy of the core's buffers, so a caller may keep it
 //! across steps (Gymnasium requires that returned data is never reused).
-//! One step makes eleven small arrays and no per-environment Python objects.
+//! One step makes twelve small arrays and no per-environment Python objects.
 
 use env_core::vec_env::VecBuffers;
 use numpy::{Element, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
@@ -40,6 +40,9 @@ pub struct PyBatch {
     /// Body pose x, y, z (m, world) and roll, pitch, yaw (rad), float32 [N, 6].
     #[pyo3(get)]
     pose: Py<PyArray2<f32>>,
+    /// Normal force on each foot, legs 1-6, N, float32 [N, 6].
+    #[pyo3(get)]
+    foot_forces: Py<PyArray2<f32>>,
     /// Last observation of the episode that ended, float32 [N, obs_dim] (valid where ended).
     #[pyo3(get)]
     terminal_obs: Py<PyArray2<f32>>,
@@ -63,6 +66,7 @@ impl PyBatch {
             terms: rows(py, &b.terms, num_envs)?,
             metrics: rows(py, &b.metrics, num_envs)?,
             pose: rows(py, &b.pose, num_envs)?,
+            foot_forces: rows(py, &b.foot_forces, num_envs)?,
             terminal_obs: rows(py, &b.terminal_obs, num_envs)?,
             episode_return: column(py, &b.episode_return),
             episode_length: column(py, &b.episode_length),

@@ -1,0 +1,55 @@
+"""Gymnasium and Stable-Baselines3 environments for the hexapod of Liu et al. (2020).
+
+- :class:`HexapodEnv`: one environment (``gymnasium.Env``); also through
+  ``gymnasium.make("hexapod_gym/Straight-v0")`` (``Turn-v0``, ``Stairs-v0``, ``Course-v0``);
+- :class:`HexapodVectorEnv`: N environments (``gymnasium.vector.VectorEnv``), what
+  ``gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` returns;
+- ``hexapod_gym.sb3.HexapodVecEnv``: N environments as a Stable-Baselines3 ``VecEnv``
+  (import it from ``hexapod_gym.sb3``; needs the ``sb3`` extra).
+
+All three run the same Rust core (``hexapod_gym._core.VecCore``). Errors about
+the input are :class:`HexapodError` subclasses that are also the standard
+types: :class:`ConfigError` and :class:`ActionError` are ``ValueError``,
+:class:`UnknownKeyError` is a ``TypeError``, :class:`ConfigReadError` an ``OSError``.
+"""
+
+from hexapod_gym._common import INFO_KEYS
+from hexapod_gym._core import (
+    ACTION_DIM,
+    METRICS,
+    REWARD_TERMS,
+    TASKS,
+    ActionError,
+    Config,
+    ConfigError,
+    ConfigReadError,
+    HexapodError,
+    UnknownKeyError,
+    VecCore,
+    __version__,
+)
+from hexapod_gym.env import HexapodEnv
+from hexapod_gym.registration import ENV_IDS, register_envs
+from hexapod_gym.vector import HexapodVectorEnv
+
+__all__ = [
+    "ACTION_DIM",
+    "ENV_IDS",
+    "INFO_KEYS",
+    "METRICS",
+    "REWARD_TERMS",
+    "TASKS",
+    "ActionError",
+    "Config",
+    "ConfigError",
+    "ConfigReadError",
+    "HexapodEnv",
+    "HexapodError",
+    "HexapodVectorEnv",
+    "UnknownKeyError",
+    "VecCore",
+    "__version__",
+    "register_envs",
+]
+
+register_envs()

@@ -1,0 +1,159 @@
+"""What the three faces share: config, spaces, action conversion, info keys and rows.
+
+Nothing here simulates anything: it turns Python arguments into a
+:class:`~hexapod_gym._core.Config`, actions into the float32 ``[N, 18]`` array the
+core takes, and the core's :class:`~hexapod_gym._core.Batch` into info entries.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from numpy.typing import NDArray
+
+from hexapod_gym._core import ACTION_DIM, METRICS, REWARD_TERMS, Config, VecCore
+
+#: Info keys of the body pose, in the order of ``Batch.pose`` (the core's yaw is
+#: replaced by the ``yaw`` metric: the same heading, unwrapped; see ``INFO_KEYS``).
+POSE_KEYS = ("x_position", "y_position", "z_position", "roll", "pitch")
+#: Info keys of the reward terms, in the order of ``Batch.terms``.
+TERM_KEYS = tuple(f"reward_{term}" for term in REWARD_TERMS)
+#: Info keys of the task metrics, in the order of ``Batch.metrics`` (``yaw`` included).
+METRIC_KEYS = tuple(METRICS)
+#: The float-valued info keys of a step, in order: pose, reward terms, metrics.
+STEP_FLOAT_KEYS = POSE_KEYS + TERM_KEYS + METRIC_KEYS
+#: The float-valued info keys of a reset: pose and metrics.
+RESET_FLOAT_KEYS = POSE_KEYS + METRIC_KEYS
+#: Every info key of a step: the float keys, then ``physics_error`` (bool) and
+#: ``foot_forces`` (float32 array of 6, N, legs 1-6).
+INFO_KEYS = (*STEP_FLOAT_KEYS, "physics_error", "foot_forces")
+
+#: The real-number dtype kinds accepted for actions (float, signed, unsigned int).
+_REAL_KINDS = "fiu"
+
+
+def make_config(task: str, overrides: Mapping[str, Any]) -> Config:
+    """The shipped configuration of ``task`` with keyword ``overrides`` applied.
+
+    Raises:
+        ConfigError: an unknown task, a value of the wrong type or out of range (a ValueError).
+        UnknownKeyError: a key that is not a config key; lists the valid keys (a TypeError).
+    """
+    if not isinstance(task, str):
+        raise TypeError(f"task must be a str (one of the task names), got {type(task).__name__}")
+    return Config(task, dict(overrides) if overrides else None)
+
+
+def action_space() -> spaces.Box:
+    """The action space of one environment: Box(-1, 1, (18,), float32)."""
+    return spaces.Box(low=-1.0, high=1.0, shape=(ACTION_DIM,), dtype=np.float32)
+
+
+def observation_space(config: Config) -> spaces.Box:
+    """The observation space of one environment: unbounded float32, ``config.obs_dim`` entries.
+
+    The entries are velocities, angles and heights without physical bounds,
+    so the Box is unbounded, as Gymnasium's MuJoCo environments are.
+    """
+    return spaces.Box(low=-np.inf, high=np.inf, shape=(config.obs_dim,), dtype=np.float32)
+
+
+def obs_slices(config: Config) -> dict[str, slice]:
+    """The observation's named groups as slices, e.g. ``obs[slices["joint_angles"]]``."""
+    return {name: slice(start, stop) for name, start, stop, _ in config.obs_groups}
+
+
+def as_actions(actions: Any, shape: tuple[int, ...]) -> NDArray[np.float32]:
+    """``actions`` as the C-contiguous float32 array of ``shape`` the core takes.
+
+    A float32 C-contiguous array of the right shape passes through untouched.
+    Anything else that numpy reads as real numbers (other float or integer
+    dtypes, lists, tuples, non-contiguous arrays) is converted once; values
+    too large for float32 become inf, which the core then rejects.
+
+    Raises:
+        TypeError: the values are not real numbers (bool, complex, str, object...).
+        ValueError: the shape is not ``shape``.
+    """
+    if (
+        type(actions) is np.ndarray
+        and actions.dtype == np.float32
+        and actions.shape == shape
+        and actions.flags.c_contiguous
+    ):
+        return actions
+    try:
+        array = np.asarray(actions)
+    except (ValueError, TypeError) as e:
+        raise ValueError(f"actions: expected an array of shape {shape}; {e}") from e
+    if array.dtype.kind not in _REAL_KINDS:
+        raise TypeError(
+            f"actions: expected real numbers (float32, or another float or integer dtype), "
+            f"got dtype {array.dtype}"
+        )
+    if array.shape != shape:
+        raise ValueError(f"actions: expected shape {shape}, got {array.shape}")
+    with np.errstate(over="ignore"):
+        return np.ascontiguousarray(array, dtype=np.float32)
+
+
+def float_table(pose: NDArray[np.float32], *parts: NDArray[np.float32]) -> NDArray[np.float32]:
+    """Pose (without its yaw column) and ``parts`` side by side: one row per environment."""
+    return np.concatenate((pose[:, :5], *parts), axis=1)
+
+
+def step_infos(batch: Any) -> list[dict[str, Any]]:
+    """One info dict per environment for a step, keys :data:`INFO_KEYS`."""
+    table = float_table(batch.pose, batch.terms, batch.metrics).tolist()
+    errors = batch.physics_error.tolist()
+    forces = batch.foot_forces
+    infos = []
+    for i, row in enumerate(table):
+        info = dict(zip(STEP_FLOAT_KEYS, row, strict=True))
+        info["physics_error"] = errors[i]
+        info["foot_forces"] = forces[i]
+        infos.append(info)
+    return infos
+
+
+def reset_infos(pose: NDArray[np.float32], metrics: NDArray[np.float32]) -> list[dict[str, Any]]:
+    """One info dict per environment at an episode's start: pose and metrics."""
+    return [
+        dict(zip(RESET_FLOAT_KEYS, row, strict=True)) for row in float_table(pose, metrics).tolist()
+    ]
+
+
+def reset_core(core: VecCore, seeds: Sequence[int | None] | int | None) -> NDArray[np.float32]:
+    """Resets every environment of ``core``; returns the first observations.
+
+    ``seeds`` is one seed (environment ``i`` gets ``seed + i``, as the core
+    does), ``None`` (no reseeding), or one seed or ``None`` per environment.
+    """
+    if seeds is None or isinstance(seeds, int | np.integer):
+        return core.reset(None if seeds is None else int(seeds))
+    seeds = list(seeds)
+    if len(seeds) != core.num_envs:
+        raise ValueError(f"seed: expected {core.num_envs} seeds, got {len(seeds)}")
+    if all(s is not None for s in seeds) and all(
+        int(s) == int(seeds[0]) + i
+        for i, s in enumerate(seeds)  # type: ignore[arg-type]
+    ):
+        return core.reset(int(seeds[0]))  # type: ignore[arg-type]
+    # Environment i is reseeded with base + i: choose the base so that it gets s.
+    obs = core.reset_where([s is None for s in seeds], None)
+    for i, s in enumerate(seeds):
+        if s is not None:
+            mask = [j == i for j in range(core.num_envs)]
+            obs = core.reset_where(mask, (int(s) - i) % 2**64)
+    return obs
+
+
+def check_no_options(options: Mapping[str, Any] | None, supported: Sequence[str] = ()) -> None:
+    """Rejects reset options this environment does not understand."""
+    unknown = sorted(set(options or {}) - set(supported))
+    if unknown:
+        valid = ", ".join(supported) if supported else "none"
+        raise ValueError(f"reset options {unknown} are not supported (supported: {valid})")

@@ -1,0 +1,185 @@
+# Hand-written stub of the Rust extension module (hexapod_gym/src/); `make lint`
+# checks it against the built module with `python -m mypy.stubtest hexapod_gym._core`.
+
+from collections.abc import Sequence
+from typing import Any, Final, final
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = [
+    "ACTION_DIM",
+    "METRICS",
+    "POSE_DIM",
+    "REWARD_TERMS",
+    "TASKS",
+    "ActionError",
+    "Batch",
+    "Config",
+    "ConfigError",
+    "ConfigReadError",
+    "HexapodError",
+    "UnknownKeyError",
+    "VecCore",
+    "__version__",
+]
+
+__version__: Final[str]
+#: Actions per environment: 6 legs x (alpha, beta, gamma).
+ACTION_DIM: Final[int]
+#: Entries of ``Batch.pose``: x, y, z (m, world), roll, pitch, yaw (rad).
+POSE_DIM: Final[int]
+#: Reward terms, in the order of ``Batch.terms``; ``info["reward_<term>"]``.
+REWARD_TERMS: Final[list[str]]
+#: Task metrics, in the order of ``Batch.metrics``; ``info["<metric>"]``.
+METRICS: Final[list[str]]
+#: The task names, in the order of the paper's Table 2.
+TASKS: Final[list[str]]
+
+class HexapodError(Exception):
+    """Base class of every error hexapod_gym raises about its input."""
+
+class ConfigError(HexapodError, ValueError):
+    """A configuration value is out of range, of the wrong type, or inconsistent."""
+
+class ActionError(HexapodError, ValueError):
+    """An action batch was rejected (wrong size, a non-finite entry) before anything moved."""
+
+class UnknownKeyError(HexapodError, TypeError):
+    """An override named a key that is not in the configuration; lists the valid keys."""
+
+class ConfigReadError(HexapodError, OSError):
+    """A configuration file could not be read."""
+
+@final
+class Config:
+    """A task's configuration: the shipped robot and task, with overrides applied.
+
+    Arguments:
+        task: "straight", "turn", "stairs" or "course".
+        overrides: config key -> value; a key is a full dotted path
+            ("task.terrain.step_rise_m") or a field name that occurs once ("step_rise_m").
+
+    Raises:
+        ConfigError: unknown task, wrong value type or value out of range (a ValueError).
+        UnknownKeyError: a key that is not a config key (a TypeError).
+        TypeError: a value that is not a bool, int, float, str or a list of them.
+    """
+
+    def __new__(cls, task: str = "straight", overrides: dict[str, Any] | None = None) -> Config: ...
+    def with_overrides(self, overrides: dict[str, Any]) -> Config:
+        """A copy with ``overrides`` applied (same rules as the constructor)."""
+    @property
+    def task(self) -> str:
+        """The task's name."""
+    @property
+    def dt(self) -> float:
+        """Control period in s."""
+    @property
+    def max_episode_steps(self) -> int:
+        """Control steps per episode before truncation."""
+    @property
+    def action_mode(self) -> str:
+        """ "joint_residual", "foot_residual" or "joint_absolute"."""
+    @property
+    def obs_dim(self) -> int:
+        """Length of one observation."""
+    @property
+    def obs_names(self) -> list[str]:
+        """The name of every observation entry, in order."""
+    @property
+    def obs_groups(self) -> list[tuple[str, int, int, str]]:
+        """The observation's groups in order, as (name, start, stop, unit)."""
+    def override_keys(self) -> list[str]:
+        """Every key an override may name, as full dotted paths, sorted."""
+    def to_dict(self) -> dict[str, Any]:
+        """Every value as nested dicts: {"robot": {...}, "task": {...}}."""
+    def __eq__(self, value: object, /) -> bool: ...
+
+@final
+class Batch:
+    """The results of one ``VecCore.step``, row ``i`` for environment ``i``.
+
+    Where an episode ended, the core has already reset that environment: ``obs``
+    is the new episode's first observation, ``terminal_obs`` the ended one's last.
+    """
+
+    @property
+    def obs(self) -> NDArray[np.float32]:
+        """Observations [N, obs_dim]."""
+    @property
+    def rewards(self) -> NDArray[np.float32]:
+        """Rewards [N]."""
+    @property
+    def terminated(self) -> NDArray[np.bool_]:
+        """A fall or a physics fault ended the episode [N]."""
+    @property
+    def truncated(self) -> NDArray[np.bool_]:
+        """The task's duration ended the episode [N]."""
+    @property
+    def physics_error(self) -> NDArray[np.bool_]:
+        """The physics state became non-finite (implies terminated) [N]."""
+    @property
+    def terms(self) -> NDArray[np.float32]:
+        """Weighted reward terms [N, len(REWARD_TERMS)]."""
+    @property
+    def metrics(self) -> NDArray[np.float32]:
+        """Task metrics [N, len(METRICS)]."""
+    @property
+    def pose(self) -> NDArray[np.float32]:
+        """Body pose [N, 6]: x, y, z (m), roll, pitch, yaw (rad)."""
+    @property
+    def foot_forces(self) -> NDArray[np.float32]:
+        """Normal force on each foot, legs 1-6, N [N, 6]."""
+    @property
+    def terminal_obs(self) -> NDArray[np.float32]:
+        """Last observation of the episode that ended [N, obs_dim] (valid where ended)."""
+    @property
+    def episode_return(self) -> NDArray[np.float32]:
+        """Return of the episode that ended [N] (valid where ended)."""
+    @property
+    def episode_length(self) -> NDArray[np.uint32]:
+        """Length in steps of the episode that ended [N] (valid where ended)."""
+
+@final
+class VecCore:
+    """``num_envs`` hexapods of one configuration, stepped in parallel (GIL released).
+
+    Arguments:
+        config: the configuration.
+        num_envs: number of environments (>= 1).
+        num_threads: threads of the pool; 0 means one per core.
+        seed: environment ``i`` is seeded with ``seed + i``.
+    """
+
+    def __new__(
+        cls, config: Config, num_envs: int = 1, num_threads: int = 0, seed: int = 0
+    ) -> VecCore: ...
+    @property
+    def num_envs(self) -> int: ...
+    @property
+    def num_threads(self) -> int: ...
+    @property
+    def obs_dim(self) -> int: ...
+    @property
+    def config(self) -> Config: ...
+    def reset(self, seed: int | None = None) -> NDArray[np.float32]:
+        """Resets every environment (``i`` reseeded with ``seed + i``); first observations."""
+    def reset_where(self, mask: Sequence[bool], seed: int | None = None) -> NDArray[np.float32]:
+        """Resets where ``mask`` is true; every environment's current observation."""
+    def step(self, actions: NDArray[np.float32]) -> Batch:
+        """One batch step with C-contiguous float32 ``actions`` of shape (num_envs, 18).
+
+        Raises:
+            ValueError: wrong shape, or not C-contiguous.
+            TypeError: not a numpy array, or not float32.
+            ActionError: a non-finite entry (a ValueError; nothing is stepped).
+        """
+    def observations(self) -> NDArray[np.float32]:
+        """Every environment's current observation [N, obs_dim]."""
+    def current_pose(self) -> NDArray[np.float32]:
+        """Every environment's current pose [N, 6] (after an autoreset: the new start)."""
+    def current_metrics(self) -> NDArray[np.float32]:
+        """Every environment's current metrics [N, len(METRICS)]."""
+    def episode_steps(self) -> NDArray[np.uint32]:
+        """Control steps taken in each environment's current episode [N]."""

@@ -1,0 +1,446 @@
+r"""The hexapod of Liu et al. (2020) as a Gymnasium environment: ``HexapodEnv``.
+
+## Description
+
+A small six-legged robot, the bionic hexapod of Liu et al. (2020),
+[*Motion Simulation of Bionic Hexapod Robot Based on ADAMS/MATLAB
+Co-simulation*](https://doi.org/10.1088/1742-6596/1601/6/062032) (J. Phys.:
+Conf. Ser. 1601 062032), simulated in Rust with rapier3d. Each leg has three
+revolute joints (alpha at the root, beta at the hip, gamma at the knee) driven
+by position servos. The paper's analytic tripod gait (compound cycloid, eq.
+5-7; half-wave-sine turning, eq. 8) runs underneath: in the default action
+mode the policy's action is a **residual** on the gait's joint targets, so a
+zero action *is* the paper's gait and every learned policy is measured
+against it.
+
+Legs are numbered 1-6 clockwise seen from above, starting right-front:
+1 RF, 2 RM, 3 RR, 4 LR, 5 LM, 6 LF; tripods {1, 3, 5} and {2, 4, 6}. World
+frame: z up, x along the straight road, y to the left; body frame: x forward.
+
+There are four tasks, the phases of the paper's walking plan (Table 2):
+
+| Task | Id | Terrain | Goal | Duration |
+|---|---|---|---|---|
+| `straight` | `hexapod_gym/Straight-v0` | flat | walk 1200 mm along +x | 24 s |
+| `turn` | `hexapod_gym/Turn-v0` | flat | turn 90 deg left in place | 12 s |
+| `stairs` | `hexapod_gym/Stairs-v0` | 8 steps of 20 mm | climb 1600 mm of stepped ground | 44 s |
+| `course` | `hexapod_gym/Course-v0` | the paper's course | all three phases in order | 80 s |
+
+This class is the Rust vector core (:class:`hexapod_gym._core.VecCore`) with
+one environment: :class:`hexapod_gym.HexapodVectorEnv` and
+:class:`hexapod_gym.sb3.HexapodVecEnv` run the same code for N environments.
+
+## Action Space
+
+`Box(-1, 1, (18,), float32)`: three joints per leg, legs 1-6, entry
+`3 * (leg - 1) + joint`. Values outside [-1, 1] are clipped; a non-finite value
+raises `ValueError` and nothing moves. Arrays of another real dtype, lists and
+non-contiguous arrays are converted once to float32 (an extra copy: pass
+float32 to avoid it). The mode is the config key `task.action.mode`.
+
+### `joint_residual` (default)
+
+Joint target = the gait's target + `residual_scale_rad` (default 0.3 rad)
+x action, clamped to the joint limits.
+
+| Num | Leg | Joint | Min | Max | Unit |
+|---|---|---|---|---|---|
+| 0 | 1 RF | alpha | -1 | 1 | rad x residual_scale_rad |
+| 1 | 1 RF | beta | -1 | 1 | rad x residual_scale_rad |
+| 2 | 1 RF | gamma | -1 | 1 | rad x residual_scale_rad |
+| 3 | 2 RM | alpha | -1 | 1 | rad x residual_scale_rad |
+| 4 | 2 RM | beta | -1 | 1 | rad x residual_scale_rad |
+| 5 | 2 RM | gamma | -1 | 1 | rad x residual_scale_rad |
+| 6 | 3 RR | alpha | -1 | 1 | rad x residual_scale_rad |
+| 7 | 3 RR | beta | -1 | 1 | rad x residual_scale_rad |
+| 8 | 3 RR | gamma | -1 | 1 | rad x residual_scale_rad |
+| 9 | 4 LR | alpha | -1 | 1 | rad x residual_scale_rad |
+| 10 | 4 LR | beta | -1 | 1 | rad x residual_scale_rad |
+| 11 | 4 LR | gamma | -1 | 1 | rad x residual_scale_rad |
+| 12 | 5 LM | alpha | -1 | 1 | rad x residual_scale_rad |
+| 13 | 5 LM | beta | -1 | 1 | rad x residual_scale_rad |
+| 14 | 5 LM | gamma | -1 | 1 | rad x residual_scale_rad |
+| 15 | 6 LF | alpha | -1 | 1 | rad x residual_scale_rad |
+| 16 | 6 LF | beta | -1 | 1 | rad x residual_scale_rad |
+| 17 | 6 LF | gamma | -1 | 1 | rad x residual_scale_rad |
+
+### `foot_residual`
+
+Foot target = the gait's foot position in the leg frame (x outward from the
+body's side, y along the walking direction, z up) + `foot_residual_scale_m`
+(default 0.03 m) x action, through the inverse kinematics (eq. 4).
+
+| Num | Leg | Joint | Min | Max | Unit |
+|---|---|---|---|---|---|
+| 0 | 1 RF | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
+| 1 | 1 RF | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
+| 2 | 1 RF | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
+| 3 | 2 RM | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
+| 4 | 2 RM | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
+| 5 | 2 RM | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
+| 6 | 3 RR | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
+| 7 | 3 RR | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
+| 8 | 3 RR | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
+| 9 | 4 LR | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
+| 10 | 4 LR | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
+| 11 | 4 LR | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
+| 12 | 5 LM | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
+| 13 | 5 LM | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
+| 14 | 5 LM | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
+| 15 | 6 LF | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
+| 16 | 6 LF | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
+| 17 | 6 LF | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
+
+### `joint_absolute`
+
+No gait (the ablation that shows what the gait is worth): each action spans
+its joint's limits linearly, -1 at the lower and 1 at the upper limit.
+
+| Num | Leg | Joint | Min | Max | Unit |
+|---|---|---|---|---|---|
+| 0 | 1 RF | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
+| 1 | 1 RF | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
+| 2 | 1 RF | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
+| 3 | 2 RM | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
+| 4 | 2 RM | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
+| 5 | 2 RM | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
+| 6 | 3 RR | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
+| 7 | 3 RR | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
+| 8 | 3 RR | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
+| 9 | 4 LR | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
+| 10 | 4 LR | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
+| 11 | 4 LR | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
+| 12 | 5 LM | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
+| 13 | 5 LM | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
+| 14 | 5 LM | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
+| 15 | 6 LF | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
+| 16 | 6 LF | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
+| 17 | 6 LF | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
+
+## Observation Space
+
+`Box(-inf, inf, (74,), float32)` (86 with the height scan), in groups whose
+names and slices are exported: `env.unwrapped.obs_names` (one name per entry)
+and `env.unwrapped.obs_slices` (`{group: slice}`).
+
+| Group | Entries | Unit | Description |
+|---|---|---|---|
+| `gait_phase` | 2 | - | sin and cos of the gait cycle's phase |
+| `projected_gravity` | 3 | - | unit gravity vector in the body frame |
+| `linear_velocity` | 3 | m/s | body linear velocity, body frame |
+| `angular_velocity` | 3 | rad/s | body angular velocity, body frame |
+| `height` | 1 | m | body centre above the terrain under it |
+| `joint_angles` | 18 | rad | joint angles, leg frame (the paper's alpha, beta, gamma) |
+| `joint_velocities` | 18 | rad/s | joint angular velocities |
+| `previous_action` | 18 | - | the previous step's action, clipped to [-1, 1] |
+| `foot_contacts` | 6 | - | 1 where the foot's normal force exceeds 0.1 N, else 0 |
+| `command` | 2 | m/s, rad | gait phase's forward speed; target minus current heading |
+| `height_scan` | 12 | m | excluded by default (`height_scan=True`): body centre height |
+| | | | minus the terrain's at `scan_forward_m` x `scan_lateral_m` points |
+
+Noise (Gaussian, std; all 0 by default): `joint_angle_noise_rad`,
+`joint_velocity_noise_rad_s`, `angular_velocity_noise_rad_s`, `gravity_noise`.
+
+| Num | Name | Group | Unit |
+|---|---|---|---|
+| 0 | `gait_phase_sin` | gait_phase | - |
+| 1 | `gait_phase_cos` | gait_phase | - |
+| 2 | `projected_gravity_x` | projected_gravity | - |
+| 3 | `projected_gravity_y` | projected_gravity | - |
+| 4 | `projected_gravity_z` | projected_gravity | - |
+| 5 | `linear_velocity_x` | linear_velocity | m/s |
+| 6 | `linear_velocity_y` | linear_velocity | m/s |
+| 7 | `linear_velocity_z` | linear_velocity | m/s |
+| 8 | `angular_velocity_x` | angular_velocity | rad/s |
+| 9 | `angular_velocity_y` | angular_velocity | rad/s |
+| 10 | `angular_velocity_z` | angular_velocity | rad/s |
+| 11 | `height` | height | m |
+| 12 | `joint_angle_leg1_alpha` | joint_angles | rad |
+| 13 | `joint_angle_leg1_beta` | joint_angles | rad |
+| 14 | `joint_angle_leg1_gamma` | joint_angles | rad |
+| 15 | `joint_angle_leg2_alpha` | joint_angles | rad |
+| 16 | `joint_angle_leg2_beta` | joint_angles | rad |
+| 17 | `joint_angle_leg2_gamma` | joint_angles | rad |
+| 18 | `joint_angle_leg3_alpha` | joint_angles | rad |
+| 19 | `joint_angle_leg3_beta` | joint_angles | rad |
+| 20 | `joint_angle_leg3_gamma` | joint_angles | rad |
+| 21 | `joint_angle_leg4_alpha` | joint_angles | rad |
+| 22 | `joint_angle_leg4_beta` | joint_angles | rad |
+| 23 | `joint_angle_leg4_gamma` | joint_angles | rad |
+| 24 | `joint_angle_leg5_alpha` | joint_angles | rad |
+| 25 | `joint_angle_leg5_beta` | joint_angles | rad |
+| 26 | `joint_angle_leg5_gamma` | joint_angles | rad |
+| 27 | `joint_angle_leg6_alpha` | joint_angles | rad |
+| 28 | `joint_angle_leg6_beta` | joint_angles | rad |
+| 29 | `joint_angle_leg6_gamma` | joint_angles | rad |
+| 30 | `joint_velocity_leg1_alpha` | joint_velocities | rad/s |
+| 31 | `joint_velocity_leg1_beta` | joint_velocities | rad/s |
+| 32 | `joint_velocity_leg1_gamma` | joint_velocities | rad/s |
+| 33 | `joint_velocity_leg2_alpha` | joint_velocities | rad/s |
+| 34 | `joint_velocity_leg2_beta` | joint_velocities | rad/s |
+| 35 | `joint_velocity_leg2_gamma` | joint_velocities | rad/s |
+| 36 | `joint_velocity_leg3_alpha` | joint_velocities | rad/s |
+| 37 | `joint_velocity_leg3_beta` | joint_velocities | rad/s |
+| 38 | `joint_velocity_leg3_gamma` | joint_velocities | rad/s |
+| 39 | `joint_velocity_leg4_alpha` | joint_velocities | rad/s |
+| 40 | `joint_velocity_leg4_beta` | joint_velocities | rad/s |
+| 41 | `joint_velocity_leg4_gamma` | joint_velocities | rad/s |
+| 42 | `joint_velocity_leg5_alpha` | joint_velocities | rad/s |
+| 43 | `joint_velocity_leg5_beta` | joint_velocities | rad/s |
+| 44 | `joint_velocity_leg5_gamma` | joint_velocities | rad/s |
+| 45 | `joint_velocity_leg6_alpha` | joint_velocities | rad/s |
+| 46 | `joint_velocity_leg6_beta` | joint_velocities | rad/s |
+| 47 | `joint_velocity_leg6_gamma` | joint_velocities | rad/s |
+| 48 | `previous_action_leg1_alpha` | previous_action | - |
+| 49 | `previous_action_leg1_beta` | previous_action | - |
+| 50 | `previous_action_leg1_gamma` | previous_action | - |
+| 51 | `previous_action_leg2_alpha` | previous_action | - |
+| 52 | `previous_action_leg2_beta` | previous_action | - |
+| 53 | `previous_action_leg2_gamma` | previous_action | - |
+| 54 | `previous_action_leg3_alpha` | previous_action | - |
+| 55 | `previous_action_leg3_beta` | previous_action | - |
+| 56 | `previous_action_leg3_gamma` | previous_action | - |
+| 57 | `previous_action_leg4_alpha` | previous_action | - |
+| 58 | `previous_action_leg4_beta` | previous_action | - |
+| 59 | `previous_action_leg4_gamma` | previous_action | - |
+| 60 | `previous_action_leg5_alpha` | previous_action | - |
+| 61 | `previous_action_leg5_beta` | previous_action | - |
+| 62 | `previous_action_leg5_gamma` | previous_action | - |
+| 63 | `previous_action_leg6_alpha` | previous_action | - |
+| 64 | `previous_action_leg6_beta` | previous_action | - |
+| 65 | `previous_action_leg6_gamma` | previous_action | - |
+| 66 | `foot_contact_leg1` | foot_contacts | - |
+| 67 | `foot_contact_leg2` | foot_contacts | - |
+| 68 | `foot_contact_leg3` | foot_contacts | - |
+| 69 | `foot_contact_leg4` | foot_contacts | - |
+| 70 | `foot_contact_leg5` | foot_contacts | - |
+| 71 | `foot_contact_leg6` | foot_contacts | - |
+| 72 | `command_forward_speed` | command | m/s |
+| 73 | `command_heading_error` | command | rad |
+| 74.. | `height_scan_<k>` | height_scan | m (excluded by default) |
+
+## Rewards
+
+The reward of a step is the sum of nine weighted terms; each is reported as
+`info["reward_<term>"]` (already weighted, with its sign). The weight w of term
+`<term>` is the config key `task.reward.<term>`, also accepted as the keyword
+`<term>` (`HexapodEnv(task="stairs", height=40.0)`). dt is the control period
+(0.04 s), a the action, a' the previous action; defaults per task:
+
+| Term | Formula per step | straight | turn | stairs | course |
+|---|---|---|---|---|---|
+| `progress` | w x (metres gained along the route) | 10 | 0 | 10 | 10 |
+| `lateral` | -w x (distance from the route, m) x dt | 1 | 5 | 1 | 1 |
+| `heading` | w x (heading error removed, rad) | 1 | 5 | 1 | 5 |
+| `height` | w x (terrain height gained under the body, m) | 0 | 0 | 20 | 20 |
+| `attitude` | -w x (roll^2 + pitch^2) x dt | 1 | 1 | 1 | 1 |
+| `energy` | -w x (servo work sum abs(torque x speed) dt, J) | 0.005 | 0.005 | 0.005 | 0.005 |
+| `action` | -w x mean(a^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 |
+| `action_rate` | -w x mean((a - a')^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 |
+| `alive` | w x dt | 0 | 0 | 0 | 0 |
+
+`info` also carries the body pose, `x_position`, `y_position`, `z_position`
+(m, world frame), `roll`, `pitch` and `yaw` (rad; yaw is the heading,
+unwrapped, so a full turn reads 2 pi), the task metrics `distance` (m along the
+route), `deviation` (m from it), `height_gained` (m), `energy` (J this
+episode), `phase` (index of the walking-plan phase) and `success` (1.0 once
+the task's success condition has held, else 0.0), `physics_error` (bool) and
+`foot_forces` (float32 array of 6: each foot's normal force in N, legs 1-6).
+A reset's `info` has the pose and the metrics.
+
+## Starting State
+
+The robot stands at the world origin facing +x on its terrain, in the gait's
+initial pose, at rest. `reset.joint_noise_rad` adds uniform noise to every
+starting joint angle and `reset.yaw_noise_rad` to the heading; the
+`randomization.*_scale` ranges draw friction, body-mass and servo-strength
+scales per episode. All are off by default, so every episode starts the same
+unless the config says otherwise; `reset(seed=...)` seeds the environment's
+random numbers (in Rust) for reproducible noise.
+
+## Episode End
+
+### Termination
+
+The episode terminates when the robot falls: the body centre is less than
+`termination.min_height_m` (0.04 m) above the terrain, or the body tilts more
+than `termination.max_tilt_rad` (0.8 rad) from upright, or (with
+`termination.body_contact`, default true) the body touches the terrain. A
+non-finite physics state also terminates it, with `info["physics_error"]`
+true; the next reset rebuilds that world.
+
+### Truncation
+
+After `duration_s` of simulated time: 24, 12, 44 and 80 s (600, 300, 1100 and
+2000 steps of 0.04 s). The registered ids set `max_episode_steps` to the same
+number; when you shorten or lengthen `duration_s` through `gymnasium.make`,
+pass `max_episode_steps` too (the shorter of the two ends the episode).
+
+## Arguments
+
+```python
+import gymnasium as gym
+import hexapod_gym  # registers the ids
+
+env = gym.make("hexapod_gym/Stairs-v0", step_rise_m=0.03, duration_s=10.0, max_episode_steps=250)
+env = hexapod_gym.HexapodEnv(task="straight", **{"task.action.mode": "foot_residual"})
+```
+
+| Parameter | Type | Default | Description |
+|---|---|---|---|
+| `task` | str | `"straight"` | `straight`, `turn`, `stairs` or `course` |
+| `render_mode` | str or None | `None` | no render modes yet (`metadata["render_modes"] == []`) |
+| `**overrides` | bool, int, float, str, list | - | any config key, see below |
+
+An override's key is a full dotted path (`"task.terrain.step_rise_m"`,
+`"robot.servo.stiffness_nm_per_rad"`) or a field name that occurs once
+(`step_rise_m`, `duration_s`, `residual_scale_rad`); `Config(task).override_keys()`
+lists them all, with units in their names (`configs/robot.toml` and
+`configs/tasks/*.toml` document each). An unknown key raises `TypeError` listing
+the valid keys; a wrong type or a value out of range raises `ValueError` naming
+the field.
+
+## Version History
+
+* v0: initial version: four tasks of Table 2, three action modes, named
+  observation layout and reward terms, Rust vector core.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import EzPickle
+from numpy.typing import NDArray
+
+from hexapod_gym._common import (
+    action_space,
+    as_actions,
+    check_no_options,
+    make_config,
+    obs_slices,
+    observation_space,
+    reset_infos,
+    step_infos,
+)
+from hexapod_gym._core import ACTION_DIM, Config, VecCore
+
+__all__ = ["HexapodEnv"]
+
+
+class HexapodEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
+    """One hexapod doing one task of the paper's walking plan (see the module docs).
+
+    Args:
+        task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``.
+        render_mode: must be ``None`` for now (no render modes yet).
+        **overrides: config values by key (full dotted path or unique field name).
+
+    Raises:
+        ConfigError: unknown task, a value of the wrong type or out of range (a ValueError).
+        UnknownKeyError: an override key that is not a config key (a TypeError).
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": [], "render_fps": 25}
+
+    def __init__(self, task: str = "straight", *, render_mode: str | None = None, **overrides: Any):
+        EzPickle.__init__(self, task, render_mode=render_mode, **overrides)
+        if render_mode is not None:
+            raise ValueError(
+                f"render_mode {render_mode!r} is not supported: "
+                f"render modes are {self.metadata['render_modes']}"
+            )
+        self._config = make_config(task, overrides)
+        self._core: VecCore | None = VecCore(self._config, num_envs=1, num_threads=1, seed=0)
+        self.render_mode = render_mode
+        self.action_space = action_space()
+        self.observation_space = observation_space(self._config)
+        self.metadata = {**type(self).metadata, "render_fps": 1.0 / self._config.dt}
+        # True once the core has started the next episode by itself (it resets
+        # in the step that ends one): the next unseeded reset() then only
+        # reports that episode's start, so the random stream matches the vector envs'.
+        self._started_next = False
+        self._seeded = False
+
+    @property
+    def task(self) -> str:
+        """The task's name."""
+        return self._config.task
+
+    @property
+    def config(self) -> Config:
+        """The configuration, overrides applied."""
+        return self._config
+
+    @property
+    def dt(self) -> float:
+        """Control period in s (the time one ``step`` simulates)."""
+        return self._config.dt
+
+    @property
+    def max_episode_steps(self) -> int:
+        """Steps per episode before truncation (``duration_s / dt``)."""
+        return self._config.max_episode_steps
+
+    @property
+    def obs_names(self) -> tuple[str, ...]:
+        """The name of every observation entry, in order."""
+        return tuple(self._config.obs_names)
+
+    @property
+    def obs_slices(self) -> dict[str, slice]:
+        """The observation's groups as slices: ``obs[env.obs_slices["joint_angles"]]``."""
+        return obs_slices(self._config)
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Starts a new episode; ``seed`` reseeds the environment's random numbers.
+
+        No reset options are supported; an unknown one raises ``ValueError``.
+        """
+        super().reset(seed=seed)
+        check_no_options(options)
+        core = self._live_core()
+        if seed is not None:
+            obs = core.reset(seed)
+        elif not self._seeded:
+            obs = core.reset(int(self.np_random.integers(2**63)))
+        elif self._started_next:
+            obs = core.observations()
+        else:
+            obs = core.reset(None)
+        self._seeded = True
+        self._started_next = False
+        info = reset_infos(core.current_pose(), core.current_metrics())[0]
+        return obs[0], info
+
+    def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
+        """Advances one control step (``dt`` s) with ``action`` (18 numbers in [-1, 1]).
+
+        Raises:
+            ValueError: wrong shape, or a non-finite entry (the env is unchanged).
+            TypeError: values that are not real numbers.
+        """
+        core = self._live_core()
+        actions = as_actions(action, (ACTION_DIM,)).reshape(1, ACTION_DIM)
+        batch = core.step(actions)
+        terminated = bool(batch.terminated[0])
+        truncated = bool(batch.truncated[0])
+        ended = terminated or truncated
+        obs = batch.terminal_obs[0] if ended else batch.obs[0]
+        self._started_next = ended
+        info = step_infos(batch)[0]
+        return obs, float(batch.rewards[0]), terminated, truncated, info
+
+    def close(self) -> None:
+        """Frees the simulation; closing twice is fine."""
+        self._core = None
+        super().close()
+
+    def _live_core(self) -> VecCore:
+        if self._core is None:
+            raise RuntimeError("the environment is closed")
+        return self._core

@@ -1,0 +1,243 @@
+"""N hexapods stepped in parallel in Rust, as a Stable-Baselines3 ``VecEnv``.
+
+```python
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import VecMonitor
+from hexapod_gym.sb3 import HexapodVecEnv
+
+venv = VecMonitor(HexapodVecEnv(num_envs=8, task="straight", seed=0))
+PPO("MlpPolicy", venv, device="cpu").learn(100_000)
+```
+
+It behaves as SB3's ``DummyVecEnv`` over N :class:`~hexapod_gym.HexapodEnv`:
+``reset()`` returns the observations only (infos in ``reset_infos``);
+``step_wait()`` returns ``(obs, rewards float32, dones bool, infos)`` with
+``dones = terminated | truncated``. For an environment whose episode ended,
+the core has already reset it: the returned observation is the new episode's
+first, ``info["terminal_observation"]`` is the ended one's last,
+``info["TimeLimit.truncated"]`` is ``truncated and not terminated`` (PPO
+bootstraps from the terminal observation then), ``info["is_success"]`` is the
+task's success flag (SB3 logs ``rollout/success_rate`` from it), and
+``reset_infos[i]`` holds the new episode's start. ``seed(s)`` takes effect at
+the next ``reset()``: environment ``i`` gets ``s + i``.
+
+The N environments share one configuration, so ``get_attr``, ``set_attr`` and
+``env_method`` work on this object and return one entry per requested index
+(``env_method`` calls the method once); ``env_is_wrapped`` is false for every
+environment (there are no Gymnasium wrappers inside: wrap with ``VecMonitor``,
+``VecNormalize``... instead).
+
+The Rust core is already parallel (``num_threads``, default one per core), so
+``SubprocVecEnv`` is neither needed nor safe: a rayon pool does not survive
+``fork()``. With PyTorch on the same 2 cores, compare ``torch.set_num_threads(1)``.
+
+This module needs Stable-Baselines3 (``pip install 'hexapod_gym[sb3]'``); the
+rest of ``hexapod_gym`` imports without it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+try:
+    import gymnasium as gym
+    from stable_baselines3.common.vec_env import VecEnv
+    from stable_baselines3.common.vec_env.base_vec_env import VecEnvIndices, VecEnvStepReturn
+except ImportError as e:  # pragma: no cover - exercised only without SB3
+    raise ImportError(
+        "hexapod_gym.sb3 needs Stable-Baselines3: pip install 'hexapod_gym[sb3]'"
+    ) from e
+
+from hexapod_gym._common import (
+    action_space,
+    as_actions,
+    check_no_options,
+    make_config,
+    obs_slices,
+    observation_space,
+    reset_core,
+    reset_infos,
+    step_infos,
+)
+from hexapod_gym._core import ACTION_DIM, METRICS, Config, VecCore
+
+__all__ = ["HexapodVecEnv"]
+
+_SUCCESS = METRICS.index("success")
+
+
+class HexapodVecEnv(VecEnv):
+    """``num_envs`` hexapods doing one task, as an SB3 ``VecEnv`` (see the module docs).
+
+    Args:
+        num_envs: number of environments (>= 1).
+        task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``.
+        num_threads: threads of the Rust pool; 0 (default) means one per core.
+        seed: environment ``i`` is seeded with ``seed + i``; ``None`` draws a seed.
+        **overrides: config values by key, as for :class:`~hexapod_gym.HexapodEnv`.
+
+    Raises:
+        ConfigError: unknown task, a value of the wrong type or out of range (a ValueError).
+        UnknownKeyError: an override key that is not a config key (a TypeError).
+    """
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        task: str = "straight",
+        *,
+        num_threads: int = 0,
+        seed: int | None = None,
+        **overrides: Any,
+    ):
+        config = make_config(task, overrides)
+        if seed is None:
+            seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> 1)
+        self._config = config
+        self._core: VecCore | None = VecCore(config, num_envs, num_threads, seed)
+        self._action_shape = (num_envs, ACTION_DIM)
+        self._actions: NDArray[np.float32] | None = None
+        # Read by VecEnv.__init__ through get_attr("render_mode").
+        self.render_mode: str | None = None
+        super().__init__(num_envs, observation_space(config), action_space())
+        self.reset_infos = reset_infos(self._core.current_pose(), self._core.current_metrics())
+
+    @property
+    def task(self) -> str:
+        """The task's name."""
+        return self._config.task
+
+    @property
+    def config(self) -> Config:
+        """The configuration, overrides applied."""
+        return self._config
+
+    @property
+    def dt(self) -> float:
+        """Control period in s."""
+        return self._config.dt
+
+    @property
+    def max_episode_steps(self) -> int:
+        """Steps per episode before truncation."""
+        return self._config.max_episode_steps
+
+    @property
+    def num_threads(self) -> int:
+        """Threads of the Rust pool."""
+        return self._live_core().num_threads
+
+    @property
+    def obs_names(self) -> tuple[str, ...]:
+        """The name of every observation entry, in order."""
+        return tuple(self._config.obs_names)
+
+    @property
+    def obs_slices(self) -> dict[str, slice]:
+        """The observation's groups as slices of the last axis."""
+        return obs_slices(self._config)
+
+    def reset(self) -> NDArray[np.float32]:
+        """Resets every environment (with the seeds of ``seed()``, if any); returns observations.
+
+        No reset options are supported (``set_options`` with a key raises here).
+        """
+        core = self._live_core()
+        for options in self._options:
+            check_no_options(options)
+        seeds = None if all(s is None for s in self._seeds) else self._seeds
+        obs = reset_core(core, seeds)
+        self._reset_seeds()
+        self._reset_options()
+        self.reset_infos = reset_infos(core.current_pose(), core.current_metrics())
+        return obs
+
+    def step_async(self, actions: np.ndarray) -> None:
+        """Checks and stores ``actions`` ``[N, 18]`` for :meth:`step_wait`.
+
+        Raises:
+            ValueError: wrong shape.
+            TypeError: values that are not real numbers.
+        """
+        self._actions = as_actions(actions, self._action_shape)
+
+    def step_wait(self) -> VecEnvStepReturn:
+        """Steps every environment; see the module docs for the done conventions.
+
+        Raises:
+            ValueError: a non-finite action (nothing moves).
+        """
+        core = self._live_core()
+        if self._actions is None:
+            raise RuntimeError("step_wait() called without step_async()")
+        actions, self._actions = self._actions, None
+        batch = core.step(actions)
+        dones = batch.terminated | batch.truncated
+        infos = step_infos(batch)
+        time_limits = (batch.truncated & ~batch.terminated).tolist()
+        for info, time_limit in zip(infos, time_limits, strict=True):
+            info["TimeLimit.truncated"] = time_limit
+        if dones.any():
+            starts = reset_infos(core.current_pose(), core.current_metrics())
+            success = batch.metrics[:, _SUCCESS] > 0.5
+            for i in np.flatnonzero(dones).tolist():
+                infos[i]["terminal_observation"] = batch.terminal_obs[i]
+                infos[i]["is_success"] = bool(success[i])
+                self.reset_infos[i] = starts[i]
+        return batch.obs, batch.rewards, dones, infos
+
+    def close(self) -> None:
+        """Frees the simulations; closing twice is fine."""
+        self._core = None
+
+    def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
+        """This object's ``attr_name`` once per requested environment.
+
+        Raises:
+            AttributeError: there is no such attribute.
+        """
+        value = getattr(self, attr_name)
+        return [value for _ in self._get_indices(indices)]
+
+    def set_attr(self, attr_name: str, value: Any, indices: VecEnvIndices = None) -> None:
+        """Sets ``attr_name`` on this object, which every environment shares.
+
+        Raises:
+            ValueError: ``indices`` is not every environment.
+        """
+        if sorted(self._get_indices(indices)) != list(range(self.num_envs)):
+            raise ValueError(
+                f"set_attr({attr_name!r}): the environments share one configuration, "
+                "so an attribute can only be set for all of them (indices=None)"
+            )
+        setattr(self, attr_name, value)
+
+    def env_method(
+        self,
+        method_name: str,
+        *method_args: Any,
+        indices: VecEnvIndices = None,
+        **method_kwargs: Any,
+    ) -> list[Any]:
+        """Calls this object's ``method_name`` once; its result once per requested environment."""
+        result = getattr(self, method_name)(*method_args, **method_kwargs)
+        return [result for _ in self._get_indices(indices)]
+
+    def env_is_wrapped(
+        self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None
+    ) -> list[bool]:
+        """False for every requested environment: there are no Gymnasium wrappers inside."""
+        return [False for _ in self._get_indices(indices)]
+
+    def seed(self, seed: int | None = None) -> Sequence[int | None]:
+        """Seeds for the next ``reset()``: environment ``i`` gets ``seed + i``."""
+        return super().seed(seed)
+
+    def _live_core(self) -> VecCore:
+        if self._core is None:
+            raise RuntimeError("the environment is closed")
+        return self._core

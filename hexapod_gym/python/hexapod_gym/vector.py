@@ -1,0 +1,271 @@
+"""N hexapods stepped in parallel in Rust, as a Gymnasium vector environment.
+
+:class:`HexapodVectorEnv` is what ``gymnasium.make_vec(id, num_envs=N,
+vectorization_mode="vector_entry_point")`` returns for the ``hexapod_gym/*`` ids.
+Each environment owns a rapier world; a rayon pool of ``num_threads`` threads
+steps them while the GIL is released, and results come back as numpy arrays
+with no per-environment Python objects.
+
+Autoreset is ``AutoresetMode.SAME_STEP``: an environment whose episode ends is
+reset inside that same ``step``. The returned observation is then the new
+episode's first; the ended episode's last observation is in
+``infos["final_obs"]`` (an object array, ``None`` where nothing ended) and its
+step info in ``infos["final_info"]`` (a dict of arrays), each with a boolean
+``_final_obs`` / ``_final_info`` mask. At the top level of ``infos`` an ended
+environment has its new episode's start info (pose and metrics), as
+``SyncVectorEnv`` does in this mode: the reward terms, ``physics_error`` and
+``foot_forces`` of that step are in ``final_info`` and masked out at the top.
+
+Every info key ``k`` comes with a boolean mask ``infos["_k"]`` saying which
+environments have it. Keys and their meaning are those of
+:class:`hexapod_gym.HexapodEnv`.
+
+Environment ``i`` is seeded with ``seed + i``, so its trajectory equals that of
+a :class:`~hexapod_gym.HexapodEnv` reset with ``seed + i``; results do not depend
+on ``num_threads``.
+
+Do not wrap this in ``AsyncVectorEnv`` or SB3's ``SubprocVecEnv``: it is
+already parallel, and a rayon pool does not survive ``fork()``.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+from numpy.typing import NDArray
+
+from hexapod_gym._common import (
+    METRIC_KEYS,
+    POSE_KEYS,
+    TERM_KEYS,
+    action_space,
+    as_actions,
+    check_no_options,
+    make_config,
+    obs_slices,
+    observation_space,
+    reset_core,
+)
+from hexapod_gym._core import ACTION_DIM, Batch, Config, VecCore
+
+__all__ = ["HexapodVectorEnv"]
+
+
+class HexapodVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray[Any]]):
+    """``num_envs`` hexapods doing one task, stepped in parallel (see the module docs).
+
+    Args:
+        num_envs: number of environments (>= 1).
+        task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``.
+        num_threads: threads of the Rust pool; 0 (default) means one per core.
+        seed: environment ``i`` is seeded with ``seed + i``; ``None`` draws a seed.
+        max_episode_steps: truncate episodes after at most this many steps
+            (``make_vec`` passes the registered value); ``duration_s`` also applies
+            and the shorter wins, as with ``gymnasium.make``'s ``TimeLimit``.
+        render_mode: must be ``None`` for now.
+        **overrides: config values by key, as for :class:`~hexapod_gym.HexapodEnv`.
+
+    Raises:
+        ConfigError: unknown task, a value of the wrong type or out of range (a ValueError).
+        UnknownKeyError: an override key that is not a config key (a TypeError).
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "autoreset_mode": AutoresetMode.SAME_STEP,
+        "render_modes": [],
+        "render_fps": 25,
+    }
+
+    def __init__(
+        self,
+        num_envs: int = 1,
+        task: str = "straight",
+        *,
+        num_threads: int = 0,
+        seed: int | None = None,
+        max_episode_steps: int | None = None,
+        render_mode: str | None = None,
+        **overrides: Any,
+    ):
+        if render_mode is not None:
+            raise ValueError(f"render_mode {render_mode!r} is not supported: no render modes yet")
+        config = make_config(task, overrides)
+        if max_episode_steps is not None and max_episode_steps < config.max_episode_steps:
+            if max_episode_steps < 1:
+                raise ValueError(f"max_episode_steps must be >= 1 (got {max_episode_steps})")
+            config = config.with_overrides({"task.duration_s": max_episode_steps * config.dt})
+        if seed is None:
+            seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> 1)
+        self._config = config
+        self._core: VecCore | None = VecCore(config, num_envs, num_threads, seed)
+        self.num_envs = num_envs
+        self.render_mode = render_mode
+        self.single_action_space = action_space()
+        self.single_observation_space = observation_space(config)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.metadata = {**type(self).metadata, "render_fps": 1.0 / config.dt}
+        self._action_shape = (num_envs, ACTION_DIM)
+
+    @property
+    def task(self) -> str:
+        """The task's name."""
+        return self._config.task
+
+    @property
+    def config(self) -> Config:
+        """The configuration, overrides applied."""
+        return self._config
+
+    @property
+    def dt(self) -> float:
+        """Control period in s."""
+        return self._config.dt
+
+    @property
+    def max_episode_steps(self) -> int:
+        """Steps per episode before truncation."""
+        return self._config.max_episode_steps
+
+    @property
+    def num_threads(self) -> int:
+        """Threads of the Rust pool."""
+        return self._live_core().num_threads
+
+    @property
+    def obs_names(self) -> tuple[str, ...]:
+        """The name of every observation entry, in order."""
+        return tuple(self._config.obs_names)
+
+    @property
+    def obs_slices(self) -> dict[str, slice]:
+        """The observation's groups as slices of the last axis."""
+        return obs_slices(self._config)
+
+    def reset(
+        self,
+        *,
+        seed: int | list[int | None] | None = None,
+        options: dict[str, Any] | None = None,
+    ) -> tuple[NDArray[np.float32], dict[str, Any]]:
+        """Resets the environments; returns observations ``[N, obs_dim]`` and infos.
+
+        Args:
+            seed: one seed (environment ``i`` gets ``seed + i``), one per environment,
+                or ``None`` (continue each environment's random stream).
+            options: ``{"reset_mask": bool array [N]}`` resets only where the mask is
+                true (Gymnasium's convention); no other option is supported.
+        """
+        super().reset(seed=seed[0] if isinstance(seed, list) else seed)
+        check_no_options(options, supported=("reset_mask",))
+        core = self._live_core()
+        mask = (options or {}).get("reset_mask")
+        if mask is None:
+            obs = reset_core(core, seed)
+        else:
+            mask = np.asarray(mask)
+            if mask.dtype != np.bool_ or mask.shape != (self.num_envs,):
+                raise ValueError(
+                    f"options['reset_mask']: expected a bool array of shape ({self.num_envs},), "
+                    f"got dtype {mask.dtype} and shape {mask.shape}"
+                )
+            if isinstance(seed, list):
+                raise ValueError("reset_mask takes one seed (environment i gets seed + i)")
+            obs = core.reset_where(mask.tolist(), seed)
+        return obs, self._start_infos(core.current_pose(), core.current_metrics())
+
+    def step(
+        self, actions: Any
+    ) -> tuple[
+        NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_], dict
+    ]:
+        """Steps every environment with ``actions`` ``[N, 18]``; see the module docs on autoreset.
+
+        Raises:
+            ValueError: wrong shape, or a non-finite entry (nothing moves).
+            TypeError: values that are not real numbers.
+        """
+        core = self._live_core()
+        batch = core.step(as_actions(actions, self._action_shape))
+        ended = batch.terminated | batch.truncated
+        columns = _step_columns(batch)
+        if not ended.any():
+            infos = _with_masks(columns, np.ones(self.num_envs, dtype=np.bool_))
+        else:
+            # SAME_STEP, as SyncVectorEnv: the ended step's info goes to final_info;
+            # the top level has the new episode's start where an episode ended.
+            start = _start_columns(core.current_pose(), core.current_metrics())
+            running = ~ended
+            infos = _with_masks(
+                {key: column for key, column in columns.items() if key not in start},
+                running,
+            )
+            infos.update(
+                _with_masks(
+                    {key: _where(ended, start[key], columns[key]) for key in start},
+                    np.ones(self.num_envs, dtype=np.bool_),
+                )
+            )
+            final_obs = np.full(self.num_envs, None, dtype=object)
+            for i in np.flatnonzero(ended):
+                final_obs[i] = batch.terminal_obs[i]
+            infos["final_obs"] = final_obs
+            infos["_final_obs"] = ended.copy()
+            infos["final_info"] = _with_masks(columns, ended)
+            infos["_final_info"] = ended.copy()
+        return (
+            batch.obs,
+            batch.rewards.astype(np.float64),
+            batch.terminated,
+            batch.truncated,
+            infos,
+        )
+
+    def close_extras(self, **kwargs: Any) -> None:
+        """Frees the simulations."""
+        self._core = None
+
+    def _live_core(self) -> VecCore:
+        if self._core is None:
+            raise RuntimeError("the environment is closed")
+        return self._core
+
+    def _start_infos(
+        self, pose: NDArray[np.float32], metrics: NDArray[np.float32]
+    ) -> dict[str, Any]:
+        return _with_masks(_start_columns(pose, metrics), np.ones(self.num_envs, dtype=np.bool_))
+
+
+def _start_columns(pose: NDArray[np.float32], metrics: NDArray[np.float32]) -> dict[str, Any]:
+    """Info columns of an episode's start: pose (yaw from the metrics) and metrics."""
+    columns = {key: pose[:, j] for j, key in enumerate(POSE_KEYS)}
+    columns.update({key: metrics[:, j] for j, key in enumerate(METRIC_KEYS)})
+    return columns
+
+
+def _step_columns(batch: Batch) -> dict[str, Any]:
+    """Info columns of a step: pose, reward terms, metrics, physics_error, foot_forces."""
+    columns = {key: batch.pose[:, j] for j, key in enumerate(POSE_KEYS)}
+    columns.update({key: batch.terms[:, j] for j, key in enumerate(TERM_KEYS)})
+    columns.update({key: batch.metrics[:, j] for j, key in enumerate(METRIC_KEYS)})
+    columns["physics_error"] = batch.physics_error
+    columns["foot_forces"] = batch.foot_forces
+    return columns
+
+
+def _with_masks(columns: dict[str, Any], present: NDArray[np.bool_]) -> dict[str, Any]:
+    """Gymnasium's vector infos: each key's values (zero where absent) and its ``_key`` mask."""
+    infos: dict[str, Any] = {}
+    everywhere = bool(present.all())
+    for key, column in columns.items():
+        infos[key] = column if everywhere else _where(present, column, np.zeros_like(column))
+        infos[f"_{key}"] = present.copy()
+    return infos
+
+
+def _where(mask: NDArray[np.bool_], a: NDArray[Any], b: NDArray[Any]) -> NDArray[Any]:
+    """Rows of ``a`` where ``mask``, else of ``b`` (for 1-D and 2-D columns)."""
+    return np.where(mask if a.ndim == 1 else mask[:, None], a, b)
