@@ -1,8 +1,20 @@
-# hexapod-gym: every command sets itself up from a fresh clone (Rust toolchain only, for now).
+# hexapod-gym: every command sets itself up from a fresh clone (Rust toolchain and Python 3.11).
 .DEFAULT_GOAL := all
-.PHONY: all train test lint format bench walk
+.PHONY: all install build-dev train test test-rust test-python lint format bench bench-python walk
 
 CARGO ?= cargo
+PYTHON ?= python3.11
+VENV := .venv
+VPY := $(VENV)/bin/python
+# maturin finds the environment to install into through VIRTUAL_ENV.
+MATURIN := VIRTUAL_ENV=$(CURDIR)/$(VENV) $(VENV)/bin/maturin
+
+# Set-up stamps: the venv with the package's test extra (redone when pyproject.toml
+# changes), and the extension module built from the current Rust sources.
+VENV_STAMP := $(VENV)/.installed
+EXT_STAMP := $(VENV)/.built
+RUST_SOURCES := $(shell find env-core/src hexapod_gym/src configs -type f 2>/dev/null) \
+	Cargo.toml Cargo.lock env-core/Cargo.toml hexapod_gym/Cargo.toml
 
 all: format lint test
 
@@ -15,19 +27,55 @@ walk:
 	$(CARGO) run --release -p env-core --example walk -- --gait straight --seconds 24
 	$(CARGO) run --release -p env-core --example walk -- --gait turn --seconds 12
 
-# All tests: Rust unit tests beside the equations, and the walking reproduction tests.
-test:
+# Set-up: .venv with the package (release build, editable) and the test extra.
+install: $(EXT_STAMP)
+
+$(VENV_STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install --quiet --upgrade pip
+	$(VPY) -m pip install --quiet "maturin>=1.9,<2"
+	$(MATURIN) develop --release --extras test
+	touch $@
+
+$(EXT_STAMP): $(VENV_STAMP) $(RUST_SOURCES)
+	$(MATURIN) develop --release --skip-install
+	touch $@
+
+# Rebuilds the extension module in place (release: the physics is ~100x slower unoptimised).
+build-dev: $(VENV_STAMP)
+	$(MATURIN) develop --release --skip-install
+	touch $(EXT_STAMP)
+
+# All tests: Rust (unit tests beside the equations, walking reproduction), then pytest.
+test: test-rust test-python
+
+# Rust tests of the whole workspace.
+test-rust:
 	$(CARGO) test --workspace --all-targets
 
-# Formatting and lints must stay clean.
-lint:
+# The Python package: Gymnasium/SB3 conformance, trajectories, bad input.
+test-python: $(EXT_STAMP)
+	$(VPY) -m pytest
+
+# Formatting and lints must stay clean: rustfmt, clippy, ruff, and the stub against the module.
+lint: $(EXT_STAMP)
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	$(VENV)/bin/ruff check .
+	$(VENV)/bin/ruff format --check .
+	$(VPY) -m mypy.stubtest hexapod_gym._core
 
-# Rewrites the code in place with rustfmt.
-format:
+# Rewrites the code in place with rustfmt and ruff.
+format: $(VENV_STAMP)
 	$(CARGO) fmt --all
+	$(VENV)/bin/ruff check --fix-only --quiet .
+	$(VENV)/bin/ruff format --quiet .
 
-# Criterion benches (results in target/criterion; figures in docs/BENCHMARKS.md).
-bench:
+# Criterion benches (results in target/criterion; figures in docs/BENCHMARKS.md), then Python.
+bench: bench-python
 	$(CARGO) bench -p env-core --bench physics
+
+# env-steps/s of the Python SB3 VecEnv against the core alone (N = 64, 2 threads).
+bench-python: $(EXT_STAMP)
+	$(CARGO) build --release -p env-core --example bench_vec
+	$(VPY) baselines/bench.py

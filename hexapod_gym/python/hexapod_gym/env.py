@@ -141,6 +141,12 @@ and `env.unwrapped.obs_slices` (`{group: slice}`).
 Noise (Gaussian, std; all 0 by default): `joint_angle_noise_rad`,
 `joint_velocity_noise_rad_s`, `angular_velocity_noise_rad_s`, `gravity_noise`.
 
+The Box is unbounded because velocities, angles and heights have no physical
+bounds to state (as in Gymnasium's MuJoCo environments), so
+`gymnasium.utils.env_checker.check_env` warns twice, intentionally: "A Box
+observation space minimum value is -infinity" and "... maximum value is
+infinity". SB3's `check_env` does not warn.
+
 | Num | Name | Group | Unit |
 |---|---|---|---|
 | 0 | `gait_phase_sin` | gait_phase | - |

@@ -78,6 +78,7 @@ class HexapodVecEnv(VecEnv):
         task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``.
         num_threads: threads of the Rust pool; 0 (default) means one per core.
         seed: environment ``i`` is seeded with ``seed + i``; ``None`` draws a seed.
+        render_mode: must be ``None`` for now.
         **overrides: config values by key, as for :class:`~hexapod_gym.HexapodEnv`.
 
     Raises:
@@ -92,8 +93,11 @@ class HexapodVecEnv(VecEnv):
         *,
         num_threads: int = 0,
         seed: int | None = None,
+        render_mode: str | None = None,
         **overrides: Any,
     ):
+        if render_mode is not None:
+            raise ValueError(f"render_mode {render_mode!r} is not supported: no render modes yet")
         config = make_config(task, overrides)
         if seed is None:
             seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> 1)
@@ -101,8 +105,11 @@ class HexapodVecEnv(VecEnv):
         self._core: VecCore | None = VecCore(config, num_envs, num_threads, seed)
         self._action_shape = (num_envs, ACTION_DIM)
         self._actions: NDArray[np.float32] | None = None
+        # The core starts every episode at construction (seeded with seed + i):
+        # the first reset() without seed() reports those starts instead of drawing new ones.
+        self._at_start = True
         # Read by VecEnv.__init__ through get_attr("render_mode").
-        self.render_mode: str | None = None
+        self.render_mode: str | None = render_mode
         super().__init__(num_envs, observation_space(config), action_space())
         self.reset_infos = reset_infos(self._core.current_pose(), self._core.current_metrics())
 
@@ -150,7 +157,8 @@ class HexapodVecEnv(VecEnv):
         for options in self._options:
             check_no_options(options)
         seeds = None if all(s is None for s in self._seeds) else self._seeds
-        obs = reset_core(core, seeds)
+        obs = core.observations() if seeds is None and self._at_start else reset_core(core, seeds)
+        self._at_start = False
         self._reset_seeds()
         self._reset_options()
         self.reset_infos = reset_infos(core.current_pose(), core.current_metrics())
@@ -175,6 +183,7 @@ class HexapodVecEnv(VecEnv):
         if self._actions is None:
             raise RuntimeError("step_wait() called without step_async()")
         actions, self._actions = self._actions, None
+        self._at_start = False
         batch = core.step(actions)
         dones = batch.terminated | batch.truncated
         infos = step_infos(batch)

@@ -109,6 +109,9 @@ class HexapodVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArr
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.metadata = {**type(self).metadata, "render_fps": 1.0 / config.dt}
         self._action_shape = (num_envs, ACTION_DIM)
+        # The core starts every episode at construction (seeded with seed + i):
+        # the first reset() without a seed reports those starts instead of drawing new ones.
+        self._at_start = True
 
     @property
     def task(self) -> str:
@@ -164,7 +167,8 @@ class HexapodVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArr
         core = self._live_core()
         mask = (options or {}).get("reset_mask")
         if mask is None:
-            obs = reset_core(core, seed)
+            at_start = seed is None and self._at_start
+            obs = core.observations() if at_start else reset_core(core, seed)
         else:
             mask = np.asarray(mask)
             if mask.dtype != np.bool_ or mask.shape != (self.num_envs,):
@@ -175,6 +179,7 @@ class HexapodVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArr
             if isinstance(seed, list):
                 raise ValueError("reset_mask takes one seed (environment i gets seed + i)")
             obs = core.reset_where(mask.tolist(), seed)
+        self._at_start = False
         return obs, self._start_infos(core.current_pose(), core.current_metrics())
 
     def step(
@@ -190,6 +195,7 @@ class HexapodVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArr
         """
         core = self._live_core()
         batch = core.step(as_actions(actions, self._action_shape))
+        self._at_start = False
         ended = batch.terminated | batch.truncated
         columns = _step_columns(batch)
         if not ended.any():

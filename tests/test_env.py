@@ -1,0 +1,211 @@
+"""HexapodEnv: Gymnasium's and SB3's checkers, the documented layout, episodes, seeding."""
+
+from __future__ import annotations
+
+import inspect
+import itertools
+import pickle
+import re
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import hexapod_gym
+from conftest import DOCUMENTED_CHECK_ENV_WARNINGS, NOISY, SHORT, SHORT_STEPS
+from hexapod_gym import ENV_IDS, INFO_KEYS, METRICS, REWARD_TERMS, Config, HexapodEnv
+from hexapod_gym import env as env_module
+
+ANSI = re.compile(r"\x1b\[[0-9;]*m")
+
+
+def test_gymnasium_check_env_passes_with_only_the_documented_warnings(task: str) -> None:
+    env = gym.make(ENV_IDS[task]).unwrapped
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(env)
+    messages = {ANSI.sub("", str(w.message)).removeprefix("WARN: ") for w in caught}
+    assert messages <= set(DOCUMENTED_CHECK_ENV_WARNINGS), messages
+    env.close()
+
+
+def test_sb3_check_env_passes_without_warnings(task: str) -> None:
+    sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
+    env = HexapodEnv(task=task)
+    sb3_checker.check_env(env)  # filterwarnings = error: any warning fails
+
+
+def test_spaces_dt_and_names() -> None:
+    env = gym.make("hexapod_gym/Straight-v0")
+    u = env.unwrapped
+    assert env.action_space == gym.spaces.Box(-1.0, 1.0, (18,), np.float32)
+    assert env.observation_space.shape == (74,)
+    assert env.observation_space.dtype == np.float32
+    assert u.dt == pytest.approx(0.04)
+    assert u.metadata["render_modes"] == []
+    assert u.metadata["render_fps"] == pytest.approx(25.0)
+    assert len(u.obs_names) == 74
+    assert u.obs_names[u.obs_slices["joint_angles"]][0] == "joint_angle_leg1_alpha"
+    slices = list(u.obs_slices.values())
+    assert slices[0].start == 0 and slices[-1].stop == 74
+    assert all(a.stop == b.start for a, b in itertools.pairwise(slices))
+
+
+def test_step_info_has_pose_terms_metrics_and_fault_flag() -> None:
+    env = HexapodEnv()
+    obs, info = env.reset(seed=0)
+    assert obs.dtype == np.float32 and obs.shape == (74,)
+    assert set(info) == {"x_position", "y_position", "z_position", "roll", "pitch", *METRICS}
+    obs, reward, terminated, truncated, info = env.step(np.zeros(18, np.float32))
+    assert list(info) == list(INFO_KEYS)
+    for term in REWARD_TERMS:
+        assert isinstance(info[f"reward_{term}"], float)
+    assert type(reward) is float and type(terminated) is bool and type(truncated) is bool
+    assert reward == pytest.approx(sum(info[f"reward_{t}"] for t in REWARD_TERMS), abs=1e-6)
+    assert info["physics_error"] is False
+    assert 0.05 < info["z_position"] < 0.15
+    assert info["foot_forces"].shape == (6,)
+    # The robot's weight rests on its feet (mass about 2 kg).
+    assert 5.0 < float(info["foot_forces"].sum()) < 60.0
+
+
+def test_episode_truncates_and_returns_its_last_observation() -> None:
+    env = HexapodEnv(**SHORT)
+    first, _ = env.reset(seed=0)
+    zero = np.zeros(18, np.float32)
+    for k in range(1, SHORT_STEPS + 1):
+        obs, _, terminated, truncated, info = env.step(zero)
+        assert not terminated
+        assert truncated == (k == SHORT_STEPS)
+    # The returned observation is the ended episode's last, not the next one's first.
+    assert not np.array_equal(obs, first)
+    assert info["distance"] == pytest.approx(info["x_position"], abs=1e-3)
+    again, start = env.reset()
+    np.testing.assert_array_equal(again, first)
+    assert start["distance"] == 0.0
+
+
+def test_seeded_resets_are_reproducible_when_noise_is_on() -> None:
+    env = HexapodEnv(**NOISY)
+    a, _ = env.reset(seed=1)
+    b, _ = env.reset(seed=1)
+    c, _ = env.reset(seed=2)
+    np.testing.assert_array_equal(a, b)
+    assert not np.array_equal(a, c)
+    # Unseeded resets continue the stream: different starts, reproducible after a seed.
+    env.reset(seed=3)
+    d, _ = env.reset()
+    env.reset(seed=3)
+    e, _ = env.reset()
+    np.testing.assert_array_equal(d, e)
+
+
+def test_an_unseeded_first_reset_draws_a_seed() -> None:
+    a, _ = HexapodEnv(**NOISY).reset()
+    b, _ = HexapodEnv(**NOISY).reset()
+    assert not np.array_equal(a, b)
+
+
+def test_overrides_reach_the_config() -> None:
+    env = HexapodEnv(task="stairs", step_rise_m=0.03, **{"robot.servo.stiffness_nm_per_rad": 25})
+    values = env.unwrapped.config.to_dict()
+    assert values["task"]["terrain"]["step_rise_m"] == 0.03
+    assert values["robot"]["servo"]["stiffness_nm_per_rad"] == 25.0
+    assert HexapodEnv(duration_s=2.0).max_episode_steps == 50
+
+
+def test_pickles_by_its_arguments_and_closes_twice() -> None:
+    env = HexapodEnv("turn", duration_s=1.0)
+    clone = pickle.loads(pickle.dumps(env))
+    assert clone.task == "turn" and clone.max_episode_steps == 25
+    np.testing.assert_array_equal(clone.reset(seed=0)[0], env.reset(seed=0)[0])
+    env.close()
+    env.close()
+    with pytest.raises(RuntimeError, match="closed"):
+        env.step(np.zeros(18, np.float32))
+
+
+# ---- the module docstring agrees with the exported layout, the configs and __init__ ----
+
+DOC = env_module.__doc__ or ""
+
+
+def doc_section(title: str) -> str:
+    match = re.search(rf"^## {title}\n(.*?)(?=^## |\Z)", DOC, flags=re.S | re.M)
+    assert match, title
+    return match.group(1)
+
+
+def table_rows(text: str) -> list[list[str]]:
+    rows = [
+        [cell.strip() for cell in line.strip().strip("|").split("|")]
+        for line in text.splitlines()
+        if line.startswith("|") and not line.startswith("|---")
+    ]
+    return rows
+
+
+def test_doc_observation_table_matches_the_layout() -> None:
+    rows = table_rows(doc_section("Observation Space"))
+    entries = [r for r in rows if r[0].isdigit()]
+    assert [int(r[0]) for r in entries] == list(range(74))
+    assert [r[1].strip("`") for r in entries] == Config().obs_names
+    groups = {name: (start, stop) for name, start, stop, _ in Config().obs_groups}
+    for num, _, group, *_ in entries:
+        assert groups[group][0] <= int(num) < groups[group][1]
+    scan = Config("straight", {"height_scan": True})
+    assert scan.obs_groups[-1][0] == "height_scan"
+    assert any(r[0] == "74.." and r[2] == "height_scan" for r in rows)
+    group_rows = [r for r in rows if r[0].startswith("`")]
+    assert [r[0].strip("`") for r in group_rows] == [g[0] for g in scan.obs_groups]
+    for row, (_, start, stop, _) in zip(group_rows, scan.obs_groups, strict=True):
+        assert int(row[1]) == stop - start
+
+
+def test_doc_reward_table_matches_the_terms_and_each_tasks_weights() -> None:
+    rows = table_rows(doc_section("Rewards"))
+    header, *terms = rows
+    assert header[2:] == list(hexapod_gym.TASKS)
+    assert [r[0].strip("`") for r in terms] == list(REWARD_TERMS)
+    for col, task in enumerate(hexapod_gym.TASKS, start=2):
+        weights = Config(task).to_dict()["task"]["reward"]
+        for row in terms:
+            assert float(row[col]) == weights[row[0].strip("`")], (task, row[0])
+
+
+def test_doc_action_tables_cover_every_mode() -> None:
+    section = doc_section("Action Space")
+    modes = re.findall(r"^### `(\w+)`", section, flags=re.M)
+    assert modes == ["joint_residual", "foot_residual", "joint_absolute"]
+    for mode in modes:
+        assert HexapodEnv(**{"task.action.mode": mode}).config.action_mode == mode
+    entries = [r for r in table_rows(section) if r[0].isdigit()]
+    assert [int(r[0]) for r in entries] == list(range(18)) * 3
+    limits = Config().to_dict()["robot"]["joint_limits"]
+    for row in entries[36:]:
+        low, high = limits[f"{row[2]}_rad"]
+        assert row[3] == f"-1 = {low:.4f}" and row[4] == f"1 = {high:.4f}"
+
+
+def test_doc_arguments_table_matches_the_signature() -> None:
+    rows = table_rows(doc_section("Arguments"))[1:]
+    documented = [r[0].strip("`") for r in rows]
+    params = inspect.signature(HexapodEnv.__init__).parameters
+    assert documented == [
+        ("**" + p.name) if p.kind is p.VAR_KEYWORD else p.name
+        for p in params.values()
+        if p.name != "self"
+    ]
+    for row in rows:
+        name = row[0].strip("`")
+        if not name.startswith("**"):
+            assert row[2].strip("`") == repr(params[name].default).replace("'", '"')
+
+
+def test_doc_durations_match_the_registered_episode_lengths() -> None:
+    section = doc_section("Episode End")
+    steps = [Config(task).max_episode_steps for task in hexapod_gym.TASKS]
+    assert steps == [600, 300, 1100, 2000]
+    assert "(600, 300, 1100 and\n2000 steps of 0.04 s)" in section
