@@ -194,8 +194,8 @@ def figures(course: Trace, out: Path) -> list[str]:
 
 def write_report(course: Trace, singles: list[Trace], names: list[str], out: Path) -> Path:
     a = course.arrays()
-    after_1s = a["t"] > 1.0
-    roll, pitch = (np.degrees(np.abs(a["rpy"][after_1s, k])).max() for k in (0, 1))
+    settled = a["rpy"][a["t"] > 1.0] if a["t"][-1] > 1.0 else a["rpy"]
+    roll, pitch = (np.degrees(np.abs(settled[:, k])).max() for k in (0, 1))
     lines = [
         "# The analytic gait against the paper's walking plan",
         "",
