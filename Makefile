@@ -57,12 +57,13 @@ test-rust:
 test-python: $(EXT_STAMP)
 	$(VPY) -m pytest
 
-# Formatting and lints must stay clean: rustfmt, clippy, ruff, and the stub against the module.
+# Formatting and lints must stay clean: rustfmt, clippy, ruff, mypy, and the stub against the module.
 lint: $(EXT_STAMP)
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
+	$(VPY) -m mypy hexapod_gym/python/hexapod_gym
 	$(VPY) -m mypy.stubtest hexapod_gym._core
 
 # Rewrites the code in place with rustfmt and ruff.

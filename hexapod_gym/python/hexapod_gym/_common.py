@@ -134,20 +134,18 @@ def reset_core(core: VecCore, seeds: Sequence[int | None] | int | None) -> NDArr
     """
     if seeds is None or isinstance(seeds, int | np.integer):
         return core.reset(None if seeds is None else int(seeds))
-    seeds = list(seeds)
-    if len(seeds) != core.num_envs:
-        raise ValueError(f"seed: expected {core.num_envs} seeds, got {len(seeds)}")
-    if all(s is not None for s in seeds) and all(
-        int(s) == int(seeds[0]) + i
-        for i, s in enumerate(seeds)  # type: ignore[arg-type]
-    ):
-        return core.reset(int(seeds[0]))  # type: ignore[arg-type]
+    given = [None if s is None else int(s) for s in seeds]
+    if len(given) != core.num_envs:
+        raise ValueError(f"seed: expected {core.num_envs} seeds, got {len(given)}")
+    first = given[0]
+    if first is not None and given == [first + i for i in range(len(given))]:
+        return core.reset(first)
     # Environment i is reseeded with base + i: choose the base so that it gets s.
-    obs = core.reset_where([s is None for s in seeds], None)
-    for i, s in enumerate(seeds):
+    obs = core.reset_where([s is None for s in given], None)
+    for i, s in enumerate(given):
         if s is not None:
             mask = [j == i for j in range(core.num_envs)]
-            obs = core.reset_where(mask, (int(s) - i) % 2**64)
+            obs = core.reset_where(mask, (s - i) % 2**64)
     return obs
 
 

@@ -314,7 +314,7 @@ the field.
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -336,7 +336,7 @@ from hexapod_gym._core import ACTION_DIM, Config, VecCore
 __all__ = ["HexapodEnv"]
 
 
-class HexapodEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
+class HexapodEnv(gym.Env, EzPickle):
     """One hexapod doing one task of the paper's walking plan (see the module docs).
 
     Args:
@@ -349,7 +349,7 @@ class HexapodEnv(gym.Env[NDArray[np.float32], NDArray[np.float32]], EzPickle):
         UnknownKeyError: an override key that is not a config key (a TypeError).
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": [], "render_fps": 25}
+    metadata: dict[str, Any] = {"render_modes": [], "render_fps": 25}  # noqa: RUF012
 
     def __init__(self, task: str = "straight", *, render_mode: str | None = None, **overrides: Any):
         EzPickle.__init__(self, task, render_mode=render_mode, **overrides)

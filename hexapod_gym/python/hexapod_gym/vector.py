@@ -30,7 +30,7 @@ already parallel, and a rayon pool does not survive ``fork()``.
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
@@ -54,7 +54,7 @@ from hexapod_gym._core import ACTION_DIM, Batch, Config, VecCore
 __all__ = ["HexapodVectorEnv"]
 
 
-class HexapodVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArray[Any]]):
+class HexapodVectorEnv(VectorEnv):
     """``num_envs`` hexapods doing one task, stepped in parallel (see the module docs).
 
     Args:
@@ -73,7 +73,7 @@ class HexapodVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArr
         UnknownKeyError: an override key that is not a config key (a TypeError).
     """
 
-    metadata: ClassVar[dict[str, Any]] = {
+    metadata: dict[str, Any] = {  # noqa: RUF012
         "autoreset_mode": AutoresetMode.SAME_STEP,
         "render_modes": [],
         "render_fps": 25,
@@ -247,14 +247,14 @@ class HexapodVectorEnv(VectorEnv[NDArray[np.float32], NDArray[np.float32], NDArr
 
 def _start_columns(pose: NDArray[np.float32], metrics: NDArray[np.float32]) -> dict[str, Any]:
     """Info columns of an episode's start: pose (yaw from the metrics) and metrics."""
-    columns = {key: pose[:, j] for j, key in enumerate(POSE_KEYS)}
+    columns: dict[str, Any] = {key: pose[:, j] for j, key in enumerate(POSE_KEYS)}
     columns.update({key: metrics[:, j] for j, key in enumerate(METRIC_KEYS)})
     return columns
 
 
 def _step_columns(batch: Batch) -> dict[str, Any]:
     """Info columns of a step: pose, reward terms, metrics, physics_error, foot_forces."""
-    columns = {key: batch.pose[:, j] for j, key in enumerate(POSE_KEYS)}
+    columns: dict[str, Any] = {key: batch.pose[:, j] for j, key in enumerate(POSE_KEYS)}
     columns.update({key: batch.terms[:, j] for j, key in enumerate(TERM_KEYS)})
     columns.update({key: batch.metrics[:, j] for j, key in enumerate(METRIC_KEYS)})
     columns["physics_error"] = batch.physics_error
