@@ -347,6 +347,26 @@ impl Hexapod {
         })
     }
 
+    /// The rigid bodies of the links, `[coxa, femur, tibia]` per leg, legs 1..6
+    /// (read-only use: rendering, inspection).
+    ///
+    /// A link's frame sits on the joint that drives it and has the body's axes
+    /// when every joint angle is zero: the link runs from its frame's origin
+    /// along the leg's outward axis (`mounts[leg].leg_axes(leg)[0]`, body
+    /// frame) for its length (`leg.l1_m`, `l2_m`, `l3_m`).
+    pub fn link_bodies(&self) -> [[RigidBodyHandle; 3]; NUM_LEGS] {
+        let multibody = self.multibody();
+        std::array::from_fn(|leg| {
+            std::array::from_fn(|j| {
+                let link = self.joints[3 * leg + j].link;
+                multibody
+                    .link(link)
+                    .expect("link exists")
+                    .rigid_body_handle()
+            })
+        })
+    }
+
     /// Whether the body box touches the terrain.
     pub fn body_touches_terrain(&self) -> bool {
         self.world
