@@ -15,6 +15,8 @@
 //! - [`mod@env`]: one environment (reset, step, residual actions on the gait);
 //! - [`vec_env`]: many environments on a rayon pool, with preallocated
 //!   buffers and autoreset; results do not depend on the thread count.
+//! - [`render`]: headless software rendering of the robot on its terrain
+//!   into RGB frames (no GPU, no display).
 //!
 //! All numbers come from [`RobotConfig`] (`configs/robot.toml`) and
 //! [`task::TaskConfig`] (`configs/tasks/*.toml`); [`env::EnvConfig::with_overrides`]
@@ -41,6 +43,7 @@ pub mod env;
 pub mod error;
 pub mod gait;
 mod overrides;
+pub mod render;
 pub mod robot;
 pub mod task;
 pub mod terrain;
