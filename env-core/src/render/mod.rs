@@ -13,15 +13,17 @@
 //!
 //! # How
 //! A small z-buffered triangle rasteriser of our own, not a crate: per frame
-//! the scene is about 400 triangles, re-read from the rapier world, and the
-//! cost is filling pixels, which a rasteriser with per-pixel terrain shading
-//! does in one pass. The crates that fit (tiny-skia and similar) are 2D
+//! the scene is about 720 triangles (620 of them the robot's, half of all
+//! culled as back faces), re-read from the rapier world, and the cost is
+//! filling pixels, which a rasteriser with per-pixel terrain shading does in
+//! one pass. The crates that fit (tiny-skia and similar) are 2D
 //! vector renderers: no depth buffer, so occlusion would mean sorting
 //! triangles by hand, and no per-pixel world position for the checker and the
 //! shadow. The pipeline, per triangle: cull back faces in the world, clip in
 //! view space against the near plane ([`NEAR_PLANE_M`]) and a guard band,
-//! project, then rasterise with integer edge functions (1/256 pixel, top-left
-//! fill rule) and an affine 1/depth for the z-buffer. The robot is drawn first
+//! project, then rasterise row spans found exactly from integer edge
+//! functions (1/256 pixel, top-left fill rule), with an affine 1/depth for
+//! the z-buffer. The robot is drawn first
 //! (nearest), the terrain last, so that hidden terrain pixels are never shaded.
 //! All arithmetic is f32; a frame allocates nothing once the first is done.
 //!

@@ -5,7 +5,8 @@
 //! is a top or a left edge (the D3D/OpenGL rule): two triangles sharing an
 //! edge cover every pixel along it exactly once, with no gaps and no double
 //! writes. Vertices are snapped to 1/256 pixel and every edge test is exact
-//! integer arithmetic.
+//! integer arithmetic; each row's run of covered pixels is solved from the
+//! three edge functions, so no pixel outside the triangle is visited.
 
 use rapier3d::math::Vector;
 
