@@ -28,10 +28,10 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")  # headless: no display needed
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-import hexapod_gym  # noqa: E402
+import hexapod_gym
 
 #: Table 2 of the paper: (phase, detail, target, unit, duration in s).
 TABLE_2 = [
@@ -81,7 +81,9 @@ def run_analytic_gait(task: str, seed: int, duration_s: float | None = None) -> 
     while True:
         obs, _, terminated, truncated, info = env.step(zero)
         trace.time.append(len(trace.time) * trace.dt + trace.dt)
-        trace.position.append(np.array([info["x_position"], info["y_position"], info["z_position"]]))
+        trace.position.append(
+            np.array([info["x_position"], info["y_position"], info["z_position"]])
+        )
         trace.attitude.append(np.array([info["roll"], info["pitch"], info["yaw"]]))
         trace.leg5_angles.append(np.asarray(obs[angles])[3 * LEG5 : 3 * LEG5 + 3].copy())
         trace.leg5_force.append(float(info["foot_forces"][LEG5]))
@@ -107,7 +109,9 @@ def table_2(course: Trace) -> str:
         "| Phase | Detail | Paper | Ours (simulation) | Error | Duration |",
         "|---|---|---|---|---|---|",
     ]
-    for (phase, detail, target, unit, duration), ours in zip(TABLE_2, course_phases(course)):
+    for (phase, detail, target, unit, duration), ours in zip(
+        TABLE_2, course_phases(course), strict=True
+    ):
         error = 100.0 * (ours - target) / target
         rows.append(
             f"| {phase} | {detail} | {target:.0f} {unit} | {ours:.1f} {unit} | {error:+.1f} % "
@@ -118,7 +122,8 @@ def table_2(course: Trace) -> str:
 
 def single_tasks(traces: list[Trace]) -> str:
     rows = [
-        "| Task | Duration | Forward / mm | Sideways / mm | Yaw / deg | Height / mm | Success | Fell |",
+        "| Task | Duration | Forward / mm | Sideways / mm | Yaw / deg | Height / mm "
+        "| Success | Fell |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for t in traces:
@@ -239,7 +244,8 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     course = run_analytic_gait("course", args.seed, args.duration_s)
     singles = [
-        run_analytic_gait(task, args.seed, args.duration_s) for task in ("straight", "turn", "stairs")
+        run_analytic_gait(task, args.seed, args.duration_s)
+        for task in ("straight", "turn", "stairs")
     ]
     report = write_report(course, singles, figures(course, out), out)
     print(table_2(course))
