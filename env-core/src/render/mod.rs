@@ -393,6 +393,7 @@ fn lerp(a: Rgb, b: Rgb, t: f32) -> Rgb {
     [0, 1, 2].map(|i| a[i] + (b[i] - a[i]) * t)
 }
 
+/// To 8 bits per channel (float-to-int `as` saturates: no clamp needed).
 fn to_bytes(colour: Rgb) -> [u8; 3] {
-    colour.map(|c| (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8)
+    colour.map(|c| (c * 255.0 + 0.5) as u8)
 }

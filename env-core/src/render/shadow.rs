@@ -12,6 +12,9 @@ const SIZE: usize = 256;
 /// light, m (keeps feet resting on the ground from shadowing their own contact).
 const BIAS_M: f32 = 0.002;
 
+/// A covered box that holds nothing.
+const EMPTY: [f32; 4] = [f32::MAX, f32::MIN, f32::MAX, f32::MIN];
+
 /// Heights toward the light of the robot's nearest surfaces, on a square
 /// across the light direction centred on the robot.
 #[derive(Clone, Debug)]
@@ -22,6 +25,9 @@ pub(crate) struct ShadowMap {
     /// Texels per m.
     scale: f32,
     heights: Vec<f32>,
+    /// Texel coordinates `[u_min, u_max, v_min, v_max]` the robot covers
+    /// (empty before the first [`Self::draw`]): outside it nothing is shadowed.
+    covered: [f32; 4],
 }
 
 impl ShadowMap {
@@ -35,6 +41,7 @@ impl ShadowMap {
             centre: Vector::ZERO,
             scale: SIZE as f32 / (2.0 * half_extent_m),
             heights: vec![f32::NEG_INFINITY; SIZE * SIZE],
+            covered: EMPTY,
         }
     }
 
@@ -54,11 +61,16 @@ impl ShadowMap {
     pub fn draw(&mut self, centre: Vector, triangles: &[Tri]) {
         self.centre = centre;
         self.heights.fill(f32::NEG_INFINITY);
+        self.covered = EMPTY;
         for tri in triangles {
             if tri.normal.dot(self.to_light) <= 0.0 {
                 continue;
             }
             let vertices = tri.points.map(|p| self.to_map(p));
+            for [u, v, _] in vertices {
+                let c = &mut self.covered;
+                *c = [c[0].min(u), c[1].max(u), c[2].min(v), c[3].max(v)];
+            }
             let heights = &mut self.heights;
             rasterize(vertices, SIZE, SIZE, |col, row, height| {
                 let texel = &mut heights[row * SIZE + col];
@@ -71,6 +83,10 @@ impl ShadowMap {
     /// (2 x 2 texels, bilinearly weighted: soft edges).
     pub fn occlusion(&self, p: Vector) -> f32 {
         let [u, v, height] = self.to_map(p);
+        let [u_min, u_max, v_min, v_max] = self.covered;
+        if u < u_min - 1.0 || u > u_max + 1.0 || v < v_min - 1.0 || v > v_max + 1.0 {
+            return 0.0;
+        }
         let (u, v) = (u - 0.5, v - 0.5);
         let limit = SIZE as f32 - 1.0;
         if !(0.0..limit).contains(&u) || !(0.0..limit).contains(&v) {
