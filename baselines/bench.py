@@ -8,8 +8,14 @@ Measures, alternating them in every repeat so that machine noise hits all alike:
 - ``Rust``: ``env-core/examples/bench_vec.rs``, no Python at all (skipped if not built:
   ``cargo build --release -p env-core --example bench_vec``; ``make bench-python`` does it).
 
-Zero actions (the paper's gait) on the ``straight`` task; prints a markdown table of
-medians. ``python baselines/bench.py --num-envs 64 --threads 2 --repeats 5``.
+On a shared 2-core machine the throughputs vary by 10 % or more between runs, so it
+also times the SB3 face's Python layer alone (the core replaced by one that replays a
+recorded step): a single-threaded cost that noise hardly moves, given per step and as
+a share of the core's median step time.
+
+Zero actions (the paper's gait) on the ``straight`` task, each repeat from a fresh
+reset so that every face steps the same physics; prints a markdown table of medians:
+``python baselines/bench.py --num-envs 64 --threads 2 --repeats 5``.
 """
 
 from __future__ import annotations
@@ -40,6 +46,21 @@ def timed(step: Callable[[], object], steps: int, warmup: int, num_envs: int) ->
     return num_envs * steps / (time.perf_counter() - start)
 
 
+class Replay:
+    """Stands in for a VecCore: every step returns one recorded ``Batch`` (no episode ends)."""
+
+    def __init__(self, core: VecCore, actions: np.ndarray):
+        self.batch = core.step(actions)
+        self.core = core
+        self.num_envs = core.num_envs
+
+    def step(self, actions: np.ndarray) -> object:
+        return self.batch
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self.core, name)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--task", default="straight")
@@ -65,14 +86,25 @@ def main() -> None:
         out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
         return float(out.split()[-1])
 
+    def restart_sb3() -> None:
+        sb3.seed(0)
+        sb3.reset()
+
+    # Every face starts each repeat from the same reset, as the Rust example does, so
+    # that all of them step the same physics (the first warmup + steps of an episode).
     faces: dict[str, Callable[[], float]] = {
-        "HexapodVecEnv (SB3)": lambda: timed(lambda: sb3.step(actions), args.steps, args.warmup, n),
-        "HexapodVectorEnv (Gymnasium)": lambda: timed(
-            lambda: vector.step(actions), args.steps, args.warmup, n
-        ),
-        "VecCore (binding alone)": lambda: timed(
-            lambda: core.step(actions), args.steps, args.warmup, n
-        ),
+        "HexapodVecEnv (SB3)": lambda: (
+            restart_sb3(),
+            timed(lambda: sb3.step(actions), args.steps, args.warmup, n),
+        )[1],
+        "HexapodVectorEnv (Gymnasium)": lambda: (
+            vector.reset(seed=0),
+            timed(lambda: vector.step(actions), args.steps, args.warmup, n),
+        )[1],
+        "VecCore (binding alone)": lambda: (
+            core.reset(0),
+            timed(lambda: core.step(actions), args.steps, args.warmup, n),
+        )[1],
     }
     if RUST_BENCH.exists():
         faces["Rust VecEnv (no Python)"] = rust
@@ -82,6 +114,16 @@ def main() -> None:
     for _ in range(args.repeats):
         for name, run in faces.items():
             results[name].append(run())
+
+    layer = HexapodVecEnv(num_envs=n, task=args.task, num_threads=threads, seed=0)
+    layer.reset()
+    layer._core = Replay(VecCore(hexapod_gym.Config(args.task), n, threads, 0), actions)  # type: ignore[assignment]
+    layer_steps = [
+        timed(lambda: layer.step(actions), 10 * args.steps, args.warmup, 1)
+        for _ in range(args.repeats)
+    ]
+    layer_us = 1e6 / statistics.median(layer_steps)
+    core_us = 1e6 * n / statistics.median(results["VecCore (binding alone)"])
 
     reference = "Rust VecEnv (no Python)" if RUST_BENCH.exists() else "VecCore (binding alone)"
     ref = statistics.median(results[reference])
@@ -97,6 +139,11 @@ def main() -> None:
         print(
             f"| {name} | {median:,.0f} | {min(values):,.0f} | {max(values):,.0f} | {cost:+.1f} % |"
         )
+
+    print(
+        f"\nHexapodVecEnv's Python layer alone: {layer_us:.0f} us per step "
+        f"= {100 * layer_us / core_us:.1f} % of the core's {core_us:.0f} us step."
+    )
 
 
 if __name__ == "__main__":
