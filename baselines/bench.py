@@ -9,7 +9,7 @@ Measures, alternating them in every repeat so that machine noise hits all alike:
   ``cargo build --release -p env-core --example bench_vec``; ``make bench-python`` does it).
 
 On a shared 2-core machine the throughputs vary by 10 % or more between runs, so it
-also times the SB3 face's Python layer alone (the core replaced by one that replays a
+also times each face's Python layer alone (the core replaced by one that replays a
 recorded step): a single-threaded cost that noise hardly moves, given per step and as
 a share of the core's median step time.
 
@@ -115,14 +115,19 @@ def main() -> None:
         for name, run in faces.items():
             results[name].append(run())
 
-    layer = HexapodVecEnv(num_envs=n, task=args.task, num_threads=threads, seed=0)
-    layer.reset()
-    layer._core = Replay(VecCore(hexapod_gym.Config(args.task), n, threads, 0), actions)  # type: ignore[assignment]
-    layer_steps = [
-        timed(lambda: layer.step(actions), 10 * args.steps, args.warmup, 1)
-        for _ in range(args.repeats)
-    ]
-    layer_us = 1e6 / statistics.median(layer_steps)
+    layers: dict[str, float] = {}
+    for name, face in (
+        ("HexapodVecEnv", HexapodVecEnv(num_envs=n, task=args.task, num_threads=threads, seed=0)),
+        ("HexapodVectorEnv", HexapodVectorEnv(n, args.task, num_threads=threads, seed=0)),
+    ):
+        face.reset()
+        replay = Replay(VecCore(hexapod_gym.Config(args.task), n, threads, 0), actions)
+        face._core = replay  # type: ignore[assignment]
+        steps_per_s = [
+            timed(lambda face=face: face.step(actions), 10 * args.steps, args.warmup, 1)
+            for _ in range(args.repeats)
+        ]
+        layers[name] = 1e6 / statistics.median(steps_per_s)
     core_us = 1e6 * n / statistics.median(results["VecCore (binding alone)"])
 
     reference = "Rust VecEnv (no Python)" if RUST_BENCH.exists() else "VecCore (binding alone)"
@@ -140,10 +145,9 @@ def main() -> None:
             f"| {name} | {median:,.0f} | {min(values):,.0f} | {max(values):,.0f} | {cost:+.1f} % |"
         )
 
-    print(
-        f"\nHexapodVecEnv's Python layer alone: {layer_us:.0f} us per step "
-        f"= {100 * layer_us / core_us:.1f} % of the core's {core_us:.0f} us step."
-    )
+    print(f"\nPython layer alone (core replaced by a replayed step), core step {core_us:.0f} us:\n")
+    for name, us in layers.items():
+        print(f"- {name}: {us:.0f} us per step = {100 * us / core_us:.1f} % of the core's step")
 
 
 if __name__ == "__main__":
