@@ -13,14 +13,17 @@ MATURIN := VIRTUAL_ENV=$(CURDIR)/$(VENV) $(VENV)/bin/maturin
 # changes), and the extension module built from the current Rust sources.
 VENV_STAMP := $(VENV)/.installed
 EXT_STAMP := $(VENV)/.built
+TRAIN_STAMP := $(VENV)/.train-installed
 RUST_SOURCES := $(shell find env-core/src hexapod_gym/src configs -type f 2>/dev/null) \
 	Cargo.toml Cargo.lock env-core/Cargo.toml hexapod_gym/Cargo.toml
 
 all: format lint test
 
-# The main job. Until PPO training lands (issue "Baselines"), it reproduces the
-# paper's walking plan with the analytic gait: Table 2 phases 1 and 2.
-train: walk
+# The main job. Until PPO training lands (issue "Baselines"), it evaluates the
+# paper's analytic gait on its whole walking plan (Table 2) and redraws the
+# paper's Figures 5 and 7-10: runs/eval_gait/report.md.
+train: $(TRAIN_STAMP)
+	$(VPY) baselines/eval_gait.py --name eval_gait
 
 # The paper's straight (24 s) and turning (12 s) phases, printed once per simulated second.
 walk:
@@ -39,6 +42,11 @@ $(VENV_STAMP): pyproject.toml
 
 $(EXT_STAMP): $(VENV_STAMP) $(RUST_SOURCES)
 	$(MATURIN) develop --release --skip-install
+	touch $@
+
+# The train extra (PPO, plots) on top of the test set-up.
+$(TRAIN_STAMP): $(EXT_STAMP)
+	$(MATURIN) develop --release --extras test,train
 	touch $@
 
 # Rebuilds the extension module in place (release: the physics is ~100x slower unoptimised).
