@@ -148,7 +148,7 @@ impl PyConfig {
     }
 }
 
-fn serialise(value: &impl serde::Serialize) -> PyResult<Value> {
+pub(crate) fn serialise(value: &impl serde::Serialize) -> PyResult<Value> {
     Value::try_from(value).map_err(|e| PyTypeError::new_err(e.to_string()))
 }
 
@@ -171,7 +171,7 @@ fn name_the_overrides(err: CoreError, pairs: &[(String, Value)]) -> CoreError {
 }
 
 /// A Python override value as TOML; the error says what is accepted.
-fn to_toml(value: &Bound<'_, PyAny>) -> Result<Value, String> {
+pub(crate) fn to_toml(value: &Bound<'_, PyAny>) -> Result<Value, String> {
     if value.is_instance_of::<PyBool>() {
         return Ok(Value::Boolean(
             value.extract().map_err(|e: PyErr| e.to_string())?,
@@ -234,7 +234,7 @@ fn is_numpy_float(value: &Bound<'_, PyAny>) -> bool {
 }
 
 /// A TOML value as the plain Python value (tables become dicts).
-fn to_python<'py>(py: Python<'py>, value: &Value) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn to_python<'py>(py: Python<'py>, value: &Value) -> PyResult<Bound<'py, PyAny>> {
     Ok(match value {
         Value::String(s) => s.into_pyobject(py)?.into_any(),
         Value::Integer(i) => i.into_pyobject(py)?.into_any(),

@@ -4,6 +4,7 @@
 //! - [`config`]: `Config`, a task's configuration with keyword overrides;
 //! - [`vec_core`]: `VecCore`, N environments stepped in parallel, GIL released;
 //! - [`batch`]: `Batch`, one step's results as fresh numpy arrays;
+//! - [`render`]: `Renderer`, RGB frames of one environment, GIL released;
 //! - [`error`]: `to_py_err`, core errors as `HexapodError` subclasses that are
 //!   also `ValueError`, `TypeError` or `OSError`.
 //!
@@ -13,6 +14,7 @@
 mod batch;
 mod config;
 mod error;
+mod render;
 mod vec_core;
 
 use env_core::env::{ACTION_DIM, POSE_DIM};
@@ -27,6 +29,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<config::PyConfig>()?;
     m.add_class::<vec_core::PyVecCore>()?;
     m.add_class::<batch::PyBatch>()?;
+    m.add_class::<render::PyRenderer>()?;
     m.add("HexapodError", py.get_type::<error::HexapodError>())?;
     let errors = error::error_types(py)?;
     m.add("ConfigError", errors.config.clone_ref(py))?;

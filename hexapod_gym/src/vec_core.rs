@@ -12,6 +12,7 @@
 
 use env_core::env::ACTION_DIM;
 use env_core::vec_env::VecEnv;
+use env_core::RobotConfig;
 use numpy::{PyArray2, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -183,6 +184,16 @@ impl PyVecCore {
 }
 
 impl PyVecCore {
+    /// The environments (read-only: for the renderer).
+    pub(crate) fn vec_env(&self) -> &VecEnv {
+        &self.inner
+    }
+
+    /// The robot the environments were built from.
+    pub(crate) fn robot_config(&self) -> RobotConfig {
+        self.config.get().inner.robot.clone()
+    }
+
     /// Checks `actions` (shape, dtype, layout) and copies it into `self.actions`.
     fn copy_actions(&mut self, actions: &Bound<'_, PyAny>) -> PyResult<()> {
         let expected = [self.inner.num_envs(), ACTION_DIM];
@@ -223,7 +234,7 @@ impl PyVecCore {
         Ok(())
     }
 
-    fn check_process(&self) -> PyResult<()> {
+    pub(crate) fn check_process(&self) -> PyResult<()> {
         if std::process::id() == self.pid {
             Ok(())
         } else {

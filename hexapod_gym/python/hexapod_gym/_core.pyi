@@ -19,6 +19,7 @@ __all__ = [
     "ConfigError",
     "ConfigReadError",
     "HexapodError",
+    "Renderer",
     "UnknownKeyError",
     "VecCore",
     "__version__",
@@ -183,3 +184,52 @@ class VecCore:
         """Every environment's current metrics [N, len(METRICS)]."""
     def episode_steps(self) -> NDArray[np.uint32]:
         """Control steps taken in each environment's current episode [N]."""
+
+@final
+class Renderer:
+    """Draws the environments of one ``VecCore`` from a camera that follows the body.
+
+    Rendering is a pure function of the state: it never changes the simulation.
+
+    Arguments:
+        core: the environments to draw.
+        camera: CameraConfig fields -> values (``distance_m``, ``azimuth_rad``,
+            ``elevation_rad``, ``vertical_fov_rad``, ``width_px``, ``height_px``);
+            missing ones keep their defaults (1 m, 45 deg, 30 deg down, 45 deg, 640 x 480).
+
+    Raises:
+        UnknownKeyError: a key that is not a camera field; lists them (a TypeError).
+        ConfigError: a value of the wrong type or out of range, naming the field (a ValueError).
+        TypeError: a value that is not a bool, int, float or str.
+    """
+
+    def __new__(cls, core: VecCore, camera: dict[str, Any] | None = None) -> Renderer: ...
+    @property
+    def width(self) -> int:
+        """Image width in pixels."""
+    @property
+    def height(self) -> int:
+        """Image height in pixels."""
+    @property
+    def camera(self) -> dict[str, Any]:
+        """The camera settings as a dict of CameraConfig fields."""
+    @property
+    def core(self) -> VecCore:
+        """The environments this renderer draws."""
+    def render(self, index: int = 0, out: NDArray[np.uint8] | None = None) -> NDArray[np.uint8]:
+        """Draws environment ``index`` now; uint8 [height, width, 3] (``out`` if given).
+
+        The GIL is released while drawing.
+
+        Raises:
+            IndexError: ``index`` is not an environment of the core.
+            TypeError: ``out`` is not a uint8 numpy array.
+            ValueError: ``out`` has the wrong shape, or is not C-contiguous and writeable.
+        """
+    def project(
+        self, point_m: tuple[float, float, float] | Sequence[float]
+    ) -> tuple[float, float] | None:
+        """Pixel (x right, y down) where world point ``point_m`` landed in the last frame.
+
+        None if it was behind the camera; before any frame the camera aims at the origin.
+        """
