@@ -14,7 +14,7 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from hexapod_gym._core import ACTION_DIM, METRICS, REWARD_TERMS, Config, VecCore
+from hexapod_gym._core import ACTION_DIM, METRICS, REWARD_TERMS, Config, Renderer, VecCore
 
 #: Info keys of the body pose, in the order of ``Batch.pose`` (the core's yaw is
 #: replaced by the ``yaw`` metric: the same heading, unwrapped; see ``INFO_KEYS``).
@@ -30,6 +30,14 @@ RESET_FLOAT_KEYS = POSE_KEYS + METRIC_KEYS
 #: Every info key of a step: the float keys, then ``physics_error`` (bool) and
 #: ``foot_forces`` (float32 array of 6, N, legs 1-6).
 INFO_KEYS = (*STEP_FLOAT_KEYS, "physics_error", "foot_forces")
+
+#: The render modes of every face: frames as uint8 [height, width, 3] arrays. There
+#: is no "human" mode: drawing to a window needs a display, which the machines
+#: this runs on (CPU-only, headless) do not have.
+RENDER_MODES = ("rgb_array",)
+#: Default image size in pixels, as Gymnasium's MuJoCo environments.
+DEFAULT_WIDTH = 640
+DEFAULT_HEIGHT = 480
 
 #: The real-number dtype kinds accepted for actions (float, signed, unsigned int).
 _REAL_KINDS = "fiu"
@@ -155,3 +163,60 @@ def check_no_options(options: Mapping[str, Any] | None, supported: Sequence[str]
     if unknown:
         valid = ", ".join(supported) if supported else "none"
         raise ValueError(f"reset options {unknown} are not supported (supported: {valid})")
+
+
+def render_fps(config: Config) -> int:
+    """Frames per second of a video with one frame per step: ``1 / dt``, rounded (25 at 0.04 s).
+
+    An integer, as video writers (and ``RecordVideo``) expect; when ``1 / dt`` is not
+    a whole number the video plays slightly off real time.
+    """
+    return max(1, round(1.0 / config.dt))
+
+
+def make_renderer(
+    core: VecCore,
+    render_mode: str | None,
+    width: int,
+    height: int,
+    camera_config: Mapping[str, Any] | None,
+) -> Renderer | None:
+    """The renderer of ``render_mode`` (None when rendering is off).
+
+    Raises:
+        ValueError: an unsupported render mode, ``width_px``/``height_px`` given in
+            ``camera_config``, or a camera value out of range (naming the field).
+        TypeError: ``width`` or ``height`` not an int, or an unknown camera key.
+    """
+    check_render_mode(render_mode)
+    for name, value in (("width", width), ("height", height)):
+        if isinstance(value, bool) or not isinstance(value, int | np.integer):
+            hint = (
+                " (the weight of the height reward term is the override 'task.reward.height')"
+                if name == "height"
+                else ""
+            )
+            raise TypeError(
+                f"{name} is the image {name} in pixels and must be an int, "
+                f"got {type(value).__name__}{hint}"
+            )
+    camera = dict(camera_config or {})
+    for key in ("width_px", "height_px"):
+        if key in camera:
+            raise ValueError(
+                f"camera_config: give the image size as width= and height=, not {key!r}"
+            )
+    if render_mode is None:
+        return None
+    camera["width_px"] = int(width)
+    camera["height_px"] = int(height)
+    return Renderer(core, camera)
+
+
+def check_render_mode(render_mode: str | None) -> None:
+    """Rejects a render mode other than None and those of :data:`RENDER_MODES`."""
+    if render_mode is not None and render_mode not in RENDER_MODES:
+        raise ValueError(
+            f"render_mode {render_mode!r} is not supported: the render modes are "
+            f"{list(RENDER_MODES)} (no 'human' window: rendering is headless)"
+        )

@@ -230,7 +230,8 @@ infinity". SB3's `check_env` does not warn.
 The reward of a step is the sum of nine weighted terms; each is reported as
 `info["reward_<term>"]` (already weighted, with its sign). The weight w of term
 `<term>` is the config key `task.reward.<term>`, also accepted as the keyword
-`<term>` (`HexapodEnv(task="stairs", height=40.0)`). dt is the control period
+`<term>` (`HexapodEnv(task="stairs", energy=0.01)`; `height` is the image
+height, so its weight is `**{"task.reward.height": 40.0}`). dt is the control period
 (0.04 s), a the action, a' the previous action; defaults per task:
 
 | Term | Formula per step | straight | turn | stairs | course |
@@ -295,7 +296,10 @@ env = hexapod_gym.HexapodEnv(task="straight", **{"task.action.mode": "foot_resid
 | Parameter | Type | Default | Description |
 |---|---|---|---|
 | `task` | str | `"straight"` | `straight`, `turn`, `stairs` or `course` |
-| `render_mode` | str or None | `None` | no render modes yet (`metadata["render_modes"] == []`) |
+| `render_mode` | str or None | `None` | `"rgb_array"`: `render()` returns the current frame |
+| `width` | int | `640` | image width in pixels, in [1, 8192] |
+| `height` | int | `480` | image height in pixels, in [1, 8192] |
+| `camera_config` | dict or None | `None` | camera settings (keys below); None: the defaults |
 | `**overrides` | bool, int, float, str, list | - | any config key, see below |
 
 An override's key is a full dotted path (`"task.terrain.step_rise_m"`,
@@ -306,10 +310,49 @@ lists them all, with units in their names (`configs/robot.toml` and
 the valid keys; a wrong type or a value out of range raises `ValueError` naming
 the field.
 
+### Rendering
+
+With `render_mode="rgb_array"`, `render()` returns the current state as a
+fresh uint8 array `[height, width, 3]`, drawn in Rust by a small z-buffered
+software rasteriser: no GPU, display or OpenGL, about 7 ms at 640 x 480 on
+one core. It shows the terrain (0.1 m checker, the steps), the body, the 18
+links (tripod {1, 3, 5} blue, {2, 4, 6} teal), the feet and the robot's
+shadow, from a camera that follows the body centre (which lands on the
+image's centre) along a direction fixed in the world, so turns are seen as
+turns. `metadata["render_fps"]` is `1 / dt` rounded to an integer (25 at the
+default 0.04 s), the rate of one frame per step; `RecordVideo` uses it.
+Rendering off costs nothing: no renderer exists and `step` never draws.
+After the step that ends an episode the core has already started the next
+one, so `render()` then shows the new episode's first state.
+
+There is no `"human"` mode: a window needs a display, which the CPU-only,
+headless machines this is made for do not have (`gymnasium.make(...,
+render_mode="human")` would wrap the `rgb_array` frames in Gymnasium's
+`HumanRendering`, which needs pygame and a display).
+
+`camera_config` keys (any missing one keeps its default); an unknown key
+raises `TypeError` naming it, a value out of range `ValueError` naming it:
+
+- `distance_m`: from the camera to the body centre, m, in [0.1, 50] (default 1.0);
+- `azimuth_rad`: heading of the view, counter-clockwise from world +x, finite
+  (default 0.785: from behind and to the right of the start);
+- `elevation_rad`: how far the view looks down, in [-1.5, 1.5] (default 0.524);
+- `vertical_fov_rad`: vertical field of view, in [0.1, 3.0] (default 0.785).
+
+```python
+env = gym.make("hexapod_gym/Course-v0", render_mode="rgb_array", width=320, height=240,
+               camera_config={"distance_m": 1.5, "azimuth_rad": 1.57})
+env = gym.wrappers.RecordVideo(env, "videos")  # needs the video extra (moviepy)
+```
+
 ## Version History
 
 * v0: initial version: four tasks of Table 2, three action modes, named
   observation layout and reward terms, Rust vector core.
+  Rendering (same v0): `render_mode="rgb_array"` with `width`, `height` and
+  `camera_config` (Gymnasium MuJoCo's argument names); `render_fps` is
+  `round(1 / dt)`, an int. The keyword `height` is now the image height: the
+  height reward weight is set as `"task.reward.height"`.
 """
 
 from __future__ import annotations
@@ -322,12 +365,18 @@ from gymnasium.utils import EzPickle
 from numpy.typing import NDArray
 
 from hexapod_gym._common import (
+    DEFAULT_HEIGHT,
+    DEFAULT_WIDTH,
+    RENDER_MODES,
     action_space,
     as_actions,
     check_no_options,
+    check_render_mode,
     make_config,
+    make_renderer,
     obs_slices,
     observation_space,
+    render_fps,
     reset_infos,
     step_infos,
 )
@@ -341,29 +390,53 @@ class HexapodEnv(gym.Env, EzPickle):
 
     Args:
         task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``.
-        render_mode: must be ``None`` for now (no render modes yet).
+        render_mode: ``None`` (no rendering) or ``"rgb_array"`` (``render()`` returns frames).
+        width: image width in pixels (``render_mode="rgb_array"``).
+        height: image height in pixels (the height reward weight is ``task.reward.height``).
+        camera_config: camera settings: ``distance_m``, ``azimuth_rad``, ``elevation_rad``,
+            ``vertical_fov_rad`` (see the module docs' Rendering section).
         **overrides: config values by key (full dotted path or unique field name).
 
     Raises:
         ConfigError: unknown task, a value of the wrong type or out of range (a ValueError).
-        UnknownKeyError: an override key that is not a config key (a TypeError).
+        UnknownKeyError: an override key that is not a config key, or a camera key that is
+            not a camera setting (a TypeError).
+        ValueError: an unsupported render mode.
     """
 
-    metadata: dict[str, Any] = {"render_modes": [], "render_fps": 25}  # noqa: RUF012
+    metadata: dict[str, Any] = {"render_modes": list(RENDER_MODES), "render_fps": 25}  # noqa: RUF012
 
-    def __init__(self, task: str = "straight", *, render_mode: str | None = None, **overrides: Any):
-        EzPickle.__init__(self, task, render_mode=render_mode, **overrides)
-        if render_mode is not None:
-            raise ValueError(
-                f"render_mode {render_mode!r} is not supported: "
-                f"render modes are {self.metadata['render_modes']}"
-            )
+    def __init__(
+        self,
+        task: str = "straight",
+        *,
+        render_mode: str | None = None,
+        width: int = DEFAULT_WIDTH,
+        height: int = DEFAULT_HEIGHT,
+        camera_config: dict[str, Any] | None = None,
+        **overrides: Any,
+    ):
+        EzPickle.__init__(
+            self,
+            task,
+            render_mode=render_mode,
+            width=width,
+            height=height,
+            camera_config=camera_config,
+            **overrides,
+        )
+        check_render_mode(render_mode)
         self._config = make_config(task, overrides)
         self._core: VecCore | None = VecCore(self._config, num_envs=1, num_threads=1, seed=0)
+        self._renderer = make_renderer(self._core, render_mode, width, height, camera_config)
         self.render_mode = render_mode
         self.action_space = action_space()
         self.observation_space = observation_space(self._config)
-        self.metadata = {**type(self).metadata, "render_fps": 1.0 / self._config.dt}
+        self.metadata = {
+            **type(self).metadata,
+            "render_modes": list(RENDER_MODES),
+            "render_fps": render_fps(self._config),
+        }
         # True once the core has started the next episode by itself (it resets
         # in the step that ends one): the next unseeded reset() then only
         # reports that episode's start, so the random stream matches the vector envs'.
@@ -441,9 +514,20 @@ class HexapodEnv(gym.Env, EzPickle):
         info = step_infos(batch)[0]
         return obs, float(batch.rewards[0]), terminated, truncated, info
 
+    def render(self) -> NDArray[np.uint8] | None:
+        """The current state as a uint8 ``[height, width, 3]`` RGB frame (None without a mode).
+
+        A fresh array each call, drawn in Rust on the CPU (about 7 ms at 640 x 480).
+        After the step that ends an episode the core has already started the next
+        one, so the frame shows that episode's start.
+        """
+        self._live_core()
+        return None if self._renderer is None else self._renderer.render(0)
+
     def close(self) -> None:
         """Frees the simulation; closing twice is fine."""
         self._core = None
+        self._renderer = None
         super().close()
 
     def _live_core(self) -> VecCore:

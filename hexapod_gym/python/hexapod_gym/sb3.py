@@ -27,6 +27,11 @@ The N environments share one configuration, so ``get_attr``, ``set_attr`` and
 environment (there are no Gymnasium wrappers inside: wrap with ``VecMonitor``,
 ``VecNormalize``... instead).
 
+With ``render_mode="rgb_array"``, ``get_images()`` returns one uint8
+``[height, width, 3]`` frame per environment and ``render("rgb_array")`` tiles
+them (``render("human")`` would show that in an OpenCV window: it needs
+OpenCV and a display, neither of which this package provides).
+
 The Rust core is already parallel (``num_threads``, default one per core), so
 ``SubprocVecEnv`` is neither needed nor safe: a rayon pool does not survive
 ``fork()``. With PyTorch on the same 2 cores, compare ``torch.set_num_threads(1)``.
@@ -37,6 +42,7 @@ rest of ``hexapod_gym`` imports without it.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
@@ -53,10 +59,14 @@ except ImportError as e:  # pragma: no cover - exercised only without SB3
     ) from e
 
 from hexapod_gym._common import (
+    DEFAULT_HEIGHT,
+    DEFAULT_WIDTH,
     action_space,
     as_actions,
     check_no_options,
+    check_render_mode,
     make_config,
+    make_renderer,
     obs_slices,
     observation_space,
     reset_core,
@@ -78,7 +88,11 @@ class HexapodVecEnv(VecEnv):
         task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``.
         num_threads: threads of the Rust pool; 0 (default) means one per core.
         seed: environment ``i`` is seeded with ``seed + i``; ``None`` draws a seed.
-        render_mode: must be ``None`` for now.
+        render_mode: ``None`` or ``"rgb_array"``: ``get_images()`` returns one frame per
+            environment and ``render("rgb_array")`` tiles them.
+        width: image width in pixels.
+        height: image height in pixels.
+        camera_config: camera settings, as for :class:`~hexapod_gym.HexapodEnv`.
         **overrides: config values by key, as for :class:`~hexapod_gym.HexapodEnv`.
 
     Raises:
@@ -94,15 +108,18 @@ class HexapodVecEnv(VecEnv):
         num_threads: int = 0,
         seed: int | None = None,
         render_mode: str | None = None,
+        width: int = DEFAULT_WIDTH,
+        height: int = DEFAULT_HEIGHT,
+        camera_config: dict[str, Any] | None = None,
         **overrides: Any,
     ):
-        if render_mode is not None:
-            raise ValueError(f"render_mode {render_mode!r} is not supported: no render modes yet")
+        check_render_mode(render_mode)
         config = make_config(task, overrides)
         if seed is None:
             seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> 1)
         self._config = config
         self._core: VecCore | None = VecCore(config, num_envs, num_threads, seed)
+        self._renderer = make_renderer(self._core, render_mode, width, height, camera_config)
         self._action_shape = (num_envs, ACTION_DIM)
         self._actions: NDArray[np.float32] | None = None
         # The core starts every episode at construction (seeded with seed + i):
@@ -202,6 +219,22 @@ class HexapodVecEnv(VecEnv):
     def close(self) -> None:
         """Frees the simulations; closing twice is fine."""
         self._core = None
+        self._renderer = None
+
+    def get_images(self) -> Sequence[np.ndarray | None]:
+        """One uint8 ``[height, width, 3]`` frame per environment, in its current state.
+
+        Without ``render_mode="rgb_array"`` this warns and returns ``None`` per
+        environment, as ``DummyVecEnv`` does.
+        """
+        self._live_core()
+        if self._renderer is None:
+            warnings.warn(
+                f"The render mode is {self.render_mode!r}, but get_images() needs 'rgb_array'",
+                stacklevel=2,
+            )
+            return [None for _ in range(self.num_envs)]
+        return [self._renderer.render(i) for i in range(self.num_envs)]
 
     def get_attr(self, attr_name: str, indices: VecEnvIndices = None) -> list[Any]:
         """This object's ``attr_name`` once per requested environment.

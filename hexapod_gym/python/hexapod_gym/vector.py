@@ -38,15 +38,21 @@ from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
 from hexapod_gym._common import (
+    DEFAULT_HEIGHT,
+    DEFAULT_WIDTH,
     METRIC_KEYS,
     POSE_KEYS,
+    RENDER_MODES,
     TERM_KEYS,
     action_space,
     as_actions,
     check_no_options,
+    check_render_mode,
     make_config,
+    make_renderer,
     obs_slices,
     observation_space,
+    render_fps,
     reset_core,
 )
 from hexapod_gym._core import ACTION_DIM, Batch, Config, VecCore
@@ -65,7 +71,10 @@ class HexapodVectorEnv(VectorEnv):
         max_episode_steps: truncate episodes after at most this many steps
             (``make_vec`` passes the registered value); ``duration_s`` also applies
             and the shorter wins, as with ``gymnasium.make``'s ``TimeLimit``.
-        render_mode: must be ``None`` for now.
+        render_mode: ``None`` or ``"rgb_array"``: ``render()`` returns one frame per environment.
+        width: image width in pixels.
+        height: image height in pixels.
+        camera_config: camera settings, as for :class:`~hexapod_gym.HexapodEnv`.
         **overrides: config values by key, as for :class:`~hexapod_gym.HexapodEnv`.
 
     Raises:
@@ -75,7 +84,7 @@ class HexapodVectorEnv(VectorEnv):
 
     metadata: dict[str, Any] = {  # noqa: RUF012
         "autoreset_mode": AutoresetMode.SAME_STEP,
-        "render_modes": [],
+        "render_modes": list(RENDER_MODES),
         "render_fps": 25,
     }
 
@@ -88,10 +97,12 @@ class HexapodVectorEnv(VectorEnv):
         seed: int | None = None,
         max_episode_steps: int | None = None,
         render_mode: str | None = None,
+        width: int = DEFAULT_WIDTH,
+        height: int = DEFAULT_HEIGHT,
+        camera_config: dict[str, Any] | None = None,
         **overrides: Any,
     ):
-        if render_mode is not None:
-            raise ValueError(f"render_mode {render_mode!r} is not supported: no render modes yet")
+        check_render_mode(render_mode)
         config = make_config(task, overrides)
         if max_episode_steps is not None and max_episode_steps < config.max_episode_steps:
             if max_episode_steps < 1:
@@ -101,13 +112,18 @@ class HexapodVectorEnv(VectorEnv):
             seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> 1)
         self._config = config
         self._core: VecCore | None = VecCore(config, num_envs, num_threads, seed)
+        self._renderer = make_renderer(self._core, render_mode, width, height, camera_config)
         self.num_envs = num_envs
         self.render_mode = render_mode
         self.single_action_space = action_space()
         self.single_observation_space = observation_space(config)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
-        self.metadata = {**type(self).metadata, "render_fps": 1.0 / config.dt}
+        self.metadata = {
+            **type(self).metadata,
+            "render_modes": list(RENDER_MODES),
+            "render_fps": render_fps(config),
+        }
         self._action_shape = (num_envs, ACTION_DIM)
         # The core starts every episode at construction (seeded with seed + i):
         # the first reset() without a seed reports those starts instead of drawing new ones.
@@ -230,9 +246,21 @@ class HexapodVectorEnv(VectorEnv):
             infos,
         )
 
+    def render(self) -> tuple[NDArray[np.uint8], ...] | None:
+        """One uint8 ``[height, width, 3]`` frame per environment, in order (None without a mode).
+
+        Each environment is drawn in its current state (after an autoreset: the
+        new episode's start), one after another, with the GIL released.
+        """
+        self._live_core()
+        if self._renderer is None:
+            return None
+        return tuple(self._renderer.render(i) for i in range(self.num_envs))
+
     def close_extras(self, **kwargs: Any) -> None:
         """Frees the simulations."""
         self._core = None
+        self._renderer = None
 
     def _live_core(self) -> VecCore:
         if self._core is None:
