@@ -10,10 +10,16 @@ beside PNG figures:
 - ``fig9_attitude.png``: roll, pitch, yaw (Figure 9);
 - ``fig10_normal_force_leg5.png``: normal force on leg 5's foot (Figure 10).
 
+With ``--video``, also ``course.mp4``: the course episode at one frame per
+control step (``render_fps``, 25 fps: real time), 640 x 480, drawn by the
+headless renderer and written with imageio's ffmpeg plugin (the ``video``
+extra: ``pip install 'hexapod_gym[video]'``; imageio-ffmpeg ships its own ffmpeg).
+
 Usage::
 
     python baselines/eval_gait.py                  # runs/eval_gait/
     python baselines/eval_gait.py --name mine --seed 3
+    python baselines/eval_gait.py --video          # runs/eval_gait/course.mp4 too
 
 The paper's frame calls the road's direction "Y"; ours is x (DESIGN.md).
 """
@@ -24,6 +30,7 @@ import argparse
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -70,11 +77,21 @@ class Trace:
         return min(max(round(seconds / self.dt) - 1, 0), len(self.time) - 1)
 
 
-def run_analytic_gait(task: str, seed: int, duration_s: float | None = None) -> Trace:
-    """One whole episode of `task` with zero actions (optionally cut to `duration_s`)."""
+def run_analytic_gait(
+    task: str, seed: int, duration_s: float | None = None, video: Path | None = None
+) -> Trace:
+    """One whole episode of `task` with zero actions (optionally cut to `duration_s`).
+
+    With `video`, also writes the episode there as an MP4: the start, then one
+    frame after each step.
+    """
     overrides = {} if duration_s is None else {"duration_s": duration_s}
-    env = hexapod_gym.HexapodEnv(task=task, **overrides)
+    render_mode = None if video is None else "rgb_array"
+    env = hexapod_gym.HexapodEnv(task=task, render_mode=render_mode, **overrides)
     obs, info = env.reset(seed=seed)
+    writer = None if video is None else video_writer(video, env.metadata["render_fps"])
+    if writer is not None:
+        writer.append_data(env.render())
     angles = env.unwrapped.obs_slices["joint_angles"]
     trace = Trace(task=task, dt=env.unwrapped.dt)
     zero = np.zeros(env.action_space.shape, dtype=np.float32)
@@ -88,10 +105,28 @@ def run_analytic_gait(task: str, seed: int, duration_s: float | None = None) -> 
         trace.leg5_angles.append(np.asarray(obs[angles])[3 * LEG5 : 3 * LEG5 + 3].copy())
         trace.leg5_force.append(float(info["foot_forces"][LEG5]))
         if terminated or truncated:
+            # No frame of this step: the core has already started the next episode.
             trace.success = float(info["success"])
             trace.fell = bool(terminated)
             env.close()
+            if writer is not None:
+                writer.close()
             return trace
+        if writer is not None:
+            writer.append_data(env.render())
+
+
+def video_writer(path: Path, fps: int) -> Any:
+    """An imageio MP4 writer (H.264, through the ffmpeg binary imageio-ffmpeg ships)."""
+    try:
+        import imageio.v2 as imageio
+    except ImportError as e:
+        raise SystemExit(
+            "--video needs imageio and imageio-ffmpeg: pip install 'hexapod_gym[video]'"
+        ) from e
+    return imageio.get_writer(
+        path, fps=fps, codec="libx264", quality=7, macro_block_size=16, ffmpeg_log_level="error"
+    )
 
 
 def course_phases(course: Trace) -> list[float]:
@@ -197,7 +232,9 @@ def figures(course: Trace, out: Path) -> list[str]:
     return names
 
 
-def write_report(course: Trace, singles: list[Trace], names: list[str], out: Path) -> Path:
+def write_report(
+    course: Trace, singles: list[Trace], names: list[str], out: Path, video: str | None = None
+) -> Path:
     a = course.arrays()
     settled = a["rpy"][a["t"] > 1.0] if a["t"][-1] > 1.0 else a["rpy"]
     roll, pitch = (np.degrees(np.abs(settled[:, k])).max() for k in (0, 1))
@@ -222,6 +259,7 @@ def write_report(course: Trace, singles: list[Trace], names: list[str], out: Pat
         "",
         *[f"![{name}]({name})" for name in names],
         "",
+        *([f"Video of the course episode: [{video}]({video}).", ""] if video else []),
     ]
     report = out / "report.md"
     report.write_text("\n".join(lines))
@@ -239,16 +277,24 @@ def main() -> None:
         default=None,
         help="cut every episode to this many seconds (smoke tests; the table then means nothing)",
     )
+    parser.add_argument(
+        "--video",
+        action="store_true",
+        help="also write course.mp4, the course episode (needs the video extra)",
+    )
     args = parser.parse_args()
     out = args.runs / args.name
     out.mkdir(parents=True, exist_ok=True)
-    course = run_analytic_gait("course", args.seed, args.duration_s)
+    video = out / "course.mp4" if args.video else None
+    course = run_analytic_gait("course", args.seed, args.duration_s, video)
     singles = [
         run_analytic_gait(task, args.seed, args.duration_s)
         for task in ("straight", "turn", "stairs")
     ]
-    report = write_report(course, singles, figures(course, out), out)
+    report = write_report(course, singles, figures(course, out), out, video.name if video else None)
     print(table_2(course))
+    if video is not None:
+        print(f"video: {video}")
     print(f"report: {report}")
 
 
