@@ -1,0 +1,67 @@
+"""One picture per task for the README: the start pose and a moment mid-walk.
+
+For each task, runs the analytic gait (zero residual) through
+:class:`hexapod_gym.HexapodEnv` with ``render_mode="rgb_array"`` and writes
+``docs/frames/<task>.png``: two 640 x 480 frames side by side, the start pose
+(left) and the frame at ``--walk-s`` seconds into the episode, per task (right).
+
+Usage::
+
+    python baselines/render_frames.py                 # docs/frames/*.png
+    python baselines/render_frames.py --out /tmp/frames --task stairs
+
+Needs imageio (the ``video`` extra) to write PNGs.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import imageio.v2 as imageio
+import numpy as np
+
+import hexapod_gym
+
+#: Seconds into each task's episode of its mid-walk frame: on the road, in the
+#: turn, on the stairs, and (course) on the stairs after the straight and the turn.
+WALK_S = {"straight": 12.0, "turn": 6.0, "stairs": 30.0, "course": 60.0}
+#: Pixels of sky-coloured gap between the two frames.
+GAP_PX = 8
+
+
+def frames(task: str, walk_s: float, width: int, height: int) -> tuple[np.ndarray, np.ndarray]:
+    """The start frame and the frame after `walk_s` s of the analytic gait."""
+    env = hexapod_gym.HexapodEnv(task=task, render_mode="rgb_array", width=width, height=height)
+    env.reset(seed=0)
+    start = env.render()
+    zero = np.zeros(env.action_space.shape, dtype=np.float32)
+    for _ in range(round(walk_s / env.dt)):
+        _, _, terminated, truncated, _ = env.step(zero)
+        if terminated or truncated:
+            raise SystemExit(f"{task}: the episode ended before {walk_s} s")
+    walk = env.render()
+    env.close()
+    assert start is not None
+    assert walk is not None
+    return start, walk
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--out", type=Path, default=Path("docs/frames"), help="output folder")
+    parser.add_argument("--task", choices=hexapod_gym.TASKS, help="one task only")
+    parser.add_argument("--width", type=int, default=640, help="frame width in pixels")
+    parser.add_argument("--height", type=int, default=480, help="frame height in pixels")
+    args = parser.parse_args()
+    args.out.mkdir(parents=True, exist_ok=True)
+    for task in [args.task] if args.task else hexapod_gym.TASKS:
+        start, walk = frames(task, WALK_S[task], args.width, args.height)
+        gap = np.full((args.height, GAP_PX, 3), 255, dtype=np.uint8)
+        path = args.out / f"{task}.png"
+        imageio.imwrite(path, np.concatenate((start, gap, walk), axis=1), optimize=True)
+        print(f"{path} ({path.stat().st_size // 1024} KB)")
+
+
+if __name__ == "__main__":
+    main()
