@@ -43,6 +43,42 @@ DEFAULT_HEIGHT = 480
 _REAL_KINDS = "fiu"
 
 
+class ConfigViews:
+    """Read-only views of ``self._config``, the same on all three faces."""
+
+    _config: Config
+
+    @property
+    def task(self) -> str:
+        """The task's name."""
+        return self._config.task
+
+    @property
+    def config(self) -> Config:
+        """The configuration, overrides applied."""
+        return self._config
+
+    @property
+    def dt(self) -> float:
+        """Control period in s (the time one ``step`` simulates)."""
+        return self._config.dt
+
+    @property
+    def max_episode_steps(self) -> int:
+        """Steps per episode before truncation (``duration_s / dt``)."""
+        return self._config.max_episode_steps
+
+    @property
+    def obs_names(self) -> tuple[str, ...]:
+        """The name of every observation entry, in order."""
+        return tuple(self._config.obs_names)
+
+    @property
+    def obs_slices(self) -> dict[str, slice]:
+        """The observation's groups as slices of the last axis: ``obs[..., s["joint_angles"]]``."""
+        return obs_slices(self._config)
+
+
 def make_config(task: str, overrides: Mapping[str, Any]) -> Config:
     """The shipped configuration of ``task`` with keyword ``overrides`` applied.
 

@@ -368,24 +368,24 @@ from hexapod_gym._common import (
     DEFAULT_HEIGHT,
     DEFAULT_WIDTH,
     RENDER_MODES,
+    ConfigViews,
     action_space,
     as_actions,
     check_no_options,
     check_render_mode,
     make_config,
     make_renderer,
-    obs_slices,
     observation_space,
     render_fps,
     reset_infos,
     step_infos,
 )
-from hexapod_gym._core import ACTION_DIM, Config, VecCore
+from hexapod_gym._core import ACTION_DIM, VecCore
 
 __all__ = ["HexapodEnv"]
 
 
-class HexapodEnv(gym.Env, EzPickle):
+class HexapodEnv(ConfigViews, gym.Env, EzPickle):
     """One hexapod doing one task of the paper's walking plan (see the module docs).
 
     Args:
@@ -442,36 +442,6 @@ class HexapodEnv(gym.Env, EzPickle):
         # reports that episode's start, so the random stream matches the vector envs'.
         self._started_next = False
         self._seeded = False
-
-    @property
-    def task(self) -> str:
-        """The task's name."""
-        return self._config.task
-
-    @property
-    def config(self) -> Config:
-        """The configuration, overrides applied."""
-        return self._config
-
-    @property
-    def dt(self) -> float:
-        """Control period in s (the time one ``step`` simulates)."""
-        return self._config.dt
-
-    @property
-    def max_episode_steps(self) -> int:
-        """Steps per episode before truncation (``duration_s / dt``)."""
-        return self._config.max_episode_steps
-
-    @property
-    def obs_names(self) -> tuple[str, ...]:
-        """The name of every observation entry, in order."""
-        return tuple(self._config.obs_names)
-
-    @property
-    def obs_slices(self) -> dict[str, slice]:
-        """The observation's groups as slices: ``obs[env.obs_slices["joint_angles"]]``."""
-        return obs_slices(self._config)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None

@@ -61,26 +61,26 @@ except ImportError as e:  # pragma: no cover - exercised only without SB3
 from hexapod_gym._common import (
     DEFAULT_HEIGHT,
     DEFAULT_WIDTH,
+    ConfigViews,
     action_space,
     as_actions,
     check_no_options,
     check_render_mode,
     make_config,
     make_renderer,
-    obs_slices,
     observation_space,
     reset_core,
     reset_infos,
     step_infos,
 )
-from hexapod_gym._core import ACTION_DIM, METRICS, Config, VecCore
+from hexapod_gym._core import ACTION_DIM, METRICS, VecCore
 
 __all__ = ["HexapodVecEnv"]
 
 _SUCCESS = METRICS.index("success")
 
 
-class HexapodVecEnv(VecEnv):
+class HexapodVecEnv(ConfigViews, VecEnv):
     """``num_envs`` hexapods doing one task, as an SB3 ``VecEnv`` (see the module docs).
 
     Args:
@@ -131,39 +131,9 @@ class HexapodVecEnv(VecEnv):
         self.reset_infos = reset_infos(self._core.current_pose(), self._core.current_metrics())
 
     @property
-    def task(self) -> str:
-        """The task's name."""
-        return self._config.task
-
-    @property
-    def config(self) -> Config:
-        """The configuration, overrides applied."""
-        return self._config
-
-    @property
-    def dt(self) -> float:
-        """Control period in s."""
-        return self._config.dt
-
-    @property
-    def max_episode_steps(self) -> int:
-        """Steps per episode before truncation."""
-        return self._config.max_episode_steps
-
-    @property
     def num_threads(self) -> int:
         """Threads of the Rust pool."""
         return self._live_core().num_threads
-
-    @property
-    def obs_names(self) -> tuple[str, ...]:
-        """The name of every observation entry, in order."""
-        return tuple(self._config.obs_names)
-
-    @property
-    def obs_slices(self) -> dict[str, slice]:
-        """The observation's groups as slices of the last axis."""
-        return obs_slices(self._config)
 
     def reset(self) -> NDArray[np.float32]:
         """Resets every environment (with the seeds of ``seed()``, if any); returns observations.

@@ -44,23 +44,23 @@ from hexapod_gym._common import (
     POSE_KEYS,
     RENDER_MODES,
     TERM_KEYS,
+    ConfigViews,
     action_space,
     as_actions,
     check_no_options,
     check_render_mode,
     make_config,
     make_renderer,
-    obs_slices,
     observation_space,
     render_fps,
     reset_core,
 )
-from hexapod_gym._core import ACTION_DIM, Batch, Config, VecCore
+from hexapod_gym._core import ACTION_DIM, Batch, VecCore
 
 __all__ = ["HexapodVectorEnv"]
 
 
-class HexapodVectorEnv(VectorEnv):
+class HexapodVectorEnv(ConfigViews, VectorEnv):
     """``num_envs`` hexapods doing one task, stepped in parallel (see the module docs).
 
     Args:
@@ -130,39 +130,9 @@ class HexapodVectorEnv(VectorEnv):
         self._at_start = True
 
     @property
-    def task(self) -> str:
-        """The task's name."""
-        return self._config.task
-
-    @property
-    def config(self) -> Config:
-        """The configuration, overrides applied."""
-        return self._config
-
-    @property
-    def dt(self) -> float:
-        """Control period in s."""
-        return self._config.dt
-
-    @property
-    def max_episode_steps(self) -> int:
-        """Steps per episode before truncation."""
-        return self._config.max_episode_steps
-
-    @property
     def num_threads(self) -> int:
         """Threads of the Rust pool."""
         return self._live_core().num_threads
-
-    @property
-    def obs_names(self) -> tuple[str, ...]:
-        """The name of every observation entry, in order."""
-        return tuple(self._config.obs_names)
-
-    @property
-    def obs_slices(self) -> dict[str, slice]:
-        """The observation's groups as slices of the last axis."""
-        return obs_slices(self._config)
 
     def reset(
         self,
