@@ -1,0 +1,163 @@
+"""Compare a trained residual policy with the analytic gait on held-out seeds.
+
+For one task, runs the paper's analytic gait (zero residual) and, with
+``--model``, a Stable-Baselines3 policy (with its ``VecNormalize`` statistics,
+if given) for ``--episodes`` episodes on seeds ``--seed``, ``--seed + 1``, ...
+Writes ``runs/<name>/evaluate.md`` (mean and spread of return, distance or yaw
+reached, success rate, falls, energy per metre), ``evaluate.png`` (a bar
+chart) and, with ``--video``, one MP4 per policy of its first episode.
+
+Usage::
+
+    python baselines/evaluate.py --task straight                      # analytic gait only
+    python baselines/evaluate.py --task stairs --model runs/x/model.zip \\
+        --vecnormalize runs/x/vecnormalize.pkl --video
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")  # headless: no display needed
+import matplotlib.pyplot as plt
+import numpy as np
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import VecEnv, VecNormalize
+
+from eval_gait import video_writer
+from hexapod_gym.sb3 import HexapodVecEnv
+
+
+@dataclass
+class Episode:
+    """What one episode achieved."""
+
+    ret: float
+    distance_m: float
+    yaw_rad: float
+    success: bool
+    fell: bool
+    energy_j: float
+
+
+def make_env(task: str, seed: int, render: bool, overrides: dict[str, Any]) -> HexapodVecEnv:
+    env = HexapodVecEnv(
+        num_envs=1,
+        task=task,
+        seed=seed,
+        render_mode="rgb_array" if render else None,
+        **overrides,
+    )
+    env.seed(seed)
+    return env
+
+
+def run_episode(policy: PPO | None, env: VecEnv, video: Path | None, fps: int) -> Episode:
+    """One episode; `policy` None is the analytic gait (zero residual)."""
+    obs = env.reset()
+    writer = None if video is None else video_writer(video, fps)
+    ret = 0.0
+    while True:
+        if writer is not None:
+            writer.append_data(env.get_images()[0])
+        if policy is None:
+            action = np.zeros((1, *env.action_space.shape), dtype=np.float32)
+        else:
+            action, _ = policy.predict(obs, deterministic=True)
+        obs, reward, done, infos = env.step(action)
+        ret += float(env.get_original_reward()[0]) if isinstance(env, VecNormalize) else reward[0]
+        if done[0]:
+            info = infos[0]
+            if writer is not None:
+                writer.close()
+            return Episode(
+                ret=ret,
+                distance_m=float(info["distance"]),
+                yaw_rad=float(info["yaw"]),
+                success=bool(info["success"]),
+                fell=not info.get("TimeLimit.truncated", False),
+                energy_j=float(info["energy"]),
+            )
+
+
+def evaluate(name: str, args: argparse.Namespace, out: Path) -> list[Episode]:
+    overrides = {} if args.duration_s is None else {"duration_s": args.duration_s}
+    policy = None if name == "analytic gait" else PPO.load(args.model, device="cpu")
+    episodes = []
+    for k in range(args.episodes):
+        base = make_env(args.task, args.seed + k, args.video and k == 0, overrides)
+        env: VecEnv = base
+        if policy is not None and args.vecnormalize is not None:
+            env = VecNormalize.load(str(args.vecnormalize), env)
+            env.training, env.norm_reward = False, False
+        video = out / f"{name.replace(' ', '_')}.mp4" if args.video and k == 0 else None
+        episodes.append(run_episode(policy, env, video, round(1 / base.dt)))
+        env.close()
+    return episodes
+
+
+def table(results: dict[str, list[Episode]]) -> str:
+    rows = [
+        "| Policy | Return | Distance / m | Yaw / deg | Success | Falls | Energy / (J/m) |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, eps in results.items():
+
+        def stat(xs: list[float]) -> str:
+            return f"{np.mean(xs):.2f} +/- {np.std(xs):.2f}"
+
+        per_metre = [e.energy_j / max(abs(e.distance_m), 1e-3) for e in eps]
+        rows.append(
+            f"| {name} | {stat([e.ret for e in eps])} | {stat([e.distance_m for e in eps])} "
+            f"| {stat([float(np.degrees(e.yaw_rad)) for e in eps])} "
+            f"| {np.mean([e.success for e in eps]):.0%} | {sum(e.fell for e in eps)} "
+            f"| {stat(per_metre)} |"
+        )
+    return "\n".join(rows)
+
+
+def bar_chart(results: dict[str, list[Episode]], path: Path) -> None:
+    fig, (left, right) = plt.subplots(1, 2, figsize=(8, 3.2), dpi=110)
+    names = list(results)
+    returns = [[e.ret for e in results[n]] for n in names]
+    left.bar(names, [np.mean(r) for r in returns], yerr=[np.std(r) for r in returns], capsize=4)
+    left.set_ylabel("episode return")
+    right.bar(names, [100 * np.mean([e.success for e in results[n]]) for n in names])
+    right.set_ylabel("success / %")
+    right.set_ylim(0, 100)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--task", default="straight", help="straight, turn, stairs or course")
+    parser.add_argument("--model", type=Path, default=None, help="an SB3 PPO .zip to evaluate")
+    parser.add_argument("--vecnormalize", type=Path, default=None, help="its VecNormalize .pkl")
+    parser.add_argument("--episodes", type=int, default=20, help="held-out episodes per policy")
+    parser.add_argument("--seed", type=int, default=10_000, help="first held-out seed")
+    parser.add_argument("--name", default="evaluate", help="folder under --runs")
+    parser.add_argument("--runs", type=Path, default=Path("runs"), help="where run folders go")
+    parser.add_argument("--video", action="store_true", help="MP4 of each policy's first episode")
+    parser.add_argument("--duration-s", type=float, default=None, help="cut episodes (tests)")
+    args = parser.parse_args()
+    out = args.runs / args.name
+    out.mkdir(parents=True, exist_ok=True)
+    names = ["analytic gait"] + ([] if args.model is None else ["residual PPO"])
+    results = {name: evaluate(name, args, out) for name in names}
+    bar_chart(results, out / "evaluate.png")
+    report = out / "evaluate.md"
+    heading = f"# `{args.task}`: {args.episodes} held-out episodes from seed {args.seed}"
+    report.write_text(f"{heading}\n\n{table(results)}\n\n![evaluate](evaluate.png)\n")
+    print(table(results))
+    print(f"report: {report}")
+
+
+if __name__ == "__main__":
+    main()
