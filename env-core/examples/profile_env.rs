@@ -1,7 +1,7 @@
 //! Steps one environment of a task with zero actions, for profilers.
 //!
 //! `cargo run --release -p env-core --example profile_env -- straight 500`
-use env_core::env::{Env, EnvConfig, StepBuffers, ACTION_DIM, NUM_METRICS, NUM_TERMS, POSE_DIM};
+use env_core::env::{Env, EnvConfig, StepRecord, ACTION_DIM};
 use env_core::task::TaskKind;
 
 fn main() {
@@ -12,18 +12,10 @@ fn main() {
         .map_or(500, |s| s.parse().expect("a step count"));
     let kind = TaskKind::from_name(&task).unwrap_or_else(|e| panic!("{e}"));
     let mut env = Env::new(EnvConfig::builtin(kind), 0).expect("a valid config");
-    let mut obs = vec![0.0; env.obs_layout().dim()];
-    let (mut terms, mut metrics) = ([0.0; NUM_TERMS], [0.0; NUM_METRICS]);
-    let (mut pose, mut forces) = ([0.0; POSE_DIM], [0.0; 6]);
+    let mut step = StepRecord::new(env.obs_layout().dim());
     for _ in 0..steps {
-        let out = StepBuffers {
-            obs: &mut obs,
-            terms: &mut terms,
-            metrics: &mut metrics,
-            pose: &mut pose,
-            foot_forces: &mut forces,
-        };
-        env.step(&[0.0; ACTION_DIM], out).expect("valid actions");
+        env.step(&[0.0; ACTION_DIM], step.buffers())
+            .expect("valid actions");
     }
-    println!("after {steps} steps: pose {pose:?}");
+    println!("after {steps} steps: pose {:?}", step.pose);
 }

@@ -15,9 +15,9 @@ use std::io::BufWriter;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use env_core::env::{Env, EnvConfig, StepBuffers, ACTION_DIM, POSE_DIM};
+use env_core::env::{Env, EnvConfig, StepRecord, ACTION_DIM};
 use env_core::render::{CameraConfig, Frame, Renderer};
-use env_core::task::{TaskKind, METRICS, REWARD_TERMS};
+use env_core::task::TaskKind;
 
 struct Args {
     folder: PathBuf,
@@ -77,18 +77,11 @@ fn parse_args() -> Result<Args, String> {
 fn walk(env: &mut Env, seconds: f64) -> Result<(), String> {
     let steps = (seconds / env.config().control_dt_s()).round() as usize;
     let action = [0.0; ACTION_DIM];
-    let mut obs = vec![0.0; env.obs_layout().dim()];
-    let (mut terms, mut metrics) = ([0.0; REWARD_TERMS.len()], [0.0; METRICS.len()]);
-    let (mut pose, mut forces) = ([0.0; POSE_DIM], [0.0; 6]);
+    let mut step = StepRecord::new(env.obs_layout().dim());
     for _ in 0..steps {
-        let out = StepBuffers {
-            obs: &mut obs,
-            terms: &mut terms,
-            metrics: &mut metrics,
-            pose: &mut pose,
-            foot_forces: &mut forces,
-        };
-        let outcome = env.step(&action, out).map_err(|e| e.to_string())?;
+        let outcome = env
+            .step(&action, step.buffers())
+            .map_err(|e| e.to_string())?;
         if outcome.terminated || outcome.truncated {
             break;
         }

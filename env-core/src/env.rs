@@ -101,6 +101,46 @@ pub struct StepBuffers<'a> {
     pub foot_forces: &'a mut [f32],
 }
 
+/// Owned storage for one environment's step results, for tools and tests
+/// that step a single [`Env`] (the vector env has its own batch buffers).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StepRecord {
+    /// Observation.
+    pub obs: Vec<f32>,
+    /// Reward terms, [`REWARD_TERMS`] order.
+    pub terms: [f32; NUM_TERMS],
+    /// Metrics, [`METRICS`] order.
+    pub metrics: [f32; NUM_METRICS],
+    /// Body pose: x, y, z (m), roll, pitch, yaw (rad).
+    pub pose: [f32; POSE_DIM],
+    /// Normal force on each foot, N.
+    pub foot_forces: [f32; NUM_LEGS],
+}
+
+impl StepRecord {
+    /// Zeroed storage for an environment with observations of `obs_dim` entries.
+    pub fn new(obs_dim: usize) -> Self {
+        StepRecord {
+            obs: vec![0.0; obs_dim],
+            terms: [0.0; NUM_TERMS],
+            metrics: [0.0; NUM_METRICS],
+            pose: [0.0; POSE_DIM],
+            foot_forces: [0.0; NUM_LEGS],
+        }
+    }
+
+    /// The buffers [`Env::step`] writes into.
+    pub fn buffers(&mut self) -> StepBuffers<'_> {
+        StepBuffers {
+            obs: &mut self.obs,
+            terms: &mut self.terms,
+            metrics: &mut self.metrics,
+            pose: &mut self.pose,
+            foot_forces: &mut self.foot_forces,
+        }
+    }
+}
+
 /// One hexapod doing one task.
 #[derive(Clone)]
 pub struct Env {

@@ -1,9 +1,7 @@
 //! The tasks with the analytic gait (zero residual): Table 2 reproduced
 //! through the environment, phase by phase.
 
-use env_core::env::{
-    Env, EnvConfig, StepBuffers, StepOutcome, ACTION_DIM, NUM_METRICS, NUM_TERMS, POSE_DIM,
-};
+use env_core::env::{Env, EnvConfig, StepOutcome, StepRecord, ACTION_DIM, NUM_METRICS, POSE_DIM};
 use env_core::task::{TaskKind, METRICS};
 
 const DEG: f64 = std::f64::consts::PI / 180.0;
@@ -17,25 +15,16 @@ struct Record {
 
 fn run_zero_action(config: EnvConfig) -> Record {
     let mut env = Env::new(config, 0).unwrap();
-    let dim = env.obs_layout().dim();
-    let (mut obs, mut terms) = (vec![0.0; dim], [0.0; NUM_TERMS]);
-    let (mut metrics, mut pose) = ([0.0; NUM_METRICS], [0.0; POSE_DIM]);
+    let mut step = StepRecord::new(env.obs_layout().dim());
     let mut record = Record {
         metrics: vec![],
         poses: vec![],
         outcomes: vec![],
     };
     loop {
-        let out = StepBuffers {
-            obs: &mut obs,
-            terms: &mut terms,
-            metrics: &mut metrics,
-            pose: &mut pose,
-            foot_forces: &mut [0.0; 6],
-        };
-        let outcome = env.step(&[0.0; ACTION_DIM], out).unwrap();
-        record.metrics.push(metrics);
-        record.poses.push(pose);
+        let outcome = env.step(&[0.0; ACTION_DIM], step.buffers()).unwrap();
+        record.metrics.push(step.metrics);
+        record.poses.push(step.pose);
         record.outcomes.push(outcome);
         if outcome.terminated || outcome.truncated {
             return record;
@@ -129,20 +118,11 @@ fn turn_task_turns_90_degrees_left() {
 
 /// Steps `env` with zero actions for `steps` control steps; returns the last pose.
 fn walk_env(env: &mut Env, steps: usize) -> [f32; POSE_DIM] {
-    let dim = env.obs_layout().dim();
-    let (mut obs, mut terms) = (vec![0.0; dim], [0.0; NUM_TERMS]);
-    let (mut metrics, mut pose) = ([0.0; NUM_METRICS], [0.0; POSE_DIM]);
+    let mut step = StepRecord::new(env.obs_layout().dim());
     for _ in 0..steps {
-        let out = StepBuffers {
-            obs: &mut obs,
-            terms: &mut terms,
-            metrics: &mut metrics,
-            pose: &mut pose,
-            foot_forces: &mut [0.0; 6],
-        };
-        env.step(&[0.0; ACTION_DIM], out).unwrap();
+        env.step(&[0.0; ACTION_DIM], step.buffers()).unwrap();
     }
-    pose
+    step.pose
 }
 
 #[test]

@@ -97,18 +97,14 @@ fn push_box(
             let corners = [face - u - v, face + u - v, face + u + v, face - u + v];
             let (lit, unlit) = light.shade(base, normal);
             let checker = checker_on_top && normal.z > 0.99;
-            for points in [
-                [corners[0], corners[1], corners[2]],
-                [corners[0], corners[2], corners[3]],
-            ] {
-                out.push(Tri {
-                    points,
-                    normal,
-                    lit,
-                    unlit,
-                    checker,
-                });
-            }
+            let face = Tri {
+                points: [corners[0]; 3],
+                normal,
+                lit,
+                unlit,
+                checker,
+            };
+            push_quad(out, corners, face);
         }
     }
 }
@@ -298,17 +294,23 @@ pub(crate) fn terrain_triangles(
     ];
     let normal = pose.rotation * Vector::Z;
     let (lit, unlit) = light.shade(GROUND, normal);
+    let face = Tri {
+        points: [corners[0]; 3],
+        normal,
+        lit,
+        unlit,
+        checker: true,
+    };
+    push_quad(out, corners, face);
+}
+
+/// The quad `corners` (in order around it) as two triangles shaded like `face`.
+fn push_quad(out: &mut Vec<Tri>, corners: [Vector; 4], face: Tri) {
     for points in [
         [corners[0], corners[1], corners[2]],
         [corners[0], corners[2], corners[3]],
     ] {
-        out.push(Tri {
-            points,
-            normal,
-            lit,
-            unlit,
-            checker: true,
-        });
+        out.push(Tri { points, ..face });
     }
 }
 
