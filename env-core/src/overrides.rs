@@ -17,13 +17,25 @@ use crate::task::TaskConfig;
 /// Keys that cannot be overridden: the task is chosen by name, not by key.
 const FIXED_KEYS: [&str; 1] = ["task.task"];
 
+/// Optional fields, absent from a config that does not set them (TOML has no
+/// null), by their leaf name: a key for each table of the config that has a
+/// sibling `step_rise_m`, i.e. each stairs.
+const OPTIONAL_STAIRS_KEYS: [&str; 1] = ["rise_range_m"];
+
 impl EnvConfig {
     /// Every key [`EnvConfig::with_overrides`] accepts, as full dotted paths, sorted.
     pub fn override_keys(&self) -> Vec<String> {
         let mut keys = Vec::new();
         collect_leaves(&self.as_table(), "", &mut keys);
+        let optional: Vec<String> = keys
+            .iter()
+            .filter_map(|k| k.strip_suffix(".step_rise_m"))
+            .flat_map(|stairs| OPTIONAL_STAIRS_KEYS.map(|leaf| format!("{stairs}.{leaf}")))
+            .collect();
+        keys.extend(optional);
         keys.retain(|k| !FIXED_KEYS.contains(&k.as_str()));
         keys.sort();
+        keys.dedup(); // an optional field that is set is a leaf already
         keys
     }
 
@@ -184,6 +196,20 @@ mod tests {
         assert!(matches!(err, CoreError::Parse { .. }), "{err}");
         let err = set("step_rise_m", Value::Float(-0.01)).unwrap_err();
         assert_eq!(err.field(), Some("terrain.step_rise_m"), "{err}");
+    }
+
+    #[test]
+    fn an_optional_field_can_be_set() {
+        let config = set("rise_range_m", Value::try_from([0.02, 0.03]).unwrap()).unwrap();
+        let crate::terrain::TerrainConfig::Stairs(s) = &config.task.terrain else {
+            panic!("stairs task has stairs")
+        };
+        assert_eq!(s.rise_range_m, Some([0.02, 0.03]));
+        let course = EnvConfig::builtin(TaskKind::Course);
+        let key = "task.terrain.stairs.rise_range_m".to_owned();
+        assert!(course.override_keys().contains(&key));
+        let err = set("rise_range_m", Value::try_from([0.03, 0.02]).unwrap()).unwrap_err();
+        assert_eq!(err.field(), Some("terrain.rise_range_m"), "{err}");
     }
 
     #[test]
