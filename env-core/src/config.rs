@@ -14,7 +14,18 @@ use crate::error::{CoreError, Result};
 use crate::gait::{StraightGait, TurnGait};
 use crate::robot::kinematics::{inverse_kinematics, JointLimits, LegLengths};
 use crate::robot::mount::{default_mounts, LegMount};
-use crate::validate::{require_in_range, require_positive};
+use crate::validate::{require_at_least, require_in_range, require_positive};
+
+/// Lightest link the integrator is known to handle, kg (1 g; the defaults are 30-60 g).
+pub const MIN_LINK_MASS_KG: f64 = 1e-3;
+/// Lightest body, kg (10 g; the default is 1.2 kg).
+pub const MIN_BODY_MASS_KG: f64 = 1e-2;
+/// Thinnest link capsule, m (1 mm; the default is 10 mm).
+pub const MIN_LINK_RADIUS_M: f64 = 1e-3;
+/// Why the masses and the link radius have a floor: below it the links'
+/// inertia is too small for the integrator (docs/RELIABILITY.md).
+const TINY_INERTIA: &str = "lighter or thinner links have too little inertia to integrate \
+                            stably (rapier's state blows up within a few steps)";
 
 /// Everything physical about the robot and its simulation.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -46,7 +57,7 @@ pub struct RobotConfig {
 pub struct BodyConfig {
     /// Full box size (length x, width y, height z) in m (default `[0.32, 0.15, 0.05]`).
     pub size_m: [f64; 3],
-    /// Mass in kg, servos of the root joints and electronics included (default `1.2`).
+    /// Mass in kg, servos of the root joints and electronics included, >= 0.01 (default `1.2`).
     pub mass_kg: f64,
 }
 
@@ -54,13 +65,13 @@ pub struct BodyConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LinkConfig {
-    /// Coxa (root link, L1) mass in kg, hip servo included (default `0.06`).
+    /// Coxa (root link, L1) mass in kg, hip servo included, >= 0.001 (default `0.06`).
     pub coxa_mass_kg: f64,
-    /// Femur (hip link, L2) mass in kg, knee servo included (default `0.06`).
+    /// Femur (hip link, L2) mass in kg, knee servo included, >= 0.001 (default `0.06`).
     pub femur_mass_kg: f64,
-    /// Tibia (knee link, L3) mass in kg, foot included (default `0.03`).
+    /// Tibia (knee link, L3) mass in kg, foot included, >= 0.001 (default `0.03`).
     pub tibia_mass_kg: f64,
-    /// Capsule radius of the links in m, for inertia only (default `0.01`).
+    /// Capsule radius of the links in m, for inertia only, >= 0.001 (default `0.01`).
     pub radius_m: f64,
     /// Radius of the spherical foot at the tibia's tip in m (default `0.008`).
     pub foot_radius_m: f64,
@@ -116,7 +127,8 @@ pub struct PhysicsConfig {
     pub substeps: usize,
     /// Gravity in m/s^2 along -z, in [0, 100] (default `9.81`).
     pub gravity_m_s2: f64,
-    /// rapier's `length_unit` in m: scales its tolerances (default `0.1`, the robot's size class).
+    /// rapier's `length_unit` in m: scales its tolerances, in [0.001, 1] (default `0.1`,
+    /// the robot's size class; above 1 m the tolerances swallow the robot's feet).
     pub length_unit_m: f64,
 }
 
@@ -282,15 +294,32 @@ impl RobotConfig {
         for (axis, &size) in ["x", "y", "z"].iter().zip(&self.body.size_m) {
             require_positive(&format!("body.size_m.{axis}"), size, "m")?;
         }
-        require_positive("body.mass_kg", self.body.mass_kg, "kg")
+        require_at_least(
+            "body.mass_kg",
+            self.body.mass_kg,
+            MIN_BODY_MASS_KG,
+            "kg",
+            TINY_INERTIA,
+        )
     }
 
     fn validate_links(&self) -> Result<()> {
         let l = &self.links;
-        require_positive("links.coxa_mass_kg", l.coxa_mass_kg, "kg")?;
-        require_positive("links.femur_mass_kg", l.femur_mass_kg, "kg")?;
-        require_positive("links.tibia_mass_kg", l.tibia_mass_kg, "kg")?;
-        require_positive("links.radius_m", l.radius_m, "m")?;
+        let masses = [
+            ("links.coxa_mass_kg", l.coxa_mass_kg),
+            ("links.femur_mass_kg", l.femur_mass_kg),
+            ("links.tibia_mass_kg", l.tibia_mass_kg),
+        ];
+        for (field, mass) in masses {
+            require_at_least(field, mass, MIN_LINK_MASS_KG, "kg", TINY_INERTIA)?;
+        }
+        require_at_least(
+            "links.radius_m",
+            l.radius_m,
+            MIN_LINK_RADIUS_M,
+            "m",
+            TINY_INERTIA,
+        )?;
         require_positive("links.foot_radius_m", l.foot_radius_m, "m")?;
         // Standing, the body centre is |z0| + foot radius up: its box must clear the ground.
         let standing_height = -self.gait.straight.foot_nominal_m[2] + l.foot_radius_m;
@@ -364,7 +393,7 @@ impl RobotConfig {
             ));
         }
         require_in_range("physics.gravity_m_s2", p.gravity_m_s2, 0.0, 100.0)?;
-        require_positive("physics.length_unit_m", p.length_unit_m, "m")
+        require_in_range("physics.length_unit_m", p.length_unit_m, 1e-3, 1.0)
     }
 
     /// The nominal foot (x0, y0, z0) must be reachable and inside the joint limits.
@@ -571,6 +600,22 @@ mod tests {
         assert_eq!(
             err.to_string(),
             "robot.toml: physics.dt_s: must be in [0.0001, 0.02] (got 0.5)"
+        );
+    }
+
+    #[test]
+    fn tiny_masses_and_thin_links_are_rejected_with_the_reason() {
+        let err = error_of(("coxa_mass_kg = 0.06", "coxa_mass_kg = 1e-9"));
+        assert_eq!(err.field(), Some("links.coxa_mass_kg"), "{err}");
+        assert!(err.to_string().contains("must be >= 0.001 kg (got 0.000000001): lighter or thinner links have too little inertia"), "{err}");
+        let err = error_of(("mass_kg = 1.2", "mass_kg = 1e-12"));
+        assert_eq!(err.field(), Some("body.mass_kg"), "{err}");
+        let err = error_of(("radius_m = 0.01", "radius_m = 1e-5"));
+        assert_eq!(err.field(), Some("links.radius_m"), "{err}");
+        let err = error_of(("length_unit_m = 0.1", "length_unit_m = 10.0"));
+        assert_eq!(
+            err.to_string(),
+            "robot.toml: physics.length_unit_m: must be in [0.001, 1] (got 10)"
         );
     }
 

@@ -28,6 +28,18 @@ const CONTACT_FORCE_N: f64 = 0.1;
 /// Ray casts for the height scan start this far above the body centre, m.
 const SCAN_CLEARANCE_M: f64 = 1.0;
 
+/// Beyond these bounds a finite state is a physics blow-up, not a motion of
+/// this 2 kg robot (it walks at 0.05 m/s; a fall from its height lands at
+/// about 1.5 m/s): the step is a physics fault, as a non-finite state is.
+/// Body speed, m/s.
+pub const MAX_BODY_SPEED_M_S: f64 = 100.0;
+/// Body angular speed, rad/s.
+pub const MAX_BODY_ANGULAR_SPEED_RAD_S: f64 = 1000.0;
+/// Joint speed, rad/s (a hobby servo turns at about 6 rad/s).
+pub const MAX_JOINT_SPEED_RAD_S: f64 = 1000.0;
+/// Distance of the body from the world origin, m (routes end within 1 km).
+pub const MAX_DISTANCE_M: f64 = 1.0e4;
+
 /// The robot and the task: everything an environment is made from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EnvConfig {
@@ -83,8 +95,13 @@ pub struct StepOutcome {
     pub terminated: bool,
     /// The episode reached the task's duration.
     pub truncated: bool,
-    /// The physics state became non-finite; the step's buffers hold the last finite values.
+    /// The physics state became non-finite or left the physical range (see
+    /// [`MAX_BODY_SPEED_M_S`] and the bounds below it), or the step produced a
+    /// non-finite observation or reward; the step's buffers hold the last
+    /// finite values.
     pub physics_error: bool,
+    /// How many of the action's entries were outside [-1, 1] (and clipped).
+    pub action_clipped: u32,
 }
 
 /// Where one environment writes a step's results.
@@ -157,6 +174,8 @@ pub struct Env {
     previous_action: [f32; ACTION_DIM],
     last_obs: Vec<f32>,
     last_metrics: [f32; METRICS.len()],
+    /// Test hook: the next step panics (see [`Env::panic_at_next_step_for_testing`]).
+    panic_at_next_step: bool,
 }
 
 impl Env {
@@ -188,6 +207,7 @@ impl Env {
             previous_action: [0.0; ACTION_DIM],
             last_obs: vec![0.0; layout.dim()],
             last_metrics: [0.0; METRICS.len()],
+            panic_at_next_step: false,
             layout,
             config,
         };
@@ -274,15 +294,20 @@ impl Env {
     }
 
     /// Advances one control step (`action_repeat` physics steps) with
-    /// `action`, clipped to [-1, 1], and fills `out`. Errors (wrong length,
-    /// non-finite entries) leave the environment untouched.
+    /// `action`, clipped to [-1, 1] (the outcome counts the clipped entries),
+    /// and fills `out`. Errors (wrong length, non-finite entries) leave the
+    /// environment untouched.
     pub fn step(&mut self, action: &[f32], out: StepBuffers) -> Result<StepOutcome> {
         Self::check_action(action)?;
+        if std::mem::take(&mut self.panic_at_next_step) {
+            panic!("test hook: panic_at_next_step_for_testing");
+        }
+        let action_clipped = action.iter().filter(|a| a.abs() > 1.0).count() as u32;
         let action: [f32; ACTION_DIM] = std::array::from_fn(|i| action[i].clamp(-1.0, 1.0));
         let (work_j, finite) = self.simulate(&action);
         self.steps += 1;
         if !finite {
-            return Ok(self.fault(out));
+            return Ok(self.fault(out, action_clipped));
         }
         let body = self.hexapod.body_state();
         let ground = self.ground_under(&body);
@@ -298,15 +323,26 @@ impl Env {
         self.tracker.update(&evidence, out.terms, out.metrics);
         self.previous_action = action;
         self.write_observation(&body, out.obs);
+        let reward: f32 = out.terms.iter().sum();
+        let mut outputs = out
+            .obs
+            .iter()
+            .chain(out.terms.iter())
+            .chain(out.metrics.iter());
+        if !reward.is_finite() || !outputs.all(|v| v.is_finite()) {
+            // Finite physics can still overflow f32 or a reward term: a fault too.
+            return Ok(self.fault(out, action_clipped));
+        }
         write_pose(&body, out.pose);
         self.write_foot_forces(out.foot_forces);
         self.last_obs.copy_from_slice(out.obs);
         self.last_metrics.copy_from_slice(out.metrics);
         Ok(StepOutcome {
-            reward: out.terms.iter().sum(),
+            reward,
             terminated: self.has_fallen(&body, ground),
             truncated: self.steps >= self.config.max_episode_steps(),
             physics_error: false,
+            action_clipped,
         })
     }
 
@@ -316,31 +352,65 @@ impl Env {
         self.hexapod.corrupt_state_for_testing();
     }
 
+    /// Test hook: sets the body's velocity to `linvel_m_s` (finite but, when
+    /// large, beyond what the robot can do), as a blow-up would.
+    #[doc(hidden)]
+    pub fn kick_for_testing(&mut self, linvel_m_s: [f64; 3]) {
+        self.hexapod.set_body_linvel_for_testing(linvel_m_s);
+    }
+
+    /// Test hook: the next [`Env::step`] with a valid action panics (before
+    /// touching the state), as a bug inside the simulation would.
+    #[doc(hidden)]
+    pub fn panic_at_next_step_for_testing(&mut self) {
+        self.panic_at_next_step = true;
+    }
+
+    /// Whether the state is finite and within the physical bounds ([`MAX_BODY_SPEED_M_S`]...).
+    fn is_sound(&self) -> bool {
+        if !self.hexapod.is_finite() {
+            return false;
+        }
+        let body = self.hexapod.body_state();
+        let norm = |v: [f64; 3]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        norm(body.linvel_m_s) <= MAX_BODY_SPEED_M_S
+            && norm(body.angvel_rad_s) <= MAX_BODY_ANGULAR_SPEED_RAD_S
+            && norm(body.position_m) <= MAX_DISTANCE_M
+            && self
+                .hexapod
+                .joint_velocities()
+                .iter()
+                .flatten()
+                .all(|w| w.abs() <= MAX_JOINT_SPEED_RAD_S)
+    }
+
     /// Runs the physics steps of one control step; returns the servos' work in
-    /// J and whether the state stayed finite. A panic inside rapier (it can
-    /// meet a non-finite multibody) counts as a fault too: the episode is
-    /// over and the next reset replaces the whole world.
+    /// J and whether the state stayed finite and physical ([`Env::is_sound`]).
+    /// A panic inside rapier (it can meet a non-finite multibody) counts as a
+    /// fault too: the episode is over and the next reset replaces the whole world.
     fn simulate(&mut self, action: &[f32; ACTION_DIM]) -> (f64, bool) {
         let dt = self.hexapod.dt_s();
         let mut work_j = 0.0;
         for _ in 0..self.config.task.action_repeat {
-            if !self.hexapod.body_state().is_finite() {
+            // Checked before each physics step too: a state broken between
+            // steps must not reach rapier's solver.
+            if !self.is_sound() {
                 return (work_j, false);
             }
             let targets = self.joint_targets(action, self.hexapod.time_s());
             let hexapod = &mut self.hexapod;
             let stepped =
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| hexapod.step(&targets)));
-            if stepped.is_err() || !self.hexapod.is_finite() {
+            if stepped.is_err() {
                 return (work_j, false);
             }
             work_j += self.hexapod.mechanical_power_w() * dt;
         }
-        (work_j, true)
+        (work_j, self.is_sound())
     }
 
     /// A physics fault: the episode ends, buffers keep the last finite values.
-    fn fault(&mut self, out: StepBuffers) -> StepOutcome {
+    fn fault(&mut self, out: StepBuffers, action_clipped: u32) -> StepOutcome {
         out.obs.copy_from_slice(&self.last_obs);
         out.terms.fill(0.0);
         out.metrics.copy_from_slice(&self.last_metrics);
@@ -351,6 +421,7 @@ impl Env {
             terminated: true,
             truncated: false,
             physics_error: true,
+            action_clipped,
         }
     }
 

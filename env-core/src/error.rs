@@ -49,6 +49,19 @@ pub enum CoreError {
     #[error("action: {0}")]
     Action(String),
 
+    /// A Rust panic inside one environment's step or reset, caught at that
+    /// environment: it has been reset; the other environments are unaffected.
+    #[error(
+        "environment {env}: the simulation panicked ({message}); that environment was reset \
+         to a new episode, the others took the step as usual"
+    )]
+    Panic {
+        /// Index of the environment in its vector env.
+        env: usize,
+        /// The panic's message.
+        message: String,
+    },
+
     /// A configuration file could not be read.
     #[error("{}: {message}", path.display())]
     Io {

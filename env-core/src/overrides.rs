@@ -42,23 +42,35 @@ impl EnvConfig {
     /// A copy with `overrides` applied, parsed and validated.
     ///
     /// Errors: an unknown or ambiguous key ([`CoreError::UnknownKey`], listing
-    /// the valid keys), a value of the wrong type ([`CoreError::Parse`]) or out
-    /// of range ([`CoreError::Config`]).
+    /// the valid keys), a value of the wrong type (a [`CoreError::Config`]
+    /// whose field is the override's full key, e.g. "overrides:
+    /// task.terrain.step_rise_m: invalid type: string \"high\", expected f64
+    /// (got \"high\")") or out of range ([`CoreError::Config`] naming the field).
     pub fn with_overrides(&self, overrides: &[(String, Value)]) -> Result<EnvConfig> {
         if overrides.is_empty() {
             return Ok(self.clone());
         }
         let keys = self.override_keys();
-        let mut table = self.as_table();
+        let base = self.as_table();
+        let mut table = base.clone();
+        let mut paths = Vec::with_capacity(overrides.len());
         for (key, value) in overrides {
             let path = resolve(key, &keys)?;
             set_path(&mut table, &path, value.clone());
+            paths.push(path);
         }
-        let robot: RobotConfig = deserialize(&table, "robot")?;
-        let task: TaskConfig = deserialize(&table, "task")?;
-        let config = EnvConfig { robot, task };
+        let config = match EnvConfig::from_table(&table) {
+            Ok(config) => config,
+            Err(err) => return Err(name_the_key(&base, overrides, &paths).unwrap_or(err)),
+        };
         config.validate().map_err(|e| e.in_file("overrides"))?;
         Ok(config)
+    }
+
+    fn from_table(table: &Table) -> Result<EnvConfig> {
+        let robot: RobotConfig = deserialize(table, "robot")?;
+        let task: TaskConfig = deserialize(table, "task")?;
+        Ok(EnvConfig { robot, task })
     }
 
     fn as_table(&self) -> Table {
@@ -67,6 +79,37 @@ impl EnvConfig {
         table.insert("task".into(), to_value(&self.task));
         table
     }
+}
+
+/// The serde error of the first override that fails on its own, as a
+/// [`CoreError::Config`] naming its full key (None if each parses alone).
+fn name_the_key(
+    base: &Table,
+    overrides: &[(String, Value)],
+    paths: &[String],
+) -> Option<CoreError> {
+    overrides.iter().zip(paths).find_map(|((_, value), path)| {
+        let mut table = base.clone();
+        set_path(&mut table, path, value.clone());
+        let err = EnvConfig::from_table(&table).err()?;
+        let message = match err {
+            CoreError::Parse { message, .. } => message,
+            other => other.to_string(),
+        };
+        // The parser's message starts with the part ("robot: ", "task: ").
+        let message = message
+            .split_once(": ")
+            .map_or(message.as_str(), |(_, m)| m);
+        // The terrain's messages name their key too ("terrain.step_rise_m: ..."): once is enough.
+        let message = match message.split_once(": ") {
+            Some((head, rest)) if path.ends_with(head) => rest,
+            _ => message,
+        };
+        Some(
+            CoreError::config(path.as_str(), format!("{message} (got {value})"))
+                .in_file("overrides"),
+        )
+    })
 }
 
 fn to_value(value: &impl serde::Serialize) -> Value {
@@ -193,7 +236,12 @@ mod tests {
     #[test]
     fn wrong_types_and_ranges_are_rejected_naming_the_field() {
         let err = set("step_rise_m", Value::String("high".into())).unwrap_err();
-        assert!(matches!(err, CoreError::Parse { .. }), "{err}");
+        assert_eq!(err.field(), Some("task.terrain.step_rise_m"), "{err}");
+        assert_eq!(
+            err.to_string(),
+            "overrides: task.terrain.step_rise_m: invalid type: string \"high\", expected f64 \
+             (got \"high\")"
+        );
         let err = set("step_rise_m", Value::Float(-0.01)).unwrap_err();
         assert_eq!(err.field(), Some("terrain.step_rise_m"), "{err}");
     }

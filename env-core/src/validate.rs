@@ -44,6 +44,24 @@ pub(crate) fn require_non_negative(field: &str, value: f64, unit: &str) -> Resul
     ))
 }
 
+/// Err unless `value` is finite and >= `min`; `why` says what goes wrong below it.
+pub(crate) fn require_at_least(
+    field: &str,
+    value: f64,
+    min: f64,
+    unit: &str,
+    why: &str,
+) -> Result<()> {
+    if value.is_finite() && value >= min {
+        return Ok(());
+    }
+    let unit = with_unit(unit);
+    Err(CoreError::config(
+        field,
+        format!("must be >= {min}{unit} (got {value}): {why}"),
+    ))
+}
+
 /// Err unless `value` is finite and in `[lo, hi]`.
 pub(crate) fn require_in_range(field: &str, value: f64, lo: f64, hi: f64) -> Result<()> {
     if value.is_finite() && (lo..=hi).contains(&value) {

@@ -8,6 +8,16 @@
 //! `metrics`, `pose`) describe the step that ended the episode. Environment `i`
 //! is seeded with `seed + i`, as Gymnasium's vector envs do; results do not
 //! depend on the number of threads.
+//!
+//! Faults stay inside their environment. A physics fault (a non-finite or
+//! unphysical state) ends that episode with `physics_error` set and is
+//! counted in [`VecEnv::physics_error_counts`]. A Rust panic inside one
+//! environment's step or reset is caught there: that environment is reset,
+//! the others complete the step, and the step returns [`CoreError::Panic`]
+//! naming the environment (counted in [`VecEnv::panic_counts`]).
+
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::Mutex;
 
 use rayon::prelude::*;
 
@@ -30,6 +40,8 @@ pub struct VecBuffers {
     pub truncated: Vec<bool>,
     /// Physics fault `[N]` (implies `terminated`).
     pub physics_error: Vec<bool>,
+    /// Entries of this step's action outside [-1, 1], clipped `[N]`.
+    pub action_clipped: Vec<u32>,
     /// Reward terms `[N, NUM_TERMS]` of this step.
     pub terms: Vec<f32>,
     /// Metrics `[N, NUM_METRICS]` after this step (the ended episode's, where one ended).
@@ -54,6 +66,7 @@ impl VecBuffers {
             terminated: vec![false; num_envs],
             truncated: vec![false; num_envs],
             physics_error: vec![false; num_envs],
+            action_clipped: vec![0; num_envs],
             terms: vec![0.0; num_envs * NUM_TERMS],
             metrics: vec![0.0; num_envs * NUM_METRICS],
             pose: vec![0.0; num_envs * POSE_DIM],
@@ -69,6 +82,8 @@ impl VecBuffers {
 pub struct VecEnv {
     envs: Vec<Env>,
     running_return: Vec<f32>,
+    physics_errors: Vec<u64>,
+    panics: Vec<u64>,
     pool: rayon::ThreadPool,
     obs_dim: usize,
     buffers: VecBuffers,
@@ -93,11 +108,13 @@ impl VecEnv {
         let mut venv = VecEnv {
             envs,
             running_return: vec![0.0; num_envs],
+            physics_errors: vec![0; num_envs],
+            panics: vec![0; num_envs],
             pool,
             obs_dim,
             buffers,
         };
-        venv.reset(Some(seed));
+        venv.reset(Some(seed))?;
         Ok(venv)
     }
 
@@ -126,17 +143,28 @@ impl VecEnv {
         &self.buffers
     }
 
+    /// Physics faults of each environment since it was built `[N]`.
+    pub fn physics_error_counts(&self) -> &[u64] {
+        &self.physics_errors
+    }
+
+    /// Panics caught in each environment since it was built `[N]`.
+    pub fn panic_counts(&self) -> &[u64] {
+        &self.panics
+    }
+
     /// Resets every environment (reseeding environment `i` with `seed + i`
     /// if `seed` is given): `obs`, `pose` and `metrics` then describe the
-    /// episodes' starts.
-    pub fn reset(&mut self, seed: Option<u64>) {
+    /// episodes' starts. Errors: a panic inside one environment ([`CoreError::Panic`]).
+    pub fn reset(&mut self, seed: Option<u64>) -> Result<()> {
         let mask = vec![true; self.envs.len()];
         self.reset_where(&mask, seed)
-            .expect("a full mask has the right length");
     }
 
     /// Resets the environments where `mask` is true (reseeding with `seed + i`);
     /// their rows of `obs`, `pose` and `metrics` then describe the new starts.
+    /// Errors: a mask of the wrong length (nothing is reset), a panic inside
+    /// one environment ([`CoreError::Panic`], the others are reset).
     pub fn reset_where(&mut self, mask: &[bool], seed: Option<u64>) -> Result<()> {
         if mask.len() != self.envs.len() {
             return Err(CoreError::Action(format!(
@@ -156,11 +184,16 @@ impl VecEnv {
             self.running_return.par_iter_mut(),
             mask.par_iter(),
         );
+        let panicked = Mutex::new(Vec::new());
         self.pool.install(|| {
             rows.into_par_iter().enumerate().for_each(
                 |(i, (env, obs, pose, forces, metrics, running, &reset))| {
                     if reset {
-                        env.reset(seed.map(|s| s.wrapping_add(i as u64)), obs);
+                        let seed = seed.map(|s| s.wrapping_add(i as u64));
+                        let result = catch_unwind(AssertUnwindSafe(|| env.reset(seed, obs)));
+                        if let Err(payload) = result {
+                            record_panic(&panicked, i, payload);
+                        }
                         env.write_pose(pose);
                         env.write_foot_forces(forces);
                         metrics.copy_from_slice(env.metrics());
@@ -169,11 +202,16 @@ impl VecEnv {
                 },
             );
         });
-        Ok(())
+        self.report_panics(panicked)
     }
 
     /// One batch step with `actions` (`[N, 18]` row-major). Invalid input
     /// (wrong length, a non-finite entry) is rejected before any environment moves.
+    ///
+    /// A panic inside one environment is caught there: it is reset (its row
+    /// of the buffers then holds its new start, `terminated` and
+    /// `physics_error` set), the others take the step, and the result is
+    /// [`CoreError::Panic`] naming the first environment that panicked.
     pub fn step(&mut self, actions: &[f32]) -> Result<()> {
         self.check_actions(actions)?;
         let dim = self.obs_dim;
@@ -200,58 +238,109 @@ impl VecEnv {
                 b.episode_return.par_iter_mut(),
                 b.episode_length.par_iter_mut(),
             ),
+            (
+                b.action_clipped.par_iter_mut(),
+                self.physics_errors.par_iter_mut(),
+            ),
         );
+        let panicked = Mutex::new(Vec::new());
         self.pool.install(|| {
-            rows.into_par_iter().for_each(
+            rows.into_par_iter().enumerate().for_each(
                 |(
-                    env,
-                    action,
-                    obs,
-                    terminal_obs,
-                    terms,
-                    metrics,
-                    (pose, foot_forces),
-                    running,
-                    flags,
-                    episode,
+                    i,
+                    (
+                        env,
+                        action,
+                        obs,
+                        terminal_obs,
+                        terms,
+                        metrics,
+                        (pose, foot_forces),
+                        running,
+                        flags,
+                        episode,
+                        (clipped, fault_count),
+                    ),
                 )| {
                     let (reward, terminated, truncated) = flags;
                     let (physics_error, episode_return, episode_length) = episode;
-                    let out = StepBuffers {
-                        obs: &mut *obs,
-                        terms,
-                        metrics,
-                        pose,
-                        foot_forces,
-                    };
-                    let outcome = env
-                        .step(action, out)
-                        .unwrap_or_else(|_| unreachable!("actions were checked before stepping"));
-                    let StepOutcome {
-                        reward: r,
-                        terminated: term,
-                        truncated: trunc,
-                        physics_error: fault,
-                    } = outcome;
-                    *running += r;
-                    (*reward, *terminated, *truncated, *physics_error) = (r, term, trunc, fault);
-                    if term || trunc {
+                    let stepped = catch_unwind(AssertUnwindSafe(|| {
+                        let out = StepBuffers {
+                            obs: &mut *obs,
+                            terms: &mut *terms,
+                            metrics: &mut *metrics,
+                            pose: &mut *pose,
+                            foot_forces: &mut *foot_forces,
+                        };
+                        let outcome = env.step(action, out).unwrap_or_else(|_| {
+                            unreachable!("actions were checked before stepping")
+                        });
+                        let StepOutcome {
+                            reward: r,
+                            terminated: term,
+                            truncated: trunc,
+                            physics_error: fault,
+                            action_clipped: n_clipped,
+                        } = outcome;
+                        *running += r;
+                        (*reward, *terminated, *truncated) = (r, term, trunc);
+                        (*physics_error, *clipped) = (fault, n_clipped);
+                        *fault_count += u64::from(fault);
+                        if term || trunc {
+                            terminal_obs.copy_from_slice(obs);
+                            *episode_return = *running;
+                            *episode_length = env.episode_steps() as u32;
+                            *running = 0.0;
+                            env.reset(None, obs);
+                        }
+                    }));
+                    if let Err(payload) = stepped {
+                        record_panic(&panicked, i, payload);
+                        // The state is suspect: a new episode from the template replaces it.
+                        let reset = catch_unwind(AssertUnwindSafe(|| env.reset(None, obs)));
+                        if let Err(payload) = reset {
+                            record_panic(&panicked, i, payload);
+                        }
+                        terms.fill(0.0);
+                        metrics.copy_from_slice(env.metrics());
+                        env.write_pose(pose);
+                        env.write_foot_forces(foot_forces);
                         terminal_obs.copy_from_slice(obs);
+                        (*reward, *terminated, *truncated) = (0.0, true, false);
+                        (*physics_error, *clipped) = (true, 0);
                         *episode_return = *running;
-                        *episode_length = env.episode_steps() as u32;
+                        *episode_length = 0;
                         *running = 0.0;
-                        env.reset(None, obs);
                     }
                 },
             );
         });
-        Ok(())
+        self.report_panics(panicked)
+    }
+
+    /// Counts the caught panics; the first (lowest environment index) becomes the error.
+    fn report_panics(&mut self, panicked: Mutex<Vec<(usize, String)>>) -> Result<()> {
+        let mut panicked = panicked.into_inner().unwrap_or_else(|e| e.into_inner());
+        panicked.sort();
+        for &(i, _) in &panicked {
+            self.panics[i] += 1;
+        }
+        match panicked.into_iter().next() {
+            None => Ok(()),
+            Some((env, message)) => Err(CoreError::Panic { env, message }),
+        }
     }
 
     /// Test hook: corrupts environment `i`'s physics state.
     #[doc(hidden)]
     pub fn corrupt_state_for_testing(&mut self, i: usize) {
         self.envs[i].corrupt_state_for_testing();
+    }
+
+    /// Test hook: environment `i` panics at its next step.
+    #[doc(hidden)]
+    pub fn panic_at_next_step_for_testing(&mut self, i: usize) {
+        self.envs[i].panic_at_next_step_for_testing();
     }
 
     fn check_actions(&self, actions: &[f32]) -> Result<()> {
@@ -264,9 +353,30 @@ impl VecEnv {
             )));
         }
         for (i, row) in actions.chunks(ACTION_DIM).enumerate() {
-            Env::check_action(row)
-                .map_err(|e| CoreError::Action(format!("environment {i}: {e}")))?;
+            Env::check_action(row).map_err(|e| match e {
+                CoreError::Action(message) => {
+                    CoreError::Action(format!("environment {i}: {message}"))
+                }
+                other => other,
+            })?;
         }
         Ok(())
     }
+}
+
+/// Notes a caught panic of environment `i` with its message.
+fn record_panic(
+    panicked: &Mutex<Vec<(usize, String)>>,
+    i: usize,
+    payload: Box<dyn std::any::Any + Send>,
+) {
+    let message = payload
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_owned())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "a panic without a message".to_owned());
+    panicked
+        .lock()
+        .unwrap_or_else(|e| e.into_inner())
+        .push((i, message));
 }

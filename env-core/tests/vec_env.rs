@@ -207,7 +207,7 @@ fn bad_actions_are_rejected_and_change_nothing() {
     let err = venv.step(&nan).unwrap_err();
     assert!(
         err.to_string()
-            .contains("environment 1: action: entry 4 is NaN"),
+            .contains("action: environment 1: entry 4 is NaN"),
         "{err}"
     );
     nan[ACTION_DIM + 4] = f32::INFINITY;

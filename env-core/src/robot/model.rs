@@ -389,6 +389,12 @@ impl Hexapod {
         self.world.bodies[self.body].set_linvel(Vector::new(nan, nan, nan), true);
     }
 
+    /// Test hook: sets the body's linear velocity in m/s (world frame).
+    #[doc(hidden)]
+    pub fn set_body_linvel_for_testing(&mut self, linvel_m_s: [f64; 3]) {
+        self.world.bodies[self.body].set_linvel(to_vector(linvel_m_s), true);
+    }
+
     /// The rapier world, for terrain queries and tests.
     pub fn world(&self) -> &PhysicsWorld {
         &self.world
