@@ -131,7 +131,10 @@ def test_config_errors_from_every_face(face: str) -> None:
     assert '"step_rise" is not a config key' in message
     assert "task.terrain.step_rise_m" in message and "robot.servo.stiffness_nm_per_rad" in message
     assert isinstance(unknown.value, hexapod_gym.UnknownKeyError)
-    with pytest.raises(ValueError, match=r'step_rise_m = "high".*invalid type: string "high"'):
+    with pytest.raises(
+        ValueError,
+        match=r'task\.terrain\.step_rise_m: invalid type: string "high", expected f64 \(got',
+    ):
         make(task="stairs", step_rise_m="high")
     with pytest.raises(ValueError, match=r"terrain\.step_rise_m: must be > 0 m"):
         make(task="stairs", step_rise_m=-0.01)

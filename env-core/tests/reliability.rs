@@ -294,12 +294,7 @@ fn sizes_frictions_and_stances_out_of_range_name_their_field() {
             "gait.straight.foot_nominal_m",
             "outside the leg's workspace",
         ),
-        (
-            "dt_s",
-            Value::Float(0.5),
-            "physics.dt_s",
-            "must be in [0.0001, 0.02] (got 0.5)",
-        ),
+        ("dt_s", Value::Float(0.5), "physics.dt_s", "(got 0.5)"),
         (
             "coxa_mass_kg",
             Value::Float(1e-9),

@@ -31,6 +31,9 @@ pub struct PyBatch {
     /// The physics state became non-finite (implies terminated), bool [N].
     #[pyo3(get)]
     physics_error: Py<PyArray1<bool>>,
+    /// Entries of this step's action outside [-1, 1], clipped, uint32 [N].
+    #[pyo3(get)]
+    action_clipped: Py<PyArray1<u32>>,
     /// Weighted reward terms, float32 [N, len(REWARD_TERMS)].
     #[pyo3(get)]
     terms: Py<PyArray2<f32>>,
@@ -63,6 +66,7 @@ impl PyBatch {
             terminated: column(py, &b.terminated),
             truncated: column(py, &b.truncated),
             physics_error: column(py, &b.physics_error),
+            action_clipped: column(py, &b.action_clipped),
             terms: rows(py, &b.terms, num_envs)?,
             metrics: rows(py, &b.metrics, num_envs)?,
             pose: rows(py, &b.pose, num_envs)?,

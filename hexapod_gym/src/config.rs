@@ -137,6 +137,28 @@ impl PyConfig {
         self.inner == other.inner
     }
 
+    /// Pickled as its full TOML text (robot and task), rebuilt by `_config_from_toml`.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let mut table = toml::Table::new();
+        table.insert("robot".into(), serialise(&self.inner.robot)?);
+        table.insert("task".into(), serialise(&self.inner.task)?);
+        let text = toml::to_string(&table).map_err(|e| PyTypeError::new_err(e.to_string()))?;
+        let rebuild = py
+            .import("hexapod_gym._core")?
+            .getattr("_config_from_toml")?;
+        Ok((rebuild, (text,)))
+    }
+
+    /// Immutable: a copy is the same object.
+    fn __copy__(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+
+    /// Immutable: a deep copy is the same object.
+    fn __deepcopy__(slf: Py<Self>, _memo: &Bound<'_, PyAny>) -> Py<Self> {
+        slf
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Config(task={:?}, dt={}, max_episode_steps={}, obs_dim={})",
@@ -146,6 +168,34 @@ impl PyConfig {
             self.obs_dim()
         )
     }
+}
+
+/// A `Config` from the TOML text of its `[robot]` and `[task]` tables (what
+/// `Config.__reduce__` pickles), parsed and validated like a config file.
+#[pyfunction]
+#[pyo3(name = "_config_from_toml")]
+pub(crate) fn config_from_toml(text: &str) -> PyResult<PyConfig> {
+    let parse = |e: toml::de::Error| {
+        to_py_err(CoreError::Parse {
+            source_name: "pickled Config".into(),
+            message: e.to_string(),
+        })
+    };
+    let mut table: toml::Table = toml::from_str(text).map_err(parse)?;
+    let mut part = |name: &str| {
+        let value = table
+            .remove(name)
+            .ok_or_else(|| to_py_err(CoreError::config(name, "missing from the pickled Config")))?;
+        toml::to_string(&value).map_err(|e| PyTypeError::new_err(e.to_string()))
+    };
+    let (robot, task) = (part("robot")?, part("task")?);
+    let robot = env_core::RobotConfig::from_toml_str(&robot, "pickled Config [robot]")
+        .map_err(to_py_err)?;
+    let task = env_core::task::TaskConfig::from_toml_str(&task, "pickled Config [task]")
+        .map_err(to_py_err)?;
+    let inner = EnvConfig { robot, task };
+    inner.validate().map_err(to_py_err)?;
+    Ok(PyConfig { inner })
 }
 
 pub(crate) fn serialise(value: &impl serde::Serialize) -> PyResult<Value> {

@@ -8,16 +8,22 @@
 //! | `Action`                     | `ActionError`     | `ValueError`        |
 //! | `UnknownKey`                 | `UnknownKeyError` | `TypeError`         |
 //! | `Io`                         | `ConfigReadError` | `OSError`           |
+//! | `Panic`                      | `EnvPanicError`   | `RuntimeError`      |
 //!
 //! `UnknownKey` is a `TypeError` because the key arrives as a keyword
 //! argument: Python raises `TypeError` for an unexpected keyword too. Its
 //! message names the key and lists every valid key.
 //!
+//! `Panic` is not about the input: a Rust panic inside one environment's step
+//! was caught by the core, which reset that environment; the message names
+//! its index. Without this a panic would reach pyo3 as a `PanicException`, a
+//! `BaseException` that `except Exception` does not catch.
+//!
 //! The subclasses have two bases, which `create_exception!` cannot express,
 //! so they are made once with `type(name, bases, namespace)` and cached.
 
 use env_core::CoreError;
-use pyo3::exceptions::{PyException, PyOSError, PyTypeError, PyValueError};
+use pyo3::exceptions::{PyException, PyOSError, PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
@@ -26,7 +32,8 @@ pyo3::create_exception!(
     hexapod_gym._core,
     HexapodError,
     PyException,
-    "Base class of every error hexapod_gym raises about its input (config, actions, files)."
+    "Base class of every error hexapod_gym raises about its input (config, actions, files), \
+     and of EnvPanicError."
 );
 
 /// The exception classes below `HexapodError`, made once per interpreter.
@@ -39,6 +46,8 @@ pub struct ErrorTypes {
     pub unknown_key: Py<PyType>,
     /// A configuration file could not be read.
     pub read: Py<PyType>,
+    /// A panic inside one environment, caught and that environment reset.
+    pub panic: Py<PyType>,
 }
 
 static ERROR_TYPES: PyOnceLock<ErrorTypes> = PyOnceLock::new();
@@ -79,6 +88,13 @@ pub fn error_types(py: Python<'_>) -> PyResult<&ErrorTypes> {
                 py.get_type::<PyOSError>(),
                 "A configuration file could not be read (also an OSError).",
             )?,
+            panic: make(
+                "EnvPanicError",
+                py.get_type::<PyRuntimeError>(),
+                "A Rust panic inside one environment's step, caught: the message names the \
+                 environment's index; that environment was reset to a new episode and the \
+                 others took the step (also a RuntimeError).",
+            )?,
         })
     })
 }
@@ -97,6 +113,7 @@ pub fn to_py_err(err: CoreError) -> PyErr {
             CoreError::Action(_) => &types.action,
             CoreError::UnknownKey { .. } => &types.unknown_key,
             CoreError::Io { .. } => &types.read,
+            CoreError::Panic { .. } => &types.panic,
         };
         PyErr::from_type(class.bind(py).clone(), err.to_string())
     })

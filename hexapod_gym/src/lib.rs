@@ -6,7 +6,7 @@
 //! - [`batch`]: `Batch`, one step's results as fresh numpy arrays;
 //! - [`render`]: `Renderer`, RGB frames of one environment, GIL released;
 //! - [`error`]: `to_py_err`, core errors as `HexapodError` subclasses that are
-//!   also `ValueError`, `TypeError` or `OSError`.
+//!   also `ValueError`, `TypeError`, `OSError` or `RuntimeError`.
 //!
 //! The Python faces (`HexapodEnv`, `HexapodVectorEnv`, `HexapodVecEnv`) live
 //! in `hexapod_gym/python/hexapod_gym/` and are all built on `VecCore`.
@@ -36,6 +36,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ActionError", errors.action.clone_ref(py))?;
     m.add("UnknownKeyError", errors.unknown_key.clone_ref(py))?;
     m.add("ConfigReadError", errors.read.clone_ref(py))?;
+    m.add("EnvPanicError", errors.panic.clone_ref(py))?;
+    m.add_function(wrap_pyfunction!(config::config_from_toml, m)?)?;
     m.add("ACTION_DIM", ACTION_DIM)?;
     m.add("POSE_DIM", POSE_DIM)?;
     m.add("REWARD_TERMS", REWARD_TERMS.to_vec())?;

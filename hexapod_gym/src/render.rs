@@ -128,6 +128,14 @@ impl PyRenderer {
         self.inner.project(point_m)
     }
 
+    /// A Renderer belongs to one live VecCore: it is not copied or pickled.
+    fn __reduce__(&self) -> PyResult<()> {
+        Err(pyo3::exceptions::PyTypeError::new_err(
+            "Renderer cannot be pickled or copied: it draws one live VecCore; make a new \
+             Renderer(core, camera) for the copy's core",
+        ))
+    }
+
     fn __repr__(&self) -> String {
         let c = self.inner.camera_config();
         format!(

@@ -97,7 +97,7 @@ impl PyVecCore {
         self.check_process()?;
         let seed = seed.map(to_seed).transpose()?;
         let inner = &mut self.inner;
-        py.detach(|| inner.reset(seed));
+        py.detach(|| inner.reset(seed)).map_err(to_py_err)?;
         self.observations(py)
     }
 
@@ -126,6 +126,9 @@ impl PyVecCore {
     ///     ValueError: wrong shape, or not C-contiguous.
     ///     TypeError: not a numpy array, or not float32.
     ///     ActionError (ValueError): a non-finite entry (nothing is stepped).
+    ///     EnvPanicError (RuntimeError): a Rust panic inside one environment, named by
+    ///         its index; it was reset, the others took the step (read them with
+    ///         `observations()`).
     fn step(&mut self, py: Python<'_>, actions: &Bound<'_, PyAny>) -> PyResult<PyBatch> {
         self.check_process()?;
         self.copy_actions(actions)?;
@@ -160,6 +163,39 @@ impl PyVecCore {
             .flat_map(|e| e.metrics().iter().copied())
             .collect();
         rows(py, &metrics, envs.len())
+    }
+
+    /// Physics faults of each environment since the core was built, uint64 [N].
+    fn physics_error_counts(&self, py: Python<'_>) -> Py<numpy::PyArray1<u64>> {
+        column(py, self.inner.physics_error_counts())
+    }
+
+    /// Panics caught in each environment since the core was built, uint64 [N].
+    fn panic_counts(&self, py: Python<'_>) -> Py<numpy::PyArray1<u64>> {
+        column(py, self.inner.panic_counts())
+    }
+
+    /// Test hook: corrupts environment `index`'s physics state (NaN velocity).
+    fn _corrupt_state(&mut self, index: usize) -> PyResult<()> {
+        self.check_index(index)?;
+        self.inner.corrupt_state_for_testing(index);
+        Ok(())
+    }
+
+    /// Test hook: environment `index` panics at its next step.
+    fn _panic_at_next_step(&mut self, index: usize) -> PyResult<()> {
+        self.check_index(index)?;
+        self.inner.panic_at_next_step_for_testing(index);
+        Ok(())
+    }
+
+    /// A VecCore owns rapier worlds and a thread pool: it is not copied or pickled.
+    fn __reduce__(&self) -> PyResult<()> {
+        Err(PyTypeError::new_err(
+            "VecCore cannot be pickled or copied: it owns its environments' rapier worlds \
+             and a thread pool; pickle the environment instead (HexapodEnv, HexapodVectorEnv \
+             and HexapodVecEnv pickle their constructor arguments) or build a new VecCore",
+        ))
     }
 
     /// Control steps taken in each environment's current episode, uint32 [N].
@@ -232,6 +268,17 @@ impl PyVecCore {
         })?;
         self.actions.copy_from_slice(slice);
         Ok(())
+    }
+
+    fn check_index(&self, index: usize) -> PyResult<()> {
+        if index < self.inner.num_envs() {
+            Ok(())
+        } else {
+            Err(pyo3::exceptions::PyIndexError::new_err(format!(
+                "environment {index} does not exist (num_envs = {})",
+                self.inner.num_envs()
+            )))
+        }
     }
 
     pub(crate) fn check_process(&self) -> PyResult<()> {

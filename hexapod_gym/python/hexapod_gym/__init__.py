@@ -11,6 +11,8 @@ All three run the same Rust core (``hexapod_gym._core.VecCore``). Errors about
 the input are :class:`HexapodError` subclasses that are also the standard
 types: :class:`ConfigError` and :class:`ActionError` are ``ValueError``,
 :class:`UnknownKeyError` is a ``TypeError``, :class:`ConfigReadError` an ``OSError``.
+:class:`EnvPanicError` (a ``RuntimeError``) is a Rust panic inside one environment's
+step, caught and named by the environment's index; that environment was reset.
 """
 
 from hexapod_gym._common import INFO_KEYS
@@ -23,6 +25,7 @@ from hexapod_gym._core import (
     Config,
     ConfigError,
     ConfigReadError,
+    EnvPanicError,
     HexapodError,
     UnknownKeyError,
     VecCore,
@@ -43,6 +46,7 @@ __all__ = [
     "Config",
     "ConfigError",
     "ConfigReadError",
+    "EnvPanicError",
     "HexapodEnv",
     "HexapodError",
     "HexapodVectorEnv",

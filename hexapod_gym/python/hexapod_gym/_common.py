@@ -27,9 +27,10 @@ METRIC_KEYS = tuple(METRICS)
 STEP_FLOAT_KEYS = POSE_KEYS + TERM_KEYS + METRIC_KEYS
 #: The float-valued info keys of a reset: pose and metrics.
 RESET_FLOAT_KEYS = POSE_KEYS + METRIC_KEYS
-#: Every info key of a step: the float keys, then ``physics_error`` (bool) and
+#: Every info key of a step: the float keys, then ``physics_error`` (bool),
+#: ``action_clipped`` (int: entries of the action outside [-1, 1], clipped) and
 #: ``foot_forces`` (float32 array of 6, N, legs 1-6).
-INFO_KEYS = (*STEP_FLOAT_KEYS, "physics_error", "foot_forces")
+INFO_KEYS = (*STEP_FLOAT_KEYS, "physics_error", "action_clipped", "foot_forces")
 
 #: The render modes of every face: frames as uint8 [height, width, 3] arrays. There
 #: is no "human" mode: drawing to a window needs a display, which the machines
@@ -77,6 +78,31 @@ class ConfigViews:
     def obs_slices(self) -> dict[str, slice]:
         """The observation's groups as slices of the last axis: ``obs[..., s["joint_angles"]]``."""
         return obs_slices(self._config)
+
+
+class FaultCounts:
+    """Fault counters of ``self._live_core()``, the same on all three faces."""
+
+    def _live_core(self) -> VecCore:
+        raise NotImplementedError
+
+    @property
+    def physics_error_count(self) -> int:
+        """Physics faults since construction, all environments together.
+
+        Each is an episode that ended with ``info["physics_error"]`` (a non-finite
+        or unphysical state, see ``HexapodEnv``'s Episode End); the environment
+        was then reset.
+        """
+        return int(self._live_core().physics_error_counts().sum())
+
+    @property
+    def panic_count(self) -> int:
+        """Rust panics caught since construction, all environments together.
+
+        Each raised ``EnvPanicError`` from the step it happened in.
+        """
+        return int(self._live_core().panic_counts().sum())
 
 
 def make_config(task: str, overrides: Mapping[str, Any]) -> Config:
@@ -153,11 +179,13 @@ def step_infos(batch: Any) -> list[dict[str, Any]]:
     """One info dict per environment for a step, keys :data:`INFO_KEYS`."""
     table = float_table(batch.pose, batch.terms, batch.metrics).tolist()
     errors = batch.physics_error.tolist()
+    clipped = batch.action_clipped.tolist()
     forces = batch.foot_forces
     infos = []
     for i, row in enumerate(table):
         info = dict(zip(STEP_FLOAT_KEYS, row, strict=True))
         info["physics_error"] = errors[i]
+        info["action_clipped"] = clipped[i]
         info["foot_forces"] = forces[i]
         infos.append(info)
     return infos
@@ -191,6 +219,21 @@ def reset_core(core: VecCore, seeds: Sequence[int | None] | int | None) -> NDArr
             mask = [j == i for j in range(core.num_envs)]
             obs = core.reset_where(mask, (s - i) % 2**64)
     return obs
+
+
+def check_seed(seed: Any) -> None:
+    """Rejects a seed that is not None or an int in [0, 2**64) (bool is not a seed).
+
+    Raises:
+        TypeError: not an int (numpy integers are ints here).
+        ValueError: out of range.
+    """
+    if seed is None:
+        return
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise TypeError(f"seed must be None or an int in [0, 2**64), got {type(seed).__name__}")
+    if not 0 <= int(seed) < 2**64:
+        raise ValueError(f"seed must be in [0, 2**64) (got {seed})")
 
 
 def check_no_options(options: Mapping[str, Any] | None, supported: Sequence[str] = ()) -> None:

@@ -18,11 +18,13 @@ __all__ = [
     "Config",
     "ConfigError",
     "ConfigReadError",
+    "EnvPanicError",
     "HexapodError",
     "Renderer",
     "UnknownKeyError",
     "VecCore",
     "__version__",
+    "_config_from_toml",
 ]
 
 __version__: Final[str]
@@ -51,6 +53,12 @@ class UnknownKeyError(HexapodError, TypeError):
 
 class ConfigReadError(HexapodError, OSError):
     """A configuration file could not be read."""
+
+class EnvPanicError(HexapodError, RuntimeError):
+    """A Rust panic inside one environment's step, caught; names the environment's index."""
+
+def _config_from_toml(text: str) -> Config:
+    """A ``Config`` from its pickled TOML text (what ``Config.__reduce__`` returns)."""
 
 @final
 class Config:
@@ -96,6 +104,10 @@ class Config:
     def to_dict(self) -> dict[str, Any]:
         """Every value as nested dicts: {"robot": {...}, "task": {...}}."""
     def __eq__(self, value: object, /) -> bool: ...
+    def __copy__(self) -> Config:
+        """Immutable: the same object."""
+    def __deepcopy__(self, _memo: Any) -> Config:
+        """Immutable: the same object."""
 
 @final
 class Batch:
@@ -120,6 +132,9 @@ class Batch:
     @property
     def physics_error(self) -> NDArray[np.bool_]:
         """The physics state became non-finite (implies terminated) [N]."""
+    @property
+    def action_clipped(self) -> NDArray[np.uint32]:
+        """Entries of this step's action outside [-1, 1], clipped [N]."""
     @property
     def terms(self) -> NDArray[np.float32]:
         """Weighted reward terms [N, len(REWARD_TERMS)]."""
@@ -175,6 +190,8 @@ class VecCore:
             ValueError: wrong shape, or not C-contiguous.
             TypeError: not a numpy array, or not float32.
             ActionError: a non-finite entry (a ValueError; nothing is stepped).
+            EnvPanicError: a Rust panic inside one environment (a RuntimeError), named
+                by its index; it was reset, the others took the step.
         """
     def observations(self) -> NDArray[np.float32]:
         """Every environment's current observation [N, obs_dim]."""
@@ -184,6 +201,14 @@ class VecCore:
         """Every environment's current metrics [N, len(METRICS)]."""
     def episode_steps(self) -> NDArray[np.uint32]:
         """Control steps taken in each environment's current episode [N]."""
+    def physics_error_counts(self) -> NDArray[np.uint64]:
+        """Physics faults of each environment since the core was built [N]."""
+    def panic_counts(self) -> NDArray[np.uint64]:
+        """Panics caught in each environment since the core was built [N]."""
+    def _corrupt_state(self, index: int) -> None:
+        """Test hook: corrupts environment ``index``'s physics state."""
+    def _panic_at_next_step(self, index: int) -> None:
+        """Test hook: environment ``index`` panics at its next step."""
 
 @final
 class Renderer:

@@ -33,8 +33,11 @@ one environment: :class:`hexapod_gym.HexapodVectorEnv` and
 ## Action Space
 
 `Box(-1, 1, (18,), float32)`: three joints per leg, legs 1-6, entry
-`3 * (leg - 1) + joint`. Values outside [-1, 1] are clipped; a non-finite value
-raises `ValueError` and nothing moves. Arrays of another real dtype, lists and
+`3 * (leg - 1) + joint`. Values outside [-1, 1] are clipped, however far out,
+and counted: `info["action_clipped"]` is the number of clipped entries of that
+step's action (0 to 18). A non-finite value (NaN, inf, or a float64 beyond
+float32's range, which becomes inf) raises `ActionError` (a `ValueError`)
+naming the entry, and nothing moves. Arrays of another real dtype, lists and
 non-contiguous arrays are converted once to float32 (an extra copy: pass
 float32 to avoid it). The mode is the config key `task.action.mode`.
 
@@ -251,7 +254,8 @@ height, so its weight is `**{"task.reward.height": 40.0}`). dt is the control pe
 unwrapped, so a full turn reads 2 pi), the task metrics `distance` (m along the
 route), `deviation` (m from it), `height_gained` (m), `energy` (J this
 episode), `phase` (index of the walking-plan phase) and `success` (1.0 once
-the task's success condition has held, else 0.0), `physics_error` (bool) and
+the task's success condition has held, else 0.0), `physics_error` (bool),
+`action_clipped` (int: entries of the action outside [-1, 1], clipped) and
 `foot_forces` (float32 array of 6: each foot's normal force in N, legs 1-6).
 A reset's `info` has the pose and the metrics.
 
@@ -272,9 +276,20 @@ random numbers (in Rust) for reproducible noise.
 The episode terminates when the robot falls: the body centre is less than
 `termination.min_height_m` (0.04 m) above the terrain, or the body tilts more
 than `termination.max_tilt_rad` (0.8 rad) from upright, or (with
-`termination.body_contact`, default true) the body touches the terrain. A
-non-finite physics state also terminates it, with `info["physics_error"]`
-true; the next reset rebuilds that world.
+`termination.body_contact`, default true) the body touches the terrain.
+
+A physics fault also terminates it, with `info["physics_error"]` true: a
+non-finite state, or a finite one no motion of this robot reaches (body faster
+than 100 m/s, turning faster than 1000 rad/s, a joint faster than 1000 rad/s,
+or 10 km from the origin: a solver blow-up), or a step whose observation or
+reward is not finite. That step returns the last sound observation, reward 0,
+and the next reset rebuilds the world from its template; `physics_error_count`
+counts the faults. Configurations known to blow up are rejected when the env
+is made instead (links under 1 g or thinner than 1 mm, a body under 10 g,
+a `dt_s` out of its range; docs/RELIABILITY.md lists what was tried). A Rust panic
+inside the simulation raises `EnvPanicError` (a `RuntimeError`) naming the
+environment; the environment has already been reset, so `reset()` and carry
+on (`panic_count` counts them).
 
 ### Truncation
 
@@ -345,6 +360,15 @@ env = gym.make("hexapod_gym/Course-v0", render_mode="rgb_array", width=320, heig
 env = gym.wrappers.RecordVideo(env, "videos")  # needs the video extra (moviepy)
 ```
 
+### Copies and pickling
+
+`pickle`, `copy.copy` and `copy.deepcopy` rebuild the environment from its
+constructor arguments (Gymnasium's `EzPickle`, as the MuJoCo environments do):
+the copy is a new environment at its first state, not a snapshot of the
+current episode; reset both with the same seed to make them walk alike. The
+Rust objects underneath (`VecCore`, `Renderer`) refuse to be pickled or copied
+with a `TypeError` saying so; `Config` pickles as its full TOML text.
+
 ## Version History
 
 * v0: initial version: four tasks of Table 2, three action modes, named
@@ -353,6 +377,8 @@ env = gym.wrappers.RecordVideo(env, "videos")  # needs the video extra (moviepy)
   `camera_config` (Gymnasium MuJoCo's argument names); `render_fps` is
   `round(1 / dt)`, an int. The keyword `height` is now the image height: the
   height reward weight is set as `"task.reward.height"`.
+  Reliability (same v0): `info["action_clipped"]`; unphysical finite states
+  are physics faults; `EnvPanicError`; `physics_error_count` and `panic_count`.
 """
 
 from __future__ import annotations
@@ -369,10 +395,12 @@ from hexapod_gym._common import (
     DEFAULT_WIDTH,
     RENDER_MODES,
     ConfigViews,
+    FaultCounts,
     action_space,
     as_actions,
     check_no_options,
     check_render_mode,
+    check_seed,
     make_config,
     make_renderer,
     observation_space,
@@ -385,7 +413,7 @@ from hexapod_gym._core import ACTION_DIM, VecCore
 __all__ = ["HexapodEnv"]
 
 
-class HexapodEnv(ConfigViews, gym.Env, EzPickle):
+class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
     """One hexapod doing one task of the paper's walking plan (see the module docs).
 
     Args:
@@ -449,7 +477,12 @@ class HexapodEnv(ConfigViews, gym.Env, EzPickle):
         """Starts a new episode; ``seed`` reseeds the environment's random numbers.
 
         No reset options are supported; an unknown one raises ``ValueError``.
+
+        Raises:
+            TypeError: ``seed`` is not None or an int.
+            ValueError: ``seed`` is outside [0, 2**64), or an unknown option.
         """
+        check_seed(seed)
         super().reset(seed=seed)
         check_no_options(options)
         core = self._live_core()
@@ -470,8 +503,11 @@ class HexapodEnv(ConfigViews, gym.Env, EzPickle):
         """Advances one control step (``dt`` s) with ``action`` (18 numbers in [-1, 1]).
 
         Raises:
-            ValueError: wrong shape, or a non-finite entry (the env is unchanged).
+            ValueError: wrong shape, or a non-finite entry (``ActionError``; the env is
+                unchanged).
             TypeError: values that are not real numbers.
+            EnvPanicError: a Rust panic inside the simulation (a RuntimeError); the
+                environment was reset to a new episode.
         """
         core = self._live_core()
         actions = as_actions(action, (ACTION_DIM,)).reshape(1, ACTION_DIM)

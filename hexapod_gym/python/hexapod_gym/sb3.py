@@ -36,6 +36,14 @@ The Rust core is already parallel (``num_threads``, default one per core), so
 ``SubprocVecEnv`` is neither needed nor safe: a rayon pool does not survive
 ``fork()``. With PyTorch on the same 2 cores, compare ``torch.set_num_threads(1)``.
 
+Faults stay in their environment: a physics fault ends that episode
+(``info["physics_error"]``, a done) and resets it; a Rust panic inside one
+environment raises ``EnvPanicError`` naming its index after resetting it.
+``info["action_clipped"]`` counts the clipped entries of each action;
+``physics_error_count`` and ``panic_count`` count the faults. Pickling or
+copying rebuilds the VecEnv from its constructor arguments (the drawn seed
+included), at its first state.
+
 This module needs Stable-Baselines3 (``pip install 'hexapod_gym[sb3]'``); the
 rest of ``hexapod_gym`` imports without it.
 """
@@ -51,6 +59,7 @@ from numpy.typing import NDArray
 
 try:
     import gymnasium as gym
+    from gymnasium.utils import EzPickle
     from stable_baselines3.common.vec_env import VecEnv
     from stable_baselines3.common.vec_env.base_vec_env import VecEnvIndices, VecEnvStepReturn
 except ImportError as e:  # pragma: no cover - exercised only without SB3
@@ -62,10 +71,12 @@ from hexapod_gym._common import (
     DEFAULT_HEIGHT,
     DEFAULT_WIDTH,
     ConfigViews,
+    FaultCounts,
     action_space,
     as_actions,
     check_no_options,
     check_render_mode,
+    check_seed,
     make_config,
     make_renderer,
     observation_space,
@@ -80,7 +91,7 @@ __all__ = ["HexapodVecEnv"]
 _SUCCESS = METRICS.index("success")
 
 
-class HexapodVecEnv(ConfigViews, VecEnv):
+class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
     """``num_envs`` hexapods doing one task, as an SB3 ``VecEnv`` (see the module docs).
 
     Args:
@@ -117,6 +128,18 @@ class HexapodVecEnv(ConfigViews, VecEnv):
         config = make_config(task, overrides)
         if seed is None:
             seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> 1)
+        EzPickle.__init__(
+            self,
+            num_envs,
+            task,
+            num_threads=num_threads,
+            seed=seed,
+            render_mode=render_mode,
+            width=width,
+            height=height,
+            camera_config=camera_config,
+            **overrides,
+        )
         self._config = config
         self._core: VecCore | None = VecCore(config, num_envs, num_threads, seed)
         self._renderer = make_renderer(self._core, render_mode, width, height, camera_config)
@@ -164,7 +187,9 @@ class HexapodVecEnv(ConfigViews, VecEnv):
         """Steps every environment; see the module docs for the done conventions.
 
         Raises:
-            ValueError: a non-finite action (nothing moves).
+            ValueError: a non-finite action (``ActionError``; nothing moves).
+            EnvPanicError: a Rust panic inside one environment, named by its index (a
+                RuntimeError); it was reset, the others took the step.
         """
         core = self._live_core()
         if self._actions is None:
@@ -246,7 +271,13 @@ class HexapodVecEnv(ConfigViews, VecEnv):
         return [False for _ in self._get_indices(indices)]
 
     def seed(self, seed: int | None = None) -> Sequence[int | None]:
-        """Seeds for the next ``reset()``: environment ``i`` gets ``seed + i``."""
+        """Seeds for the next ``reset()``: environment ``i`` gets ``seed + i``.
+
+        Raises:
+            TypeError: ``seed`` is not None or an int.
+            ValueError: ``seed`` is outside [0, 2**64).
+        """
+        check_seed(seed)
         return super().seed(seed)
 
     def _live_core(self) -> VecCore:

@@ -24,6 +24,17 @@ Environment ``i`` is seeded with ``seed + i``, so its trajectory equals that of
 a :class:`~hexapod_gym.HexapodEnv` reset with ``seed + i``; results do not depend
 on ``num_threads``.
 
+Faults stay in their environment: a physics fault ends that episode with
+``infos["final_info"]["physics_error"]`` and resets it (``physics_error_count``
+counts them); a Rust panic inside one environment raises ``EnvPanicError``
+naming its index, after that environment was reset and the others took the
+step (their new observations: ``reset(options={"reset_mask": none_true})``
+returns them, or simply ``reset()``). ``info["action_clipped"]`` counts the
+entries of each environment's action that were outside [-1, 1] and clipped.
+
+Pickling or copying rebuilds the vector env from its constructor arguments
+(the drawn seed included), at its first state, as for ``HexapodEnv``.
+
 Do not wrap this in ``AsyncVectorEnv`` or SB3's ``SubprocVecEnv``: it is
 already parallel, and a rayon pool does not survive ``fork()``.
 """
@@ -33,6 +44,7 @@ from __future__ import annotations
 from typing import Any
 
 import numpy as np
+from gymnasium.utils import EzPickle
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
@@ -45,10 +57,12 @@ from hexapod_gym._common import (
     RENDER_MODES,
     TERM_KEYS,
     ConfigViews,
+    FaultCounts,
     action_space,
     as_actions,
     check_no_options,
     check_render_mode,
+    check_seed,
     make_config,
     make_renderer,
     observation_space,
@@ -60,7 +74,7 @@ from hexapod_gym._core import ACTION_DIM, Batch, VecCore
 __all__ = ["HexapodVectorEnv"]
 
 
-class HexapodVectorEnv(ConfigViews, VectorEnv):
+class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
     """``num_envs`` hexapods doing one task, stepped in parallel (see the module docs).
 
     Args:
@@ -110,6 +124,19 @@ class HexapodVectorEnv(ConfigViews, VectorEnv):
             config = config.with_overrides({"task.duration_s": max_episode_steps * config.dt})
         if seed is None:
             seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> 1)
+        EzPickle.__init__(
+            self,
+            num_envs,
+            task,
+            num_threads=num_threads,
+            seed=seed,
+            max_episode_steps=max_episode_steps,
+            render_mode=render_mode,
+            width=width,
+            height=height,
+            camera_config=camera_config,
+            **overrides,
+        )
         self._config = config
         self._core: VecCore | None = VecCore(config, num_envs, num_threads, seed)
         self._renderer = make_renderer(self._core, render_mode, width, height, camera_config)
@@ -148,6 +175,8 @@ class HexapodVectorEnv(ConfigViews, VectorEnv):
             options: ``{"reset_mask": bool array [N]}`` resets only where the mask is
                 true (Gymnasium's convention); no other option is supported.
         """
+        for s in seed if isinstance(seed, list) else [seed]:
+            check_seed(s)
         super().reset(seed=seed[0] if isinstance(seed, list) else seed)
         check_no_options(options, supported=("reset_mask",))
         core = self._live_core()
@@ -176,8 +205,10 @@ class HexapodVectorEnv(ConfigViews, VectorEnv):
         """Steps every environment with ``actions`` ``[N, 18]``; see the module docs on autoreset.
 
         Raises:
-            ValueError: wrong shape, or a non-finite entry (nothing moves).
+            ValueError: wrong shape, or a non-finite entry (``ActionError``; nothing moves).
             TypeError: values that are not real numbers.
+            EnvPanicError: a Rust panic inside one environment, named by its index (a
+                RuntimeError); it was reset, the others took the step.
         """
         core = self._live_core()
         batch = core.step(as_actions(actions, self._action_shape))
@@ -251,11 +282,12 @@ def _start_columns(pose: NDArray[np.float32], metrics: NDArray[np.float32]) -> d
 
 
 def _step_columns(batch: Batch) -> dict[str, Any]:
-    """Info columns of a step: pose, reward terms, metrics, physics_error, foot_forces."""
+    """Info columns of a step: pose, terms, metrics, physics_error, action_clipped, foot_forces."""
     columns: dict[str, Any] = {key: batch.pose[:, j] for j, key in enumerate(POSE_KEYS)}
     columns.update({key: batch.terms[:, j] for j, key in enumerate(TERM_KEYS)})
     columns.update({key: batch.metrics[:, j] for j, key in enumerate(METRIC_KEYS)})
     columns["physics_error"] = batch.physics_error
+    columns["action_clipped"] = batch.action_clipped
     columns["foot_forces"] = batch.foot_forces
     return columns
 
