@@ -88,3 +88,16 @@ bench: bench-python
 bench-python: $(EXT_STAMP)
 	$(CARGO) build --release -p env-core --example bench_vec
 	$(VPY) baselines/bench.py
+
+# The peers' extra (Gymnasium's MuJoCo Ant, envpool) on top of the test set-up.
+BENCH_STAMP := $(VENV)/.bench-installed
+$(BENCH_STAMP): $(EXT_STAMP)
+	$(MATURIN) develop --release --extras test,bench
+	touch $@
+
+.PHONY: bench-peers
+# Our core and SB3 VecEnv against Gymnasium Ant-v5 and envpool Ant-v4 (and PPO fps against
+# a null VecEnv): runs/bench_peers.md; figures in docs/BENCHMARKS.md. Needs idle cores.
+bench-peers: $(BENCH_STAMP)
+	$(CARGO) build --release -p env-core --example bench_vec
+	$(VPY) baselines/bench_peers.py --repeats 5 --markdown runs/bench_peers.md --ppo

@@ -46,6 +46,13 @@ def timed(step: Callable[[], object], steps: int, warmup: int, num_envs: int) ->
     return num_envs * steps / (time.perf_counter() - start)
 
 
+def rust_env_steps_per_s(task: str, num_envs: int, threads: int, steps: int, warmup: int) -> float:
+    """Env-steps per second of ``env-core/examples/bench_vec.rs`` (zero actions, seed 0)."""
+    cmd = [str(RUST_BENCH), task, str(num_envs), str(threads), str(steps), str(warmup)]
+    out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
+    return float(out.split()[-1])
+
+
 class Replay:
     """Stands in for a VecCore: every step returns one recorded ``Batch`` (no episode ends)."""
 
@@ -82,9 +89,7 @@ def main() -> None:
     core = VecCore(hexapod_gym.Config(args.task), n, threads, 0)
 
     def rust() -> float:
-        cmd = [str(RUST_BENCH), args.task, str(n), str(threads), str(args.steps), str(args.warmup)]
-        out = subprocess.run(cmd, check=True, capture_output=True, text=True).stdout
-        return float(out.split()[-1])
+        return rust_env_steps_per_s(args.task, n, threads, args.steps, args.warmup)
 
     def restart_sb3() -> None:
         sb3.seed(0)

@@ -3,7 +3,8 @@
 //! `steps` batch steps after `warmup` steps, timed once.
 //!
 //! `cargo run --release -p env-core --example bench_vec -- straight 64 2 200 20`
-//! prints one line: `env_steps_per_s <number>`.
+//! prints two lines: `peak_rss_kb <number>` (the process's resident-set high-water
+//! mark, VmHWM, Linux only: 0 elsewhere), then `env_steps_per_s <number>`.
 use std::time::Instant;
 
 use env_core::env::{EnvConfig, ACTION_DIM};
@@ -29,5 +30,16 @@ fn main() {
         venv.step(&actions).expect("valid actions");
     }
     let seconds = start.elapsed().as_secs_f64();
+    println!("peak_rss_kb {}", peak_rss_kb());
     println!("env_steps_per_s {}", (num_envs * steps) as f64 / seconds);
+}
+
+/// VmHWM of `/proc/self/status` in KB; 0 where there is none.
+fn peak_rss_kb() -> u64 {
+    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
+    status
+        .lines()
+        .find_map(|line| line.strip_prefix("VmHWM:"))
+        .and_then(|rest| rest.split_whitespace().next()?.parse().ok())
+        .unwrap_or(0)
 }
