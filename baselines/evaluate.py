@@ -12,6 +12,11 @@ Usage::
     python baselines/evaluate.py --task straight                      # analytic gait only
     python baselines/evaluate.py --task stairs --model runs/x/model.zip \\
         --vecnormalize runs/x/vecnormalize.pkl --video
+    python baselines/evaluate.py --config configs/train/stairs_hard.toml \\
+        --model runs/stairs_hard/model.zip --vecnormalize runs/stairs_hard/vecnormalize.pkl
+
+``--config`` evaluates on the task and the ``[env]`` overrides of a training
+config (baselines/train_ppo.py), i.e. on the episodes the policy was trained for.
 """
 
 from __future__ import annotations
@@ -31,6 +36,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from eval_gait import video_writer
 from hexapod_gym.sb3 import HexapodVecEnv
+from train_ppo import load_config
 
 
 @dataclass
@@ -86,7 +92,9 @@ def run_episode(policy: PPO | None, env: VecEnv, video: Path | None, fps: int) -
 
 
 def evaluate(name: str, args: argparse.Namespace, out: Path) -> list[Episode]:
-    overrides = {} if args.duration_s is None else {"duration_s": args.duration_s}
+    overrides = dict(args.overrides)
+    if args.duration_s is not None:
+        overrides["duration_s"] = args.duration_s
     policy = None if name == "analytic gait" else PPO.load(args.model, device="cpu")
     episodes = []
     for k in range(args.episodes):
@@ -138,6 +146,7 @@ def bar_chart(results: dict[str, list[Episode]], path: Path) -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--task", default="straight", help="straight, turn, stairs or course")
+    parser.add_argument("--config", type=Path, default=None, help="configs/train TOML: task, [env]")
     parser.add_argument("--model", type=Path, default=None, help="an SB3 PPO .zip to evaluate")
     parser.add_argument("--vecnormalize", type=Path, default=None, help="its VecNormalize .pkl")
     parser.add_argument("--episodes", type=int, default=20, help="held-out episodes per policy")
@@ -147,6 +156,10 @@ def main() -> None:
     parser.add_argument("--video", action="store_true", help="MP4 of each policy's first episode")
     parser.add_argument("--duration-s", type=float, default=None, help="cut episodes (tests)")
     args = parser.parse_args()
+    args.overrides = {}
+    if args.config is not None:
+        config = load_config(args.config)
+        args.task, args.overrides = config.get("task", args.task), config.get("env", {})
     out = args.runs / args.name
     out.mkdir(parents=True, exist_ok=True)
     names = ["analytic gait"] + ([] if args.model is None else ["residual PPO"])

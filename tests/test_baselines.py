@@ -1,5 +1,6 @@
 """baselines/evaluate.py end to end: a tiny trained policy against the analytic gait."""
 
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -40,3 +41,62 @@ def test_evaluate_compares_a_saved_policy_with_the_gait_and_writes_videos(tmp_pa
     assert (out / "evaluate.png").stat().st_size > 1000
     for name in ("analytic_gait.mp4", "residual_PPO.mp4"):
         assert (out / name).stat().st_size > 1000, name
+
+
+def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path):
+    train = [
+        sys.executable,
+        str(BASELINES / "train_ppo.py"),
+        "--task", "straight",
+        "--runs", str(tmp_path),
+        "--name", "tiny",
+        "--num-envs", "4",
+        "--ppo.n-steps", "128",
+        "--ppo.batch-size", "256",
+        "--ppo.n-epochs", "1",
+        "--eval.every-steps", "512",
+        "--eval.episodes", "2",
+        "--checkpoint.every-steps", "512",
+        "--no-progress-bar",
+        "--no-tensorboard",
+    ]  # fmt: skip
+    subprocess.run([*train, "--total-timesteps", "1024"], check=True, capture_output=True)
+    out = tmp_path / "tiny"
+    summary = json.loads((out / "train.json").read_text())
+    assert summary["timesteps"] == 1024
+    # Evaluated at 512 and 1024 steps during training, then once more after the last update,
+    # beside the gait on the same seeds (configs/train/straight.toml: noise, randomisation).
+    assert [h["timesteps"] for h in summary["history"]] == [512, 1024, 1024]
+    assert summary["gait"]["success_rate"] == 1.0
+    assert 1.0 < summary["gait"]["distance_m"] < 1.3
+    checkpoint = out / "checkpoints" / "ppo_512_steps.zip"
+    assert (out / "checkpoints" / "ppo_vecnormalize_512_steps.pkl").exists()
+
+    # Resuming continues the step count from the checkpoint's 512.
+    resumed = [*train, "--total-timesteps", "1536", "--resume", str(checkpoint)]
+    subprocess.run(resumed, check=True, capture_output=True)
+    assert json.loads((out / "train.json").read_text())["timesteps"] == 1536
+
+    # The saved model and its statistics reload and evaluate on the training config's episodes.
+    evaluate = [
+        sys.executable,
+        str(BASELINES / "evaluate.py"),
+        "--config", str(BASELINES.parent / "configs" / "train" / "straight.toml"),
+        "--model", str(out / "model.zip"),
+        "--vecnormalize", str(out / "vecnormalize.pkl"),
+        "--episodes", "2",
+        "--duration-s", "2",
+        "--runs", str(tmp_path),
+    ]  # fmt: skip
+    subprocess.run(evaluate, check=True, capture_output=True)
+    report = (tmp_path / "evaluate" / "evaluate.md").read_text()
+    assert "| residual PPO |" in report and "| analytic gait |" in report
+
+
+def test_train_ppo_rejects_an_unknown_config_key(tmp_path):
+    config = tmp_path / "bad.toml"
+    config.write_text('task = "straight"\nnum_env = 4\n')
+    command = [sys.executable, str(BASELINES / "train_ppo.py"), "--config", str(config)]
+    result = subprocess.run(command, capture_output=True, text=True)
+    assert result.returncode != 0
+    assert "unknown key 'num_env'" in result.stderr

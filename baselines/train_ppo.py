@@ -1,0 +1,322 @@
+"""Train a residual gait policy with Stable-Baselines3 PPO on two cores.
+
+The policy adds a residual to the paper's analytic gait (the task's action
+mode); a zero action walks the gait. Options come from
+``configs/train/<task>.toml`` (``--config`` picks another file), and any
+option given on the command line wins over the file. A run writes, under
+``runs/<name>/``:
+
+- ``model.zip`` and ``vecnormalize.pkl``: the final policy and its observation
+  statistics (load both to evaluate: ``baselines/evaluate.py``);
+- ``best_model.zip`` and ``best_vecnormalize.pkl``: the best evaluation so far;
+- ``checkpoints/ppo_<steps>_steps.zip`` and ``ppo_vecnormalize_<steps>_steps.pkl``;
+- ``tb/``: TensorBoard logs (``rollout/``, ``train/``, ``time/fps`` and the
+  evaluation's ``eval/return``, ``eval/success_rate``, ``eval/gait_return``...);
+- ``train.json``: the options, steps, wall time and final evaluation.
+
+Usage::
+
+    python baselines/train_ppo.py --task straight             # configs/train/straight.toml
+    python baselines/train_ppo.py --config configs/train/stairs_hard.toml --name stairs
+    python baselines/train_ppo.py --resume runs/straight/checkpoints/ppo_500000_steps.zip
+    python baselines/train_ppo.py --help                      # every option
+
+Rayon steps the worlds on ``num_threads`` threads and torch runs the MLP on
+``torch_threads``: on two cores, one torch thread and two rayon threads keep
+both cores busy without the two pools fighting (the rollout and the update
+alternate, they do not overlap).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+import time
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+import tyro
+from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
+from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+
+from hexapod_gym.sb3 import HexapodVecEnv
+
+CONFIGS = Path(__file__).resolve().parent.parent / "configs" / "train"
+
+
+@dataclass
+class PPOArgs:
+    """stable_baselines3.PPO hyperparameters (``net_arch``, ``log_std_init``: policy_kwargs)."""
+
+    learning_rate: float = 3e-4
+    n_steps: int = 256
+    batch_size: int = 1024
+    n_epochs: int = 5
+    gamma: float = 0.99
+    gae_lambda: float = 0.95
+    clip_range: float = 0.2
+    ent_coef: float = 0.0
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    net_arch: tuple[int, ...] = (128, 128)
+    log_std_init: float = -1.0
+
+
+@dataclass
+class EvalArgs:
+    """The periodic evaluation: deterministic policy and analytic gait on the same seeds."""
+
+    every_steps: int = 250_000
+    episodes: int = 8
+    seed: int = 1_000_000
+
+
+@dataclass
+class CheckpointArgs:
+    every_steps: int = 250_000
+
+
+@dataclass
+class Args:
+    """Residual PPO on a hexapod_gym task; defaults from ``configs/train/<task>.toml``."""
+
+    task: str = "straight"
+    """straight, turn, stairs or course."""
+    config: Path | None = None
+    """the TOML of defaults (default: configs/train/<task>.toml)."""
+    name: str | None = None
+    """the run's folder under --runs (default: the config file's name)."""
+    runs: Path = Path("runs")
+    total_timesteps: int = 1_500_000
+    seed: int = 0
+    num_envs: int = 16
+    num_threads: int = 2
+    """rayon threads stepping the environments."""
+    torch_threads: int = 1
+    env: tyro.conf.Suppress[dict[str, Any]] = field(default_factory=dict)
+    """task config overrides, dotted keys: the file's [env] table only."""
+    ppo: PPOArgs = field(default_factory=PPOArgs)
+    eval: EvalArgs = field(default_factory=EvalArgs)
+    checkpoint: CheckpointArgs = field(default_factory=CheckpointArgs)
+    resume: Path | None = None
+    """a checkpoint .zip to continue from (its ppo_vecnormalize_<steps>_steps.pkl beside it)."""
+    progress_bar: bool = True
+    tensorboard: bool = True
+
+
+def config_path(task: str, config: Path | None) -> Path:
+    return config if config is not None else CONFIGS / f"{task}.toml"
+
+
+def load_config(path: Path) -> dict[str, Any]:
+    """The TOML file as Args fields; a key that is not an option is an error."""
+    with path.open("rb") as f:
+        data = tomllib.load(f)
+    known = {f.name: f for f in dataclasses.fields(Args)}
+    sections = {"ppo": PPOArgs, "eval": EvalArgs, "checkpoint": CheckpointArgs}
+    for key, value in data.items():
+        if key not in known:
+            raise SystemExit(f"{path}: unknown key {key!r}; options: {', '.join(known)}")
+        if key in sections:
+            names = {f.name for f in dataclasses.fields(sections[key])}
+            unknown = set(value) - names
+            if unknown:
+                raise SystemExit(f"{path}: unknown key(s) {sorted(unknown)} in [{key}]")
+            data[key] = sections[key](**value)
+    if isinstance(data.get("ppo"), PPOArgs):
+        data["ppo"].net_arch = tuple(data["ppo"].net_arch)
+    return data
+
+
+def parse_args(argv: list[str]) -> Args:
+    """Args from the config file (chosen by --task / --config), then the command line."""
+    peek = argparse.ArgumentParser(add_help=False)
+    peek.add_argument("--task", default=Args.task)
+    peek.add_argument("--config", type=Path, default=None)
+    known, _ = peek.parse_known_args(argv)
+    path = config_path(known.task, known.config)
+    defaults = Args(**load_config(path)) if path.exists() else Args(task=known.task)
+    if known.config is not None and not path.exists():
+        raise SystemExit(f"--config {path}: no such file")
+    args = tyro.cli(Args, default=defaults, args=argv)
+    args.config = path if path.exists() else None
+    if args.name is None:
+        args.name = path.stem
+    return args
+
+
+def make_venv(args: Args, num_envs: int, seed: int) -> HexapodVecEnv:
+    return HexapodVecEnv(
+        num_envs=num_envs, task=args.task, seed=seed, num_threads=args.num_threads, **args.env
+    )
+
+
+def first_episodes(venv: Any, policy: PPO | None, seed: int) -> dict[str, float]:
+    """Mean return, success and distance of each environment's first episode from `seed`.
+
+    `policy` None is the analytic gait (zero residual). The return is the
+    task's reward, undiscounted and unnormalised.
+    """
+    base = venv.unwrapped if hasattr(venv, "unwrapped") else venv
+    base.seed(seed)
+    obs = venv.reset()
+    n = base.num_envs
+    returns, ended = np.zeros(n), np.zeros(n, dtype=bool)
+    success, distance = np.zeros(n), np.zeros(n)
+    zeros = np.zeros((n, *base.action_space.shape), dtype=np.float32)
+    while not ended.all():
+        action = zeros if policy is None else policy.predict(obs, deterministic=True)[0]
+        obs, reward, done, infos = venv.step(action)
+        raw = venv.get_original_reward() if isinstance(venv, VecNormalize) else reward
+        returns += np.where(ended, 0.0, raw)
+        for i in np.flatnonzero(done & ~ended):
+            success[i], distance[i] = infos[i]["success"], infos[i]["distance"]
+        ended |= done
+    return {
+        "return": float(returns.mean()),
+        "return_std": float(returns.std()),
+        "success_rate": float(success.mean()),
+        "distance_m": float(distance.mean()),
+    }
+
+
+class GaitComparison(BaseCallback):
+    """Every `every_steps`, the deterministic policy and the analytic gait on the same seeds.
+
+    Logs ``eval/return``, ``eval/success_rate``, ``eval/distance_m`` and the
+    gait's ``eval/gait_*`` beside them, prints one line, and keeps the best
+    policy by return (``best_model.zip`` with ``best_vecnormalize.pkl``).
+    """
+
+    def __init__(self, args: Args, out: Path) -> None:
+        super().__init__()
+        self.args, self.out = args, out
+        self.every = max(args.eval.every_steps // args.num_envs, 1)
+        self.best = -np.inf
+        self.start = time.perf_counter()
+        self.history: list[dict[str, float]] = []
+        eval_base = make_venv(args, args.eval.episodes, args.eval.seed)
+        self.gait = first_episodes(eval_base, None, args.eval.seed)
+        self.venv = VecNormalize(eval_base, training=False, norm_reward=False)
+
+    def _on_step(self) -> bool:
+        if self.n_calls % self.every == 0:
+            self.evaluate()
+        return True
+
+    def evaluate(self) -> dict[str, float]:
+        train_norm = self.model.get_vec_normalize_env()
+        assert train_norm is not None, "training runs under VecNormalize"
+        self.venv.obs_rms = train_norm.obs_rms.copy()
+        result = first_episodes(self.venv, self.model, self.args.eval.seed)
+        result["timesteps"] = self.num_timesteps
+        result["wall_s"] = time.perf_counter() - self.start
+        self.history.append(result)
+        for key in ("return", "success_rate", "distance_m"):
+            self.logger.record(f"eval/{key}", result[key])
+            self.logger.record(f"eval/gait_{key}", self.gait[key])
+        print(
+            f"eval @ {self.num_timesteps:>9,} steps: return {result['return']:8.2f} "
+            f"(gait {self.gait['return']:.2f}), success {result['success_rate']:.0%} "
+            f"(gait {self.gait['success_rate']:.0%}), distance {result['distance_m']:.3f} m, "
+            f"{result['wall_s'] / 60:.1f} min",
+            flush=True,
+        )
+        if result["return"] > self.best:
+            self.best = result["return"]
+            self.model.save(self.out / "best_model.zip")
+            train_norm.save(str(self.out / "best_vecnormalize.pkl"))
+        return result
+
+
+def vecnormalize_beside(checkpoint: Path) -> Path:
+    """``ppo_vecnormalize_<steps>_steps.pkl`` for ``ppo_<steps>_steps.zip`` (CheckpointCallback)."""
+    prefix, _, rest = checkpoint.stem.partition("_")
+    return checkpoint.with_name(f"{prefix}_vecnormalize_{rest}.pkl")
+
+
+def build_model(args: Args, venv: HexapodVecEnv, out: Path) -> tuple[PPO, VecNormalize]:
+    """A new PPO on a fresh VecNormalize, or the checkpoint of --resume and its statistics."""
+    monitored = VecMonitor(venv)
+    tb = str(out / "tb") if args.tensorboard else None
+    if args.resume is not None:
+        stats = vecnormalize_beside(args.resume)
+        if not args.resume.exists() or not stats.exists():
+            raise SystemExit(f"--resume needs {args.resume} and {stats}")
+        norm = VecNormalize.load(str(stats), monitored)
+        model = PPO.load(args.resume, env=norm, device="cpu", tensorboard_log=tb)
+        return model, norm
+    norm = VecNormalize(monitored, gamma=args.ppo.gamma)
+    ppo = dataclasses.asdict(args.ppo)
+    policy_kwargs = {"net_arch": list(ppo.pop("net_arch")), "log_std_init": ppo.pop("log_std_init")}
+    model = PPO(
+        "MlpPolicy",
+        norm,
+        policy_kwargs=policy_kwargs,
+        tensorboard_log=tb,
+        seed=args.seed,
+        device="cpu",
+        verbose=0,
+        **ppo,
+    )
+    return model, norm
+
+
+def train(args: Args) -> dict[str, Any]:
+    torch.set_num_threads(args.torch_threads)
+    out = args.runs / str(args.name)
+    out.mkdir(parents=True, exist_ok=True)
+    venv = make_venv(args, args.num_envs, args.seed)
+    model, norm = build_model(args, venv, out)
+    comparison = GaitComparison(args, out)
+    checkpoints = CheckpointCallback(
+        save_freq=max(args.checkpoint.every_steps // args.num_envs, 1),
+        save_path=str(out / "checkpoints"),
+        name_prefix="ppo",
+        save_vecnormalize=True,
+    )
+    remaining = args.total_timesteps - model.num_timesteps
+    print(f"run {out}: {args.task}, {remaining:,} steps to go, gait return {comparison.gait}")
+    start = time.perf_counter()
+    model.learn(
+        remaining,
+        callback=CallbackList([checkpoints, comparison]),
+        progress_bar=args.progress_bar,
+        reset_num_timesteps=args.resume is None,
+        tb_log_name="ppo",
+    )
+    wall_s = time.perf_counter() - start
+    model.save(out / "model.zip")
+    norm.save(str(out / "vecnormalize.pkl"))
+    final = comparison.evaluate()
+    summary = {
+        "command": " ".join(["python", *sys.argv]),
+        "args": json.loads(json.dumps(dataclasses.asdict(args), default=str)),
+        "timesteps": model.num_timesteps,
+        "wall_s": wall_s,
+        "fps": remaining / wall_s,
+        "torch_threads": torch.get_num_threads(),
+        "final": final,
+        "gait": comparison.gait,
+        "history": comparison.history,
+    }
+    (out / "train.json").write_text(json.dumps(summary, indent=2))
+    venv.close()
+    comparison.venv.close()
+    print(f"done: {model.num_timesteps:,} steps in {wall_s / 60:.1f} min: {out / 'model.zip'}")
+    return summary
+
+
+def main() -> None:
+    train(parse_args(sys.argv[1:]))
+
+
+if __name__ == "__main__":
+    main()
