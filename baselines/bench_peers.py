@@ -373,7 +373,7 @@ def ppo_report(args: argparse.Namespace) -> list[str]:
     script = HERE / "bench_ppo.py"
     if not script.exists():
         return [f"(no {script.name}: PPO fps skipped)"]
-    cmd = [sys.executable, str(script), *args.ppo_args]
+    cmd = [sys.executable, str(script.relative_to(ROOT)), *args.ppo_args]
     done = subprocess.run(cmd, capture_output=True, text=True, check=False, cwd=ROOT)
     if done.returncode != 0:
         return [f"`{' '.join(cmd[1:])}` failed: {done.stderr.strip()[-500:]}"]
