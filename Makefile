@@ -20,14 +20,14 @@ RUST_SOURCES := $(shell find env-core/src hexapod_gym/src configs -type f 2>/dev
 all: format lint test
 
 # The main job, about 15 minutes on 2 cores: residual PPO on `straight`
-# (configs/train/straight.toml), the trained policy against the paper's analytic
+# (configs/train/straight.toml), its best evaluated policy against the paper's analytic
 # gait on 20 held-out seeds (runs/train/evaluate.md), then the gait on the paper's
 # whole walking plan, Table 2 and Figures 5, 7-10 redrawn (runs/eval_gait/report.md).
 TRAIN_RUN := runs/train
 train: $(TRAIN_STAMP)
 	$(VPY) baselines/train_ppo.py --task straight --name train
 	$(VPY) baselines/evaluate.py --config configs/train/straight.toml --name train \
-		--model $(TRAIN_RUN)/model.zip --vecnormalize $(TRAIN_RUN)/vecnormalize.pkl
+		--model $(TRAIN_RUN)/best_model.zip --vecnormalize $(TRAIN_RUN)/best_vecnormalize.pkl
 	$(VPY) baselines/eval_gait.py --name eval_gait
 	@echo "reports: $(TRAIN_RUN)/evaluate.md (policy vs gait), runs/eval_gait/report.md (Table 2)"
 
