@@ -221,6 +221,14 @@ def reset_core(core: VecCore, seeds: Sequence[int | None] | int | None) -> NDArr
     return obs
 
 
+def fresh_seed() -> int:
+    """A seed from OS entropy, for ``seed=None``.
+
+    Drawn once and kept, so that a pickled vector env is rebuilt with the seed it drew.
+    """
+    return int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> 1)
+
+
 def check_seed(seed: Any) -> None:
     """Rejects a seed that is not None or an int in [0, 2**64) (bool is not a seed).
 

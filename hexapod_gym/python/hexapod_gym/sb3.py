@@ -77,6 +77,7 @@ from hexapod_gym._common import (
     check_no_options,
     check_render_mode,
     check_seed,
+    fresh_seed,
     make_config,
     make_renderer,
     observation_space,
@@ -127,7 +128,7 @@ class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
         check_render_mode(render_mode)
         config = make_config(task, overrides)
         if seed is None:
-            seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> 1)
+            seed = fresh_seed()
         EzPickle.__init__(
             self,
             num_envs,

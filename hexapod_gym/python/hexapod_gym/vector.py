@@ -63,6 +63,7 @@ from hexapod_gym._common import (
     check_no_options,
     check_render_mode,
     check_seed,
+    fresh_seed,
     make_config,
     make_renderer,
     observation_space,
@@ -123,7 +124,7 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
                 raise ValueError(f"max_episode_steps must be >= 1 (got {max_episode_steps})")
             config = config.with_overrides({"task.duration_s": max_episode_steps * config.dt})
         if seed is None:
-            seed = int(np.random.SeedSequence().generate_state(1, np.uint64)[0] >> 1)
+            seed = fresh_seed()
         EzPickle.__init__(
             self,
             num_envs,
