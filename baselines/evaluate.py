@@ -4,7 +4,8 @@ For one task, runs the paper's analytic gait (zero residual) and, with
 ``--model``, a Stable-Baselines3 policy (with its ``VecNormalize`` statistics,
 if given) for ``--episodes`` episodes on seeds ``--seed``, ``--seed + 1``, ...
 Writes ``runs/<name>/evaluate.md`` (mean and spread of return, distance or yaw
-reached, success rate, falls, energy per metre), ``evaluate.png`` (a bar
+reached, success rate, episodes ended early by a fall, body contact or walking
+off the far end of the stairs' top, energy per metre), ``evaluate.png`` (a bar
 chart) and, with ``--video``, one MP4 per policy of its first episode.
 
 Usage::
@@ -47,7 +48,7 @@ class Episode:
     distance_m: float
     yaw_rad: float
     success: bool
-    fell: bool
+    ended_early: bool  # terminated: a fall, body contact, or off the far end of the top
     energy_j: float
 
 
@@ -86,7 +87,7 @@ def run_episode(policy: PPO | None, env: VecEnv, video: Path | None, fps: int) -
                 distance_m=float(info["distance"]),
                 yaw_rad=float(info["yaw"]),
                 success=bool(info["success"]),
-                fell=not info.get("TimeLimit.truncated", False),
+                ended_early=not info.get("TimeLimit.truncated", False),
                 energy_j=float(info["energy"]),
             )
 
@@ -111,7 +112,7 @@ def evaluate(name: str, args: argparse.Namespace, out: Path) -> list[Episode]:
 
 def table(results: dict[str, list[Episode]]) -> str:
     rows = [
-        "| Policy | Return | Distance / m | Yaw / deg | Success | Falls | Energy / (J/m) |",
+        "| Policy | Return | Distance / m | Yaw / deg | Success | Ended early | Energy / (J/m) |",
         "|---|---|---|---|---|---|---|",
     ]
     for name, eps in results.items():
@@ -123,7 +124,7 @@ def table(results: dict[str, list[Episode]]) -> str:
         rows.append(
             f"| {name} | {stat([e.ret for e in eps])} | {stat([e.distance_m for e in eps])} "
             f"| {stat([float(np.degrees(e.yaw_rad)) for e in eps])} "
-            f"| {np.mean([e.success for e in eps]):.0%} | {sum(e.fell for e in eps)} "
+            f"| {np.mean([e.success for e in eps]):.0%} | {sum(e.ended_early for e in eps)} "
             f"| {stat(per_metre)} |"
         )
     return "\n".join(rows)

@@ -76,6 +76,8 @@ class EvalArgs:
     every_steps: int = 250_000
     episodes: int = 8
     seed: int = 1_000_000
+    select: str = "return"
+    """what makes best_model.zip: "return", or "success" (success rate, then return)."""
 
 
 @dataclass
@@ -192,14 +194,16 @@ class GaitComparison(BaseCallback):
 
     Logs ``eval/return``, ``eval/success_rate``, ``eval/distance_m`` and the
     gait's ``eval/gait_*`` beside them, prints one line, and keeps the best
-    policy by return (``best_model.zip`` with ``best_vecnormalize.pkl``).
+    policy by ``eval.select`` (``best_model.zip`` with ``best_vecnormalize.pkl``).
     """
 
     def __init__(self, args: Args, out: Path) -> None:
         super().__init__()
         self.args, self.out = args, out
         self.every = max(args.eval.every_steps // args.num_envs, 1)
-        self.best = -np.inf
+        if args.eval.select not in ("return", "success"):
+            raise SystemExit(f'eval.select must be "return" or "success", got {args.eval.select!r}')
+        self.best: tuple[float, ...] = (-np.inf,)
         self.start = time.perf_counter()
         self.history: list[dict[str, float]] = []
         eval_base = make_venv(args, args.eval.episodes, args.eval.seed)
@@ -229,8 +233,11 @@ class GaitComparison(BaseCallback):
             f"{result['wall_s'] / 60:.1f} min",
             flush=True,
         )
-        if result["return"] > self.best:
-            self.best = result["return"]
+        score = (result["return"],)
+        if self.args.eval.select == "success":
+            score = (result["success_rate"], result["return"])
+        if score > self.best:
+            self.best = score
             self.model.save(self.out / "best_model.zip")
             train_norm.save(str(self.out / "best_vecnormalize.pkl"))
         return result
