@@ -83,8 +83,12 @@ class ConfigViews:
 class FaultCounts:
     """Fault counters of ``self._live_core()``, the same on all three faces."""
 
+    _core: VecCore | None  # each face's core, None once the face is closed
+
     def _live_core(self) -> VecCore:
-        raise NotImplementedError
+        if self._core is None:
+            raise RuntimeError("the environment is closed")
+        return self._core
 
     @property
     def physics_error_count(self) -> int:

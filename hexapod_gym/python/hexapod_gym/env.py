@@ -535,8 +535,3 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
         self._core = None
         self._renderer = None
         super().close()
-
-    def _live_core(self) -> VecCore:
-        if self._core is None:
-            raise RuntimeError("the environment is closed")
-        return self._core

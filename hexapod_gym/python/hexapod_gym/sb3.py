@@ -280,8 +280,3 @@ class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
         """
         check_seed(seed)
         return super().seed(seed)
-
-    def _live_core(self) -> VecCore:
-        if self._core is None:
-            raise RuntimeError("the environment is closed")
-        return self._core

@@ -264,11 +264,6 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
         self._core = None
         self._renderer = None
 
-    def _live_core(self) -> VecCore:
-        if self._core is None:
-            raise RuntimeError("the environment is closed")
-        return self._core
-
     def _start_infos(
         self, pose: NDArray[np.float32], metrics: NDArray[np.float32]
     ) -> dict[str, Any]:
