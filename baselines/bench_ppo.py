@@ -27,11 +27,10 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import torch
-from stable_baselines3 import PPO
-from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, VecMonitor
 
 from hexapod_gym.sb3 import HexapodVecEnv
-from train_ppo import Args, config_path, load_config
+from train_ppo import Args, config_path, load_config, make_venv, new_model
 
 
 class NullVecEnv(VecEnv):
@@ -80,10 +79,7 @@ class NullVecEnv(VecEnv):
 
 def ppo_fps(venv: VecEnv, args: Args, rollouts: int) -> float:
     """PPO's ``time/fps`` over `rollouts` rollouts (and their updates) after a warm-up one."""
-    ppo = vars(args.ppo).copy()
-    policy_kwargs = {"net_arch": list(ppo.pop("net_arch")), "log_std_init": ppo.pop("log_std_init")}
-    model = PPO("MlpPolicy", VecNormalize(VecMonitor(venv)), policy_kwargs=policy_kwargs,
-                seed=args.seed, device="cpu", **ppo)  # fmt: skip
+    model, _ = new_model(args, VecMonitor(venv))
     per_rollout = args.ppo.n_steps * args.num_envs
     model.learn(per_rollout)
     start = time.perf_counter()
@@ -101,9 +97,7 @@ def main() -> None:
     cli = parser.parse_args()
     args = Args(**load_config(config_path(cli.task, cli.config)))
     torch.set_num_threads(args.torch_threads)
-    ours = HexapodVecEnv(
-        num_envs=args.num_envs, task=args.task, seed=0, num_threads=args.num_threads, **args.env
-    )
+    ours = make_venv(args, args.num_envs, seed=0)
     null = NullVecEnv(ours, ours.max_episode_steps)
     fps: dict[str, list[float]] = {"HexapodVecEnv": [], "null VecEnv": []}
     for _ in range(cli.repeats):

@@ -44,7 +44,7 @@ import torch
 import tyro
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
-from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
+from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
 from hexapod_gym.sb3 import HexapodVecEnv
 
@@ -260,14 +260,21 @@ def build_model(args: Args, venv: HexapodVecEnv, out: Path) -> tuple[PPO, VecNor
         norm = VecNormalize.load(str(stats), monitored)
         model = PPO.load(args.resume, env=norm, device="cpu", tensorboard_log=tb)
         return model, norm
-    norm = VecNormalize(monitored, gamma=args.ppo.gamma)
+    return new_model(args, monitored, tb)
+
+
+def new_model(
+    args: Args, venv: VecEnv, tensorboard_log: str | None = None
+) -> tuple[PPO, VecNormalize]:
+    """A fresh PPO with `args.ppo` on `venv` under a fresh VecNormalize."""
+    norm = VecNormalize(venv, gamma=args.ppo.gamma)
     ppo = dataclasses.asdict(args.ppo)
     policy_kwargs = {"net_arch": list(ppo.pop("net_arch")), "log_std_init": ppo.pop("log_std_init")}
     model = PPO(
         "MlpPolicy",
         norm,
         policy_kwargs=policy_kwargs,
-        tensorboard_log=tb,
+        tensorboard_log=tensorboard_log,
         seed=args.seed,
         device="cpu",
         verbose=0,
