@@ -53,6 +53,29 @@ def test_spaces_dt_and_names() -> None:
     assert all(a.stop == b.start for a, b in itertools.pairwise(slices))
 
 
+def test_the_optional_groups_pass_both_checkers_and_see_the_road() -> None:
+    sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
+    env = gym.make("hexapod_gym/Stairs-v0", route_offset=True, height_scan=True)
+    u = env.unwrapped
+    assert env.observation_space.shape == (88,)
+    assert list(u.obs_slices)[-2:] == ["route_offset", "height_scan"]
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(u)
+    messages = {ANSI.sub("", str(w.message)).removeprefix("WARN: ") for w in caught}
+    assert messages <= set(DOCUMENTED_CHECK_ENV_WARNINGS), messages
+    sb3_checker.check_env(HexapodEnv(task="stairs", route_offset=True))
+    # The stairs' road runs along +x through y = 0: the offset is the body's -y.
+    obs, info = env.reset(seed=4)
+    for _ in range(50):
+        obs, *_, info = env.step(np.zeros(18, np.float32))
+    forward, left = obs[u.obs_slices["route_offset"]]
+    assert np.hypot(forward, left) == pytest.approx(info["deviation"], abs=1e-5)
+    assert abs(forward) < 0.1 * np.hypot(forward, left) + 1e-4
+    assert np.sign(left) == -np.sign(info["y_position"])
+    env.close()
+
+
 def test_step_info_has_pose_terms_metrics_and_fault_flag() -> None:
     env = HexapodEnv()
     obs, info = env.reset(seed=0)
@@ -155,9 +178,10 @@ def test_doc_observation_table_matches_the_layout() -> None:
     groups = {name: (start, stop) for name, start, stop, _ in Config().obs_groups}
     for num, _, group, *_ in entries:
         assert groups[group][0] <= int(num) < groups[group][1]
-    scan = Config("straight", {"height_scan": True})
-    assert scan.obs_groups[-1][0] == "height_scan"
-    assert any(r[0] == "74.." and r[2] == "height_scan" for r in rows)
+    scan = Config("straight", {"route_offset": True, "height_scan": True})
+    assert [g[0] for g in scan.obs_groups[-2:]] == ["route_offset", "height_scan"]
+    assert scan.obs_groups[-2][1:3] == (74, 76)
+    assert {r[2] for r in rows if r[0] == "74.."} == {"route_offset", "height_scan"}
     group_rows = [r for r in rows if r[0].startswith("`")]
     assert [r[0].strip("`") for r in group_rows] == [g[0] for g in scan.obs_groups]
     for row, (_, start, stop, _) in zip(group_rows, scan.obs_groups, strict=True):

@@ -82,7 +82,7 @@ impl EnvConfig {
         } else {
             0
         };
-        ObsLayout::new(points)
+        ObsLayout::new(o.route_offset, points)
     }
 }
 
@@ -543,6 +543,9 @@ impl Env {
         let forces = self.hexapod.foot_forces_n();
         out.push_all(forces.map(|f| if f > CONTACT_FORCE_N { 1.0 } else { 0.0 }));
         out.push_all(command);
+        if o.route_offset {
+            out.push_all(self.tracker.route_offset_m(body));
+        }
         if o.height_scan {
             let [x, y, z] = body.position_m;
             let (sin, cos) = body.rpy_rad[2].sin_cos();

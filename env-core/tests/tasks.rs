@@ -254,3 +254,52 @@ fn the_height_scan_sees_the_first_step() {
         &obs[scan]
     );
 }
+
+#[test]
+fn the_route_offset_points_at_the_road() {
+    // A road 0.1 m to the left of the start; the start pose turned a little.
+    let mut config = EnvConfig::builtin(TaskKind::Straight);
+    config.task.route_m = vec![[-1.0, 0.1], [3.0, 0.1]];
+    config.task.observation.route_offset = true;
+    config.task.reset.yaw_noise_rad = 0.3;
+    let mut env = Env::new(config, 3).unwrap();
+    let layout = env.obs_layout().clone();
+    let offset = layout.range("route_offset").unwrap();
+    assert_eq!(offset, 74..76);
+    let mut step = StepRecord::new(layout.dim());
+    env.reset(None, &mut step.obs);
+    let check = |obs: &[f32], pose: [f64; 6], deviation: f32| {
+        let [forward, left] = [obs[offset.start], obs[offset.start + 1]];
+        let (sin, cos) = pose[5].sin_cos();
+        let across = 0.1 - pose[1];
+        // The nearest road point is straight across (+y in the world).
+        assert!(
+            (forward as f64 - sin * across).abs() < 1e-5,
+            "{forward} {pose:?}"
+        );
+        assert!((left as f64 - cos * across).abs() < 1e-5, "{left} {pose:?}");
+        assert!((forward.hypot(left) - deviation).abs() < 1e-5);
+    };
+    let body = env.hexapod().body_state();
+    let [x, y, z] = body.position_m;
+    let [roll, pitch, yaw] = body.rpy_rad;
+    assert!(yaw.abs() > 0.01, "the seed turns the start pose: {yaw}");
+    check(
+        &step.obs,
+        [x, y, z, roll, pitch, yaw],
+        env.metrics()[metric("deviation")],
+    );
+    let start_left = step.obs[offset.start + 1];
+    for _ in 0..100 {
+        env.step(&[0.0; ACTION_DIM], step.buffers()).unwrap();
+        let pose = step.pose.map(f64::from);
+        check(&step.obs, pose, step.metrics[metric("deviation")]);
+    }
+    // The seed turned the robot left, towards the road: walking closed in on it.
+    assert!(yaw > 0.0);
+    let left = step.obs[offset.start + 1];
+    assert!(
+        0.0 < left && left < start_left - 0.03,
+        "{start_left} -> {left}"
+    );
+}

@@ -129,6 +129,9 @@ pub enum ActionMode {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ObservationConfig {
+    /// Append the nearest point of the route in the body's heading frame
+    /// (default `false`): where the road is, beside the heading error.
+    pub route_offset: bool,
     /// Append terrain heights ahead of the robot, sampled by ray casts (default `false`).
     pub height_scan: bool,
     /// Scan points along the body's heading, m ahead of the body centre.

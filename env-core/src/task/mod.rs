@@ -78,6 +78,7 @@ pub struct TaskTracker {
     top_height_m: Option<f64>,
     start_ground_m: f64,
     last_along_m: f64,
+    last_nearest_m: [f64; 2],
     last_heading_error: f64,
     last_ground_m: f64,
     yaw: f64,
@@ -95,6 +96,7 @@ impl TaskTracker {
             top_height_m,
             start_ground_m: 0.0,
             last_along_m: 0.0,
+            last_nearest_m: [0.0; 2],
             last_heading_error: 0.0,
             last_ground_m: 0.0,
             yaw: 0.0,
@@ -113,6 +115,7 @@ impl TaskTracker {
         self.start_ground_m = ground_m;
         self.last_ground_m = ground_m;
         self.last_along_m = position.along_m;
+        self.last_nearest_m = position.nearest_m;
         self.last_heading_error = self.heading_error(0);
         self.energy_j = 0.0;
         self.success = false;
@@ -122,6 +125,16 @@ impl TaskTracker {
     /// Target heading minus the current (unwrapped) heading, rad.
     pub fn heading_error(&self, phase: usize) -> f64 {
         self.config.phases[phase].heading_rad - self.yaw
+    }
+
+    /// The nearest route point of the last update, m ahead of and to the left
+    /// of `body` in its heading frame (yaw only: it stays level on a slope).
+    pub fn route_offset_m(&self, body: &BodyState) -> [f64; 2] {
+        let [x, y, _] = body.position_m;
+        let [nx, ny] = self.last_nearest_m;
+        let (dx, dy) = (nx - x, ny - y);
+        let (sin, cos) = body.rpy_rad[2].sin_cos();
+        [cos * dx + sin * dy, -sin * dx + cos * dy]
     }
 
     /// Accounts one step: writes the unweighted-times-weight reward terms into
@@ -158,6 +171,7 @@ impl TaskTracker {
             *term = value as f32;
         }
         self.last_along_m = position.along_m;
+        self.last_nearest_m = position.nearest_m;
         self.last_heading_error = heading_error;
         self.last_ground_m = step.ground_m;
         self.success |= self.is_achieved(&position, heading_error, step.ground_m);

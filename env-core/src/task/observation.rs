@@ -35,8 +35,9 @@ fn per_axis(prefix: &str) -> Vec<String> {
 }
 
 impl ObsLayout {
-    /// The layout with `scan_points` terrain heights at the end (0 for none).
-    pub fn new(scan_points: usize) -> Self {
+    /// The layout with, at the end, the route offset if `route_offset` and
+    /// `scan_points` terrain heights (0 for none).
+    pub fn new(route_offset: bool, scan_points: usize) -> Self {
         let mut groups: Vec<(&'static str, &'static str, Vec<String>)> = vec![
             (
                 "gait_phase",
@@ -66,6 +67,13 @@ impl ObsLayout {
                 ],
             ),
         ];
+        if route_offset {
+            groups.push((
+                "route_offset",
+                "m",
+                vec!["route_offset_forward".into(), "route_offset_left".into()],
+            ));
+        }
         if scan_points > 0 {
             let names = (0..scan_points)
                 .map(|i| format!("height_scan_{i}"))
@@ -118,14 +126,18 @@ mod tests {
 
     #[test]
     fn layout_is_contiguous_and_named() {
-        let layout = ObsLayout::new(12);
+        let layout = ObsLayout::new(true, 12);
         let mut next = 0;
         for group in layout.groups() {
             assert_eq!(group.range.start, next, "{}", group.name);
             next = group.range.end;
         }
         assert_eq!(next, layout.dim());
-        assert_eq!(layout.dim(), 2 + 3 + 3 + 3 + 1 + 18 + 18 + 18 + 6 + 2 + 12);
+        assert_eq!(
+            layout.dim(),
+            2 + 3 + 3 + 3 + 1 + 18 + 18 + 18 + 6 + 2 + 2 + 12
+        );
+        assert_eq!(layout.range("route_offset"), Some(74..76));
         assert_eq!(
             layout.names()[layout.range("joint_angles").unwrap().start],
             "joint_angle_leg1_alpha"
@@ -134,8 +146,11 @@ mod tests {
     }
 
     #[test]
-    fn scan_is_optional() {
-        assert_eq!(ObsLayout::new(0).range("height_scan"), None);
-        assert_eq!(ObsLayout::new(0).dim(), 74);
+    fn route_offset_and_scan_are_optional() {
+        let plain = ObsLayout::new(false, 0);
+        assert_eq!(plain.range("route_offset"), None);
+        assert_eq!(plain.range("height_scan"), None);
+        assert_eq!(plain.dim(), 74);
+        assert_eq!(ObsLayout::new(false, 12).range("height_scan"), Some(74..86));
     }
 }

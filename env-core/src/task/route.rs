@@ -13,6 +13,8 @@ pub struct RoutePosition {
     pub along_m: f64,
     /// Distance in m from the route.
     pub deviation_m: f64,
+    /// The nearest point of the route, world (x, y) in m.
+    pub nearest_m: [f64; 2],
 }
 
 impl Route {
@@ -31,6 +33,7 @@ impl Route {
         let mut best = RoutePosition {
             along_m: 0.0,
             deviation_m: (x - first[0]).hypot(y - first[1]),
+            nearest_m: first,
         };
         let mut start_m = 0.0;
         for pair in self.points.windows(2) {
@@ -46,6 +49,7 @@ impl Route {
                     best = RoutePosition {
                         along_m: start_m + s,
                         deviation_m: deviation,
+                        nearest_m: [px, py],
                     };
                 }
             }
@@ -65,6 +69,7 @@ mod tests {
         let p = route.locate(1.2, -0.05);
         assert!((p.along_m - 1.2).abs() < 1e-12);
         assert!((p.deviation_m - 0.05).abs() < 1e-12);
+        assert_eq!(p.nearest_m, [1.2, 0.0]);
     }
 
     #[test]

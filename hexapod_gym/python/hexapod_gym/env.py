@@ -122,7 +122,8 @@ its joint's limits linearly, -1 at the lower and 1 at the upper limit.
 
 ## Observation Space
 
-`Box(-inf, inf, (74,), float32)` (86 with the height scan), in groups whose
+`Box(-inf, inf, (74,), float32)` (76 with the route offset, 86 with the height
+scan, 88 with both), in groups whose
 names and slices are exported: `env.unwrapped.obs_names` (one name per entry)
 and `env.unwrapped.obs_slices` (`{group: slice}`).
 
@@ -138,6 +139,8 @@ and `env.unwrapped.obs_slices` (`{group: slice}`).
 | `previous_action` | 18 | - | the previous step's action, clipped to [-1, 1] |
 | `foot_contacts` | 6 | - | 1 where the foot's normal force exceeds 0.1 N, else 0 |
 | `command` | 2 | m/s, rad | gait phase's forward speed; target minus current heading |
+| `route_offset` | 2 | m | excluded by default (`route_offset=True`): the nearest point of |
+| | | | the route, m ahead of and to the left of the body centre (heading frame, yaw only) |
 | `height_scan` | 12 | m | excluded by default (`height_scan=True`): body centre height |
 | | | | minus the terrain's at `scan_forward_m` x `scan_lateral_m` points |
 
@@ -226,7 +229,8 @@ infinity". SB3's `check_env` does not warn.
 | 71 | `foot_contact_leg6` | foot_contacts | - |
 | 72 | `command_forward_speed` | command | m/s |
 | 73 | `command_heading_error` | command | rad |
-| 74.. | `height_scan_<k>` | height_scan | m (excluded by default) |
+| 74.. | `route_offset_forward`, `route_offset_left` | route_offset | m (excluded by default) |
+| 74.. | `height_scan_<k>` | height_scan | m (excluded by default; from 76 after the route offset) |
 
 ## Rewards
 
@@ -379,6 +383,9 @@ with a `TypeError` saying so; `Config` pickles as its full TOML text.
   height reward weight is set as `"task.reward.height"`.
   Reliability (same v0): `info["action_clipped"]`; unphysical finite states
   are physics faults; `EnvPanicError`; `physics_error_count` and `panic_count`.
+  Route offset (same v0): the optional observation group `route_offset`
+  (`route_offset=True`, off by default, so the default observation is unchanged):
+  the heading error alone leaves a policy blind to a sideways drift off the road.
 """
 
 from __future__ import annotations
