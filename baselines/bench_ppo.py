@@ -10,6 +10,12 @@ repeat so machine noise hits both alike; the figure is PPO's own ``time/fps``
 (env steps per wall second of ``learn``, updates included) over whole
 rollouts after one warm-up rollout, median over repeats.
 
+Where the time goes: a clock around the VecEnv's ``step_wait`` splits PPO's
+time per env step into the environment's part E and the rest L (inference,
+buffers, updates); ours / null = L / (L + E) when L is the same on both. The
+same VecEnv stepped alone (no PPO, the policy's initial action spread) shows
+whether PPO's loop makes the environment slower than it is by itself.
+
 Usage::
 
     python baselines/bench_ppo.py                       # straight, 3 repeats of 5 rollouts
@@ -27,7 +33,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import torch
-from stable_baselines3.common.vec_env import VecEnv, VecMonitor
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor
 
 from hexapod_gym.sb3 import HexapodVecEnv
 from train_ppo import Args, config_path, load_config, make_venv, new_model
@@ -77,14 +83,49 @@ class NullVecEnv(VecEnv):
         return [False] * self.num_envs
 
 
-def ppo_fps(venv: VecEnv, args: Args, rollouts: int) -> float:
-    """PPO's ``time/fps`` over `rollouts` rollouts (and their updates) after a warm-up one."""
-    model, _ = new_model(args, VecMonitor(venv))
+class StepClock(VecEnvWrapper):
+    """Sums the wall time of the wrapped VecEnv's ``step_wait``, where ours steps."""
+
+    def __init__(self, venv: VecEnv) -> None:
+        super().__init__(venv)
+        self.seconds = 0.0
+
+    def reset(self) -> Any:
+        return self.venv.reset()
+
+    def step_wait(self) -> Any:
+        start = time.perf_counter()
+        result = self.venv.step_wait()
+        self.seconds += time.perf_counter() - start
+        return result
+
+
+def ppo_timing(venv: VecEnv, args: Args, rollouts: int) -> tuple[float, float]:
+    """PPO's fps over `rollouts` rollouts (updates included) after a warm-up one,
+    and the environment's seconds per env step within them."""
+    clock = StepClock(venv)
+    model, _ = new_model(args, VecMonitor(clock))
     per_rollout = args.ppo.n_steps * args.num_envs
     model.learn(per_rollout)
+    clock.seconds = 0.0
     start = time.perf_counter()
     model.learn(rollouts * per_rollout, reset_num_timesteps=False)
-    return rollouts * per_rollout / (time.perf_counter() - start)
+    steps = rollouts * per_rollout
+    return steps / (time.perf_counter() - start), clock.seconds / steps
+
+
+def step_alone_s(venv: HexapodVecEnv, args: Args, steps: int) -> float:
+    """Seconds per env step of `venv` stepped by itself, with actions spread as the
+    policy's at the start (std exp(log_std_init), clipped to the action bounds)."""
+    rng = np.random.default_rng(0)
+    std = float(np.exp(args.ppo.log_std_init))
+    shape = (venv.num_envs, *venv.action_space.shape)
+    actions = [np.clip(rng.normal(0.0, std, shape), -1, 1).astype(np.float32) for _ in range(64)]
+    venv.reset()
+    start = time.perf_counter()
+    for k in range(steps // venv.num_envs):
+        venv.step(actions[k % len(actions)])
+    return (time.perf_counter() - start) / (steps // venv.num_envs * venv.num_envs)
 
 
 def main() -> None:
@@ -100,25 +141,38 @@ def main() -> None:
     ours = make_venv(args, args.num_envs, seed=0)
     null = NullVecEnv(ours, ours.max_episode_steps)
     fps: dict[str, list[float]] = {"HexapodVecEnv": [], "null VecEnv": []}
+    env_s: dict[str, list[float]] = {k: [] for k in fps}
+    alone_s: list[float] = []
+    per_repeat = cli.rollouts * args.ppo.n_steps * args.num_envs
     for _ in range(cli.repeats):
-        fps["null VecEnv"].append(ppo_fps(null, args, cli.rollouts))
-        fps["HexapodVecEnv"].append(ppo_fps(ours, args, cli.rollouts))
+        for name, venv in (("null VecEnv", null), ("HexapodVecEnv", ours)):
+            rate, seconds = ppo_timing(venv, args, cli.rollouts)
+            fps[name].append(rate)
+            env_s[name].append(seconds)
+        alone_s.append(step_alone_s(ours, args, per_repeat // 2))
         print({k: round(v[-1]) for k, v in fps.items()}, flush=True)
     median = {k: statistics.median(v) for k, v in fps.items()}
     ratio = median["HexapodVecEnv"] / median["null VecEnv"]
+    us = 1e6
     rows = [
         f"PPO on `{args.task}`: {args.num_envs} envs x {args.ppo.n_steps} steps, "
         f"{args.ppo.n_epochs} epochs, batch {args.ppo.batch_size}, net {list(args.ppo.net_arch)}, "
         f"torch threads {args.torch_threads}, rayon threads {args.num_threads}; "
         f"median of {cli.repeats} x {cli.rollouts} rollouts.",
         "",
-        "| VecEnv | PPO fps (median) | runs |",
-        "|---|---|---|",
+        "| VecEnv | PPO fps (median) | runs | us per env step | in step_wait (E) | rest (L) |",
+        "|---|---|---|---|---|---|",
         *(
-            f"| {k} | {median[k]:.0f} | {', '.join(f'{x:.0f}' for x in v)} |"
+            f"| {k} | {median[k]:.0f} | {', '.join(f'{x:.0f}' for x in v)} "
+            f"| {us / median[k]:.1f} | {us * statistics.median(env_s[k]):.1f} "
+            f"| {us / median[k] - us * statistics.median(env_s[k]):.1f} |"
             for k, v in fps.items()
         ),
-        f"| ratio ours / null | {ratio:.1%} | |",
+        f"| ratio ours / null | {ratio:.1%} | | | | |",
+        "",
+        f"The same HexapodVecEnv stepped alone (no PPO): "
+        f"{us * statistics.median(alone_s):.1f} us per env step "
+        f"(runs {', '.join(f'{us * x:.1f}' for x in alone_s)}).",
     ]
     table = "\n".join(rows)
     print(table)

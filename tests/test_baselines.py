@@ -100,3 +100,34 @@ def test_train_ppo_rejects_an_unknown_config_key(tmp_path):
     result = subprocess.run(command, capture_output=True, text=True)
     assert result.returncode != 0
     assert "unknown key 'num_env'" in result.stderr
+
+
+def test_bench_ppo_splits_ppo_time_into_environment_and_learner(tmp_path):
+    config = tmp_path / "tiny.toml"
+    config.write_text(
+        'task = "straight"\nnum_envs = 4\n[ppo]\nn_steps = 64\nbatch_size = 128\nn_epochs = 1\n'
+    )
+    table = tmp_path / "bench_ppo.md"
+    command = [
+        sys.executable,
+        str(BASELINES / "bench_ppo.py"),
+        "--config", str(config),
+        "--repeats", "1",
+        "--rollouts", "2",
+        "--markdown", str(table),
+    ]  # fmt: skip
+    subprocess.run(command, check=True, capture_output=True, timeout=240)
+    rows = {
+        cells[0]: cells[1:]
+        for line in table.read_text().splitlines()
+        if line.startswith("| ") and not line.startswith("| VecEnv")
+        for cells in [[c.strip() for c in line.strip("|").split("|")]]
+    }
+    ours, null = rows["HexapodVecEnv"], rows["null VecEnv"]
+    fps, us, env_us = (0, 2, 3)
+    assert float(ours[fps]) < float(null[fps])
+    # The null VecEnv's step is bookkeeping; ours steps rapier worlds, so E dominates.
+    assert float(null[env_us]) < 0.1 * float(ours[env_us])
+    assert 0 < float(ours[env_us]) < float(ours[us])
+    assert 0 < float(rows["ratio ours / null"][0].rstrip("%")) < 100
+    assert "stepped alone (no PPO)" in table.read_text()
