@@ -5,7 +5,8 @@ For one task, runs the paper's analytic gait (zero residual) and, with
 if given) for ``--episodes`` episodes on seeds ``--seed``, ``--seed + 1``, ...
 Writes ``runs/<name>/evaluate.md`` (mean and spread of return, distance or yaw
 reached, success rate, episodes ended early by a fall, body contact or walking
-off the far end of the stairs' top, energy per metre), ``evaluate.png`` (a bar
+off the far end of the stairs' top, falls (ended early without success),
+energy per metre), ``evaluate.png`` (a bar
 chart) and, with ``--video``, one MP4 per policy of its first episode.
 
 Usage::
@@ -50,6 +51,11 @@ class Episode:
     success: bool
     ended_early: bool  # terminated: a fall, body contact, or off the far end of the top
     energy_j: float
+
+    @property
+    def fell(self) -> bool:
+        """Ended early without reaching the goal: a fall or body contact on the way."""
+        return self.ended_early and not self.success
 
 
 def make_env(task: str, seed: int, render: bool, overrides: dict[str, Any]) -> HexapodVecEnv:
@@ -112,8 +118,9 @@ def evaluate(name: str, args: argparse.Namespace, out: Path) -> list[Episode]:
 
 def table(results: dict[str, list[Episode]]) -> str:
     rows = [
-        "| Policy | Return | Distance / m | Yaw / deg | Success | Ended early | Energy / (J/m) |",
-        "|---|---|---|---|---|---|---|",
+        "| Policy | Return | Distance / m | Yaw / deg | Success | Ended early | Falls "
+        "| Energy / (J/m) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for name, eps in results.items():
 
@@ -125,6 +132,7 @@ def table(results: dict[str, list[Episode]]) -> str:
             f"| {name} | {stat([e.ret for e in eps])} | {stat([e.distance_m for e in eps])} "
             f"| {stat([float(np.degrees(e.yaw_rad)) for e in eps])} "
             f"| {np.mean([e.success for e in eps]):.0%} | {sum(e.ended_early for e in eps)} "
+            f"| {sum(e.fell for e in eps)} "
             f"| {stat(per_metre)} |"
         )
     return "\n".join(rows)

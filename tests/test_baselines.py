@@ -38,6 +38,7 @@ def test_evaluate_compares_a_saved_policy_with_the_gait_and_writes_videos(tmp_pa
     out = tmp_path / "evaluate"
     report = (out / "evaluate.md").read_text()
     assert "| analytic gait |" in report and "| residual PPO |" in report
+    assert "| Ended early | Falls |" in report
     assert (out / "evaluate.png").stat().st_size > 1000
     for name in ("analytic_gait.mp4", "residual_PPO.mp4"):
         assert (out / name).stat().st_size > 1000, name
