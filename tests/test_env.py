@@ -21,13 +21,18 @@ from hexapod_gym import env as env_module
 ANSI = re.compile(r"\x1b\[[0-9;]*m")
 
 
-def test_gymnasium_check_env_passes_with_only_the_documented_warnings(task: str) -> None:
-    env = gym.make(ENV_IDS[task]).unwrapped
+def assert_only_documented_warnings(env: gym.Env) -> None:
+    """Gymnasium's check_env passes, warning at most what the env docs list."""
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         check_env(env)
     messages = {ANSI.sub("", str(w.message)).removeprefix("WARN: ") for w in caught}
     assert messages <= set(DOCUMENTED_CHECK_ENV_WARNINGS), messages
+
+
+def test_gymnasium_check_env_passes_with_only_the_documented_warnings(task: str) -> None:
+    env = gym.make(ENV_IDS[task]).unwrapped
+    assert_only_documented_warnings(env)
     env.close()
 
 
@@ -59,11 +64,7 @@ def test_the_optional_groups_pass_both_checkers_and_see_the_road() -> None:
     u = env.unwrapped
     assert env.observation_space.shape == (88,)
     assert list(u.obs_slices)[-2:] == ["route_offset", "height_scan"]
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        check_env(u)
-    messages = {ANSI.sub("", str(w.message)).removeprefix("WARN: ") for w in caught}
-    assert messages <= set(DOCUMENTED_CHECK_ENV_WARNINGS), messages
+    assert_only_documented_warnings(u)
     sb3_checker.check_env(HexapodEnv(task="stairs", route_offset=True))
     # The stairs' road runs along +x through y = 0: the offset is the body's -y.
     obs, info = env.reset(seed=4)
