@@ -8,6 +8,10 @@ VENV := .venv
 VPY := $(VENV)/bin/python
 # maturin finds the environment to install into through VIRTUAL_ENV.
 MATURIN := VIRTUAL_ENV=$(CURDIR)/$(VENV) $(VENV)/bin/maturin
+# pip keeps no second copy of the wheels it downloads: torch's CUDA wheels are gigabytes,
+# which a fresh machine never reuses (the venv alone is ~5.8 GB). pip reads any value
+# of this variable as "no cache", so it is set only when unset.
+export PIP_NO_CACHE_DIR ?= 1
 
 # Set-up stamps: the venv with the package's test extra (redone when pyproject.toml
 # changes), and the extension module built from the current Rust sources.
