@@ -12,7 +12,15 @@ import pytest
 
 import hexapod_gym
 from conftest import NOISY, random_actions
-from hexapod_gym import Config, HexapodEnv, HexapodError, HexapodVectorEnv, VecCore
+from hexapod_gym import (
+    ActionError,
+    Config,
+    ConfigError,
+    HexapodEnv,
+    HexapodError,
+    HexapodVectorEnv,
+    VecCore,
+)
 
 N = 2
 
@@ -60,16 +68,16 @@ def bad_actions(env: Any) -> list[tuple[Any, type[Exception], str]]:
     nan.flat[3] = np.nan
     inf.flat[5] = np.inf
     return [
-        (np.zeros(17, np.float32), ValueError, f"expected shape {expected}, got (17,)"),
-        (np.zeros((N + 1, 18), np.float32), ValueError, f"expected shape {expected}"),
+        (np.zeros(17, np.float32), ActionError, f"expected shape {expected}, got (17,)"),
+        (np.zeros((N + 1, 18), np.float32), ActionError, f"expected shape {expected}"),
         (good.astype(str), TypeError, "expected real numbers"),
         (good.astype(np.complex64), TypeError, "dtype complex64"),
         (good.astype(bool), TypeError, "dtype bool"),
         (np.array([{"a": 1}] * 18, dtype=object), TypeError, "dtype object"),
         (None, TypeError, "expected real numbers"),
-        ([[0.0] * 18, [0.0] * 5], ValueError, f"expected an array of shape {expected}"),
-        (nan, ValueError, "entry 3 is NaN (actions must be finite)"),
-        (inf, ValueError, "entry 5 is inf (actions must be finite)"),
+        ([[0.0] * 18, [0.0] * 5], ActionError, f"expected an array of shape {expected}"),
+        (nan, ActionError, "entry 3 is NaN (actions must be finite)"),
+        (inf, ActionError, "entry 5 is inf (actions must be finite)"),
     ]
 
 
@@ -151,9 +159,10 @@ def test_config_errors_from_every_face(face: str) -> None:
 
 
 def test_bad_counts_and_seeds() -> None:
-    with pytest.raises(ValueError, match=r"num_envs: must be >= 1 \(got 0\)"):
-        HexapodVectorEnv(num_envs=0)
-    with pytest.raises(ValueError, match=r"num_threads must be >= 0 \(got -1\)"):
+    for num_envs in (0, -1):
+        with pytest.raises(ConfigError, match=rf"num_envs: must be >= 1 \(got {num_envs}\)"):
+            HexapodVectorEnv(num_envs=num_envs)
+    with pytest.raises(ConfigError, match=r"num_threads: must be >= 0 \(got -1\)"):
         HexapodVectorEnv(num_envs=1, num_threads=-1)
     with pytest.raises(ValueError, match="seed must be in"):
         HexapodVectorEnv(num_envs=1, seed=-3)
@@ -172,9 +181,9 @@ def test_the_core_rejects_what_the_faces_would_have_converted() -> None:
         TypeError, match="expected a numpy float32 array of shape \\(2, 18\\), got list"
     ):
         core.step([[0.0] * 18] * 2)
-    with pytest.raises(ValueError, match="expected shape \\(2, 18\\), got \\(18, 2\\)"):
+    with pytest.raises(ActionError, match="expected shape \\(2, 18\\), got \\(18, 2\\)"):
         core.step(np.zeros((18, 2), np.float32))
-    with pytest.raises(ValueError, match="C-contiguous"):
+    with pytest.raises(ActionError, match="C-contiguous"):
         core.step(np.zeros((18, 2), np.float32).T)
     with pytest.raises(ValueError, match="reset mask: expected 2 entries, got 3"):
         core.reset_where([True, False, True])

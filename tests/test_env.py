@@ -16,7 +16,6 @@ from gymnasium.utils.env_checker import check_env
 import hexapod_gym
 from conftest import DOCUMENTED_CHECK_ENV_WARNINGS, NOISY, SHORT, SHORT_STEPS
 from hexapod_gym import ENV_IDS, INFO_KEYS, METRICS, REWARD_TERMS, Config, HexapodEnv
-from hexapod_gym import env as env_module
 
 ANSI = re.compile(r"\x1b\[[0-9;]*m")
 
@@ -151,9 +150,9 @@ def test_pickles_by_its_arguments_and_closes_twice() -> None:
         env.step(np.zeros(18, np.float32))
 
 
-# ---- the module docstring agrees with the exported layout, the configs and __init__ ----
+# ---- the env's docstring agrees with the exported layout, the configs and __init__ ----
 
-DOC = env_module.__doc__ or ""
+DOC = inspect.getdoc(HexapodEnv) or ""
 
 
 def doc_section(title: str) -> str:

@@ -260,10 +260,16 @@ def test_a_physics_fault_ends_that_episode_resets_it_and_is_counted() -> None:
 
     single = HexapodEnv()
     single.reset(seed=0)
+    *_, sound = single.step(np.zeros(18, np.float32))
     single._live_core()._corrupt_state(0)
     obs, reward, terminated, truncated, info = single.step(np.zeros(18, np.float32))
     assert terminated and not truncated and info["physics_error"] and reward == 0.0
     assert_finite(obs)
+    # The info of the faulted step keeps the last sound pose and forces: no jump to 0.
+    assert sound["z_position"] > 0.05
+    for key in ("x_position", "y_position", "z_position", "distance"):
+        assert info[key] == sound[key], key
+    np.testing.assert_array_equal(info["foot_forces"], sound["foot_forces"])
     assert single.physics_error_count == 1
     assert single.reset(seed=0)[0].shape == (74,)
 

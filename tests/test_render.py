@@ -7,6 +7,7 @@ import subprocess
 import sys
 import warnings
 from pathlib import Path
+from typing import Any
 
 import gymnasium as gym
 import imageio_ffmpeg
@@ -280,6 +281,26 @@ def test_bad_render_arguments_are_rejected() -> None:
         HexapodEnv(height=40.0)  # the image height, not the reward weight
     with pytest.raises(ValueError, match="width= and height="):
         HexapodEnv(render_mode="rgb_array", camera_config={"width_px": 10})
+
+
+@pytest.mark.parametrize("face", ["single", "vector", "sb3"])
+def test_bad_camera_settings_are_rejected_without_a_render_mode_too(face: str) -> None:
+    def make(**kwargs: Any) -> Any:
+        if face == "single":
+            return HexapodEnv(**kwargs)
+        return (HexapodVectorEnv if face == "vector" else HexapodVecEnv)(2, **kwargs)
+
+    with pytest.raises(UnknownKeyError, match='"zoom" is not a camera setting'):
+        make(camera_config={"zoom": 2.0})
+    with pytest.raises(ConfigError, match=r"camera\.distance_m: must be in \[0\.1, 50\]"):
+        make(camera_config={"distance_m": -5.0})
+    with pytest.raises(ConfigError, match=r"camera\.width_px: must be in \[1, 8192\] \(got 0\)"):
+        make(width=0)
+    with pytest.raises(ConfigError, match=r"camera\.height_px: must be in \[1, 8192\]"):
+        make(height=9000)
+    env = make(width=320, height=240, camera_config={"distance_m": 2.0})
+    assert env.render_mode is None
+    env.close()
 
 
 def test_bad_out_arrays_and_indices_are_rejected() -> None:

@@ -174,6 +174,10 @@ pub struct Env {
     previous_action: [f32; ACTION_DIM],
     last_obs: Vec<f32>,
     last_metrics: [f32; METRICS.len()],
+    /// The pose and foot forces of the last sound state: a faulted step reports
+    /// these, as it reports the last sound observation (the broken state has none).
+    last_pose: [f32; POSE_DIM],
+    last_foot_forces: [f32; NUM_LEGS],
     /// Test hook: the next step panics (see [`Env::panic_at_next_step_for_testing`]).
     panic_at_next_step: bool,
 }
@@ -207,6 +211,8 @@ impl Env {
             previous_action: [0.0; ACTION_DIM],
             last_obs: vec![0.0; layout.dim()],
             last_metrics: [0.0; METRICS.len()],
+            last_pose: [0.0; POSE_DIM],
+            last_foot_forces: [0.0; NUM_LEGS],
             panic_at_next_step: false,
             layout,
             config,
@@ -274,6 +280,15 @@ impl Env {
         self.tracker.start(&body, ground, &mut self.last_metrics);
         self.write_observation(&body, obs);
         self.last_obs.copy_from_slice(obs);
+        self.remember_pose_and_forces(&body);
+    }
+
+    /// Keeps the pose and foot forces of a sound state for [`Env::fault`].
+    fn remember_pose_and_forces(&mut self, body: &BodyState) {
+        write_pose(body, &mut self.last_pose);
+        let mut forces = [0.0; NUM_LEGS];
+        self.write_foot_forces(&mut forces);
+        self.last_foot_forces = forces;
     }
 
     /// Checks an action without stepping: 18 finite numbers.
@@ -333,8 +348,9 @@ impl Env {
             // Finite physics can still overflow f32 or a reward term: a fault too.
             return Ok(self.fault(out, action_clipped));
         }
-        write_pose(&body, out.pose);
-        self.write_foot_forces(out.foot_forces);
+        self.remember_pose_and_forces(&body);
+        out.pose.copy_from_slice(&self.last_pose);
+        out.foot_forces.copy_from_slice(&self.last_foot_forces);
         self.last_obs.copy_from_slice(out.obs);
         self.last_metrics.copy_from_slice(out.metrics);
         Ok(StepOutcome {
@@ -409,13 +425,14 @@ impl Env {
         (work_j, self.is_sound())
     }
 
-    /// A physics fault: the episode ends, buffers keep the last finite values.
+    /// A physics fault: the episode ends with reward 0 (every term 0); the
+    /// observation, metrics, pose and foot forces are those of the last sound state.
     fn fault(&mut self, out: StepBuffers, action_clipped: u32) -> StepOutcome {
         out.obs.copy_from_slice(&self.last_obs);
         out.terms.fill(0.0);
         out.metrics.copy_from_slice(&self.last_metrics);
-        out.pose.fill(0.0);
-        out.foot_forces.fill(0.0);
+        out.pose.copy_from_slice(&self.last_pose);
+        out.foot_forces.copy_from_slice(&self.last_foot_forces);
         StepOutcome {
             reward: 0.0,
             terminated: true,

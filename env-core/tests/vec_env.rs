@@ -1,6 +1,7 @@
 //! The vector env: determinism, thread independence, autoreset, faults, bad input.
 
-use env_core::env::{EnvConfig, ACTION_DIM, NUM_METRICS};
+use env_core::env::{EnvConfig, ACTION_DIM, NUM_METRICS, POSE_DIM};
+use env_core::robot::mount::NUM_LEGS;
 use env_core::task::{TaskConfig, TaskKind, METRICS};
 use env_core::vec_env::VecEnv;
 use env_core::CoreError;
@@ -156,12 +157,18 @@ fn a_physics_fault_ends_only_its_episode() {
         faulty.step(&actions(3, k)).unwrap();
         clean.step(&actions(3, k)).unwrap();
     }
+    let sound_pose = faulty.buffers().pose[POSE_DIM..2 * POSE_DIM].to_vec();
+    let sound_forces = faulty.buffers().foot_forces[NUM_LEGS..2 * NUM_LEGS].to_vec();
+    assert!(sound_pose[2] > 0.05, "a standing body: {sound_pose:?}");
     faulty.corrupt_state_for_testing(1);
     faulty.step(&actions(3, 5)).unwrap();
     clean.step(&actions(3, 5)).unwrap();
     let (f, c) = (faulty.buffers(), clean.buffers());
     assert_eq!(f.physics_error, [false, true, false]);
     assert_eq!(f.terminated, [false, true, false]);
+    // The faulted step reports the last sound pose and forces, not zeros.
+    assert_eq!(f.pose[POSE_DIM..2 * POSE_DIM], sound_pose[..]);
+    assert_eq!(f.foot_forces[NUM_LEGS..2 * NUM_LEGS], sound_forces[..]);
     let dim = faulty.obs_dim();
     for i in [0, 2] {
         assert_eq!(

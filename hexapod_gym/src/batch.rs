@@ -28,7 +28,8 @@ pub struct PyBatch {
     /// The task's duration ended the episode, bool [N].
     #[pyo3(get)]
     truncated: Py<PyArray1<bool>>,
-    /// The physics state became non-finite (implies terminated), bool [N].
+    /// A physics fault ended the episode (implies terminated), bool [N]: a
+    /// non-finite or unphysical state, or a non-finite observation or reward.
     #[pyo3(get)]
     physics_error: Py<PyArray1<bool>>,
     /// Entries of this step's action outside [-1, 1], clipped, uint32 [N].

@@ -99,6 +99,15 @@ pub fn error_types(py: Python<'_>) -> PyResult<&ErrorTypes> {
     })
 }
 
+/// An `ActionError` with `message` as it stands: for an action batch the binding
+/// rejects itself (shape, memory layout) before the core sees it.
+pub fn action_error(py: Python<'_>, message: String) -> PyErr {
+    match error_types(py) {
+        Ok(types) => PyErr::from_type(types.action.bind(py).clone(), message),
+        Err(e) => e,
+    }
+}
+
 /// The Python exception for a core error (see the module table).
 pub fn to_py_err(err: CoreError) -> PyErr {
     Python::attach(|py| {

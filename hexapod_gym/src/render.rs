@@ -54,6 +54,16 @@ impl PyRenderer {
         })
     }
 
+    /// Checks camera settings as `Renderer(core, camera)` would, without making
+    /// a renderer: an env made without a render mode still rejects bad ones.
+    ///
+    /// Raises: as the constructor.
+    #[staticmethod]
+    #[pyo3(signature = (camera = None))]
+    fn check_camera(camera: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+        camera_config(camera)?.validate("camera").map_err(to_py_err)
+    }
+
     /// Image width in pixels.
     #[getter]
     fn width(&self) -> usize {

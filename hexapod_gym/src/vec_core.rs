@@ -12,7 +12,7 @@
 
 use env_core::env::ACTION_DIM;
 use env_core::vec_env::VecEnv;
-use env_core::RobotConfig;
+use env_core::{CoreError, RobotConfig};
 use numpy::{PyArray2, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
@@ -20,7 +20,7 @@ use pyo3::types::PyAnyMethods;
 
 use crate::batch::{column, rows, PyBatch};
 use crate::config::PyConfig;
-use crate::error::to_py_err;
+use crate::error::{action_error, to_py_err};
 
 /// `num_envs` hexapods of one configuration, stepped in parallel.
 #[pyclass(module = "hexapod_gym._core", name = "VecCore")]
@@ -40,8 +40,9 @@ impl PyVecCore {
     /// threads (0: one per core); environment `i` is seeded with `seed + i`.
     ///
     /// Raises:
-    ///     ConfigError (ValueError): num_envs < 1, a negative count or seed, or a
+    ///     ConfigError (ValueError): num_envs < 1, num_threads < 0, or a
     ///         configuration the physics cannot build.
+    ///     ValueError: a seed outside [0, 2**64).
     #[new]
     #[pyo3(signature = (config, num_envs = 1, num_threads = 0, seed = 0))]
     fn new(
@@ -50,8 +51,8 @@ impl PyVecCore {
         num_threads: i64,
         seed: i128,
     ) -> PyResult<Self> {
-        let num_envs = non_negative("num_envs", num_envs)?;
-        let num_threads = non_negative("num_threads", num_threads)?;
+        let num_envs = count("num_envs", num_envs, 1)?;
+        let num_threads = count("num_threads", num_threads, 0)?;
         let seed = to_seed(seed)?;
         let env_config = config.get().inner.clone();
         let py = config.py();
@@ -123,9 +124,9 @@ impl PyVecCore {
     /// (num_envs, 18); values outside [-1, 1] are clipped by the core.
     ///
     /// Raises:
-    ///     ValueError: wrong shape, or not C-contiguous.
+    ///     ActionError (ValueError): wrong shape, not C-contiguous, or a non-finite
+    ///         entry (nothing is stepped).
     ///     TypeError: not a numpy array, or not float32.
-    ///     ActionError (ValueError): a non-finite entry (nothing is stepped).
     ///     EnvPanicError (RuntimeError): a Rust panic inside one environment, named by
     ///         its index; it was reset, the others took the step (read them with
     ///         `observations()`).
@@ -241,11 +242,14 @@ impl PyVecCore {
             ))
         })?;
         if untyped.shape() != expected {
-            return Err(PyValueError::new_err(format!(
-                "actions: expected shape {}, got {}",
-                shape_str(&expected),
-                shape_str(untyped.shape())
-            )));
+            return Err(action_error(
+                actions.py(),
+                format!(
+                    "actions: expected shape {}, got {}",
+                    shape_str(&expected),
+                    shape_str(untyped.shape())
+                ),
+            ));
         }
         let array = actions.cast::<PyArray2<f32>>().map_err(|_| {
             PyTypeError::new_err(format!(
@@ -253,19 +257,17 @@ impl PyVecCore {
                 untyped.dtype()
             ))
         })?;
+        const NOT_CONTIGUOUS: &str =
+            "actions: expected a C-contiguous array (use np.ascontiguousarray)";
         if !untyped.is_c_contiguous() {
-            return Err(PyValueError::new_err(
-                "actions: expected a C-contiguous array (use np.ascontiguousarray)",
-            ));
+            return Err(action_error(actions.py(), NOT_CONTIGUOUS.into()));
         }
         let readonly = array
             .try_readonly()
             .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
-        let slice = readonly.as_slice().map_err(|_| {
-            PyValueError::new_err(
-                "actions: expected a C-contiguous array (use np.ascontiguousarray)",
-            )
-        })?;
+        let slice = readonly
+            .as_slice()
+            .map_err(|_| action_error(actions.py(), NOT_CONTIGUOUS.into()))?;
         self.actions.copy_from_slice(slice);
         Ok(())
     }
@@ -294,9 +296,18 @@ impl PyVecCore {
     }
 }
 
-fn non_negative(name: &str, value: i64) -> PyResult<usize> {
+/// A count from Python: a `ConfigError` naming it when below `min`, worded as the
+/// core's own check (`num_envs: must be >= 1 (got 0)`).
+fn count(name: &str, value: i64, min: usize) -> PyResult<usize> {
     usize::try_from(value)
-        .map_err(|_| PyValueError::new_err(format!("{name} must be >= 0 (got {value})")))
+        .ok()
+        .filter(|&n| n >= min)
+        .ok_or_else(|| {
+            to_py_err(CoreError::config(
+                name,
+                format!("must be >= {min} (got {value})"),
+            ))
+        })
 }
 
 fn to_seed(value: i128) -> PyResult<u64> {

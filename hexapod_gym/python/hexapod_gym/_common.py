@@ -14,7 +14,15 @@ import numpy as np
 from gymnasium import spaces
 from numpy.typing import NDArray
 
-from hexapod_gym._core import ACTION_DIM, METRICS, REWARD_TERMS, Config, Renderer, VecCore
+from hexapod_gym._core import (
+    ACTION_DIM,
+    METRICS,
+    REWARD_TERMS,
+    ActionError,
+    Config,
+    Renderer,
+    VecCore,
+)
 
 #: Info keys of the body pose, in the order of ``Batch.pose`` (the core's yaw is
 #: replaced by the ``yaw`` metric: the same heading, unwrapped; see ``INFO_KEYS``).
@@ -150,7 +158,7 @@ def as_actions(actions: Any, shape: tuple[int, ...]) -> NDArray[np.float32]:
 
     Raises:
         TypeError: the values are not real numbers (bool, complex, str, object...).
-        ValueError: the shape is not ``shape``.
+        ActionError: the shape is not ``shape`` (a ValueError).
     """
     if (
         type(actions) is np.ndarray
@@ -162,14 +170,14 @@ def as_actions(actions: Any, shape: tuple[int, ...]) -> NDArray[np.float32]:
     try:
         array = np.asarray(actions)
     except (ValueError, TypeError) as e:
-        raise ValueError(f"actions: expected an array of shape {shape}; {e}") from e
+        raise ActionError(f"actions: expected an array of shape {shape}; {e}") from e
     if array.dtype.kind not in _REAL_KINDS:
         raise TypeError(
             f"actions: expected real numbers (float32, or another float or integer dtype), "
             f"got dtype {array.dtype}"
         )
     if array.shape != shape:
-        raise ValueError(f"actions: expected shape {shape}, got {array.shape}")
+        raise ActionError(f"actions: expected shape {shape}, got {array.shape}")
     with np.errstate(over="ignore"):
         return np.ascontiguousarray(array, dtype=np.float32)
 
@@ -274,6 +282,9 @@ def make_renderer(
 ) -> Renderer | None:
     """The renderer of ``render_mode`` (None when rendering is off).
 
+    The size and camera are checked either way: a bad value is an error when
+    the env is made, not later when someone turns rendering on.
+
     Raises:
         ValueError: an unsupported render mode, ``width_px``/``height_px`` given in
             ``camera_config``, or a camera value out of range (naming the field).
@@ -297,10 +308,11 @@ def make_renderer(
             raise ValueError(
                 f"camera_config: give the image size as width= and height=, not {key!r}"
             )
-    if render_mode is None:
-        return None
     camera["width_px"] = int(width)
     camera["height_px"] = int(height)
+    if render_mode is None:
+        Renderer.check_camera(camera)
+        return None
     return Renderer(core, camera)
 
 

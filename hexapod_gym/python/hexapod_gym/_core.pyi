@@ -131,7 +131,10 @@ class Batch:
         """The task's duration ended the episode [N]."""
     @property
     def physics_error(self) -> NDArray[np.bool_]:
-        """The physics state became non-finite (implies terminated) [N]."""
+        """A physics fault ended the episode (implies terminated) [N]: a non-finite or
+        unphysical state (e.g. the body faster than 100 m/s), or a non-finite
+        observation or reward. That step reports the last sound observation, pose
+        and foot forces, and reward 0."""
     @property
     def action_clipped(self) -> NDArray[np.uint32]:
         """Entries of this step's action outside [-1, 1], clipped [N]."""
@@ -187,9 +190,9 @@ class VecCore:
         """One batch step with C-contiguous float32 ``actions`` of shape (num_envs, 18).
 
         Raises:
-            ValueError: wrong shape, or not C-contiguous.
+            ActionError: wrong shape, not C-contiguous, or a non-finite entry (a
+                ValueError; nothing is stepped).
             TypeError: not a numpy array, or not float32.
-            ActionError: a non-finite entry (a ValueError; nothing is stepped).
             EnvPanicError: a Rust panic inside one environment (a RuntimeError), named
                 by its index; it was reset, the others took the step.
         """
@@ -229,6 +232,9 @@ class Renderer:
     """
 
     def __new__(cls, core: VecCore, camera: dict[str, Any] | None = None) -> Renderer: ...
+    @staticmethod
+    def check_camera(camera: dict[str, Any] | None = None) -> None:
+        """Checks ``camera`` as the constructor would, without making a renderer."""
     @property
     def width(self) -> int:
         """Image width in pixels."""

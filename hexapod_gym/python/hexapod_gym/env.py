@@ -1,391 +1,7 @@
-r"""The hexapod of Liu et al. (2020) as a Gymnasium environment: ``HexapodEnv``.
+"""The single-environment face, :class:`HexapodEnv`.
 
-## Description
-
-A small six-legged robot, the bionic hexapod of Liu et al. (2020),
-[*Motion Simulation of Bionic Hexapod Robot Based on ADAMS/MATLAB
-Co-simulation*](https://doi.org/10.1088/1742-6596/1601/6/062032) (J. Phys.:
-Conf. Ser. 1601 062032), simulated in Rust with rapier3d. Each leg has three
-revolute joints (alpha at the root, beta at the hip, gamma at the knee) driven
-by position servos. The paper's analytic tripod gait (compound cycloid, eq.
-5-7; half-wave-sine turning, eq. 8) runs underneath: in the default action
-mode the policy's action is a **residual** on the gait's joint targets, so a
-zero action *is* the paper's gait and every learned policy is measured
-against it.
-
-Legs are numbered 1-6 clockwise seen from above, starting right-front:
-1 RF, 2 RM, 3 RR, 4 LR, 5 LM, 6 LF; tripods {1, 3, 5} and {2, 4, 6}. World
-frame: z up, x along the straight road, y to the left; body frame: x forward.
-
-There are four tasks, the phases of the paper's walking plan (Table 2):
-
-| Task | Id | Terrain | Goal | Duration |
-|---|---|---|---|---|
-| `straight` | `hexapod_gym/Straight-v0` | flat | walk 1200 mm along +x | 24 s |
-| `turn` | `hexapod_gym/Turn-v0` | flat | turn 90 deg left in place | 12 s |
-| `stairs` | `hexapod_gym/Stairs-v0` | 8 steps of 20 mm | climb 1600 mm of stepped ground | 44 s |
-| `course` | `hexapod_gym/Course-v0` | the paper's course | all three phases in order | 80 s |
-
-This class is the Rust vector core (:class:`hexapod_gym._core.VecCore`) with
-one environment: :class:`hexapod_gym.HexapodVectorEnv` and
-:class:`hexapod_gym.sb3.HexapodVecEnv` run the same code for N environments.
-
-## Action Space
-
-`Box(-1, 1, (18,), float32)`: three joints per leg, legs 1-6, entry
-`3 * (leg - 1) + joint`. Values outside [-1, 1] are clipped, however far out,
-and counted: `info["action_clipped"]` is the number of clipped entries of that
-step's action (0 to 18). A non-finite value (NaN, inf, or a float64 beyond
-float32's range, which becomes inf) raises `ActionError` (a `ValueError`)
-naming the entry, and nothing moves. Arrays of another real dtype, lists and
-non-contiguous arrays are converted once to float32 (an extra copy: pass
-float32 to avoid it). The mode is the config key `task.action.mode`.
-
-### `joint_residual` (default)
-
-Joint target = the gait's target + `residual_scale_rad` (default 0.3 rad)
-x action, clamped to the joint limits.
-
-| Num | Leg | Joint | Min | Max | Unit |
-|---|---|---|---|---|---|
-| 0 | 1 RF | alpha | -1 | 1 | rad x residual_scale_rad |
-| 1 | 1 RF | beta | -1 | 1 | rad x residual_scale_rad |
-| 2 | 1 RF | gamma | -1 | 1 | rad x residual_scale_rad |
-| 3 | 2 RM | alpha | -1 | 1 | rad x residual_scale_rad |
-| 4 | 2 RM | beta | -1 | 1 | rad x residual_scale_rad |
-| 5 | 2 RM | gamma | -1 | 1 | rad x residual_scale_rad |
-| 6 | 3 RR | alpha | -1 | 1 | rad x residual_scale_rad |
-| 7 | 3 RR | beta | -1 | 1 | rad x residual_scale_rad |
-| 8 | 3 RR | gamma | -1 | 1 | rad x residual_scale_rad |
-| 9 | 4 LR | alpha | -1 | 1 | rad x residual_scale_rad |
-| 10 | 4 LR | beta | -1 | 1 | rad x residual_scale_rad |
-| 11 | 4 LR | gamma | -1 | 1 | rad x residual_scale_rad |
-| 12 | 5 LM | alpha | -1 | 1 | rad x residual_scale_rad |
-| 13 | 5 LM | beta | -1 | 1 | rad x residual_scale_rad |
-| 14 | 5 LM | gamma | -1 | 1 | rad x residual_scale_rad |
-| 15 | 6 LF | alpha | -1 | 1 | rad x residual_scale_rad |
-| 16 | 6 LF | beta | -1 | 1 | rad x residual_scale_rad |
-| 17 | 6 LF | gamma | -1 | 1 | rad x residual_scale_rad |
-
-### `foot_residual`
-
-Foot target = the gait's foot position in the leg frame (x outward from the
-body's side, y along the walking direction, z up) + `foot_residual_scale_m`
-(default 0.03 m) x action, through the inverse kinematics (eq. 4).
-
-| Num | Leg | Joint | Min | Max | Unit |
-|---|---|---|---|---|---|
-| 0 | 1 RF | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
-| 1 | 1 RF | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
-| 2 | 1 RF | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
-| 3 | 2 RM | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
-| 4 | 2 RM | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
-| 5 | 2 RM | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
-| 6 | 3 RR | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
-| 7 | 3 RR | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
-| 8 | 3 RR | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
-| 9 | 4 LR | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
-| 10 | 4 LR | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
-| 11 | 4 LR | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
-| 12 | 5 LM | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
-| 13 | 5 LM | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
-| 14 | 5 LM | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
-| 15 | 6 LF | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
-| 16 | 6 LF | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
-| 17 | 6 LF | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
-
-### `joint_absolute`
-
-No gait (the ablation that shows what the gait is worth): each action spans
-its joint's limits linearly, -1 at the lower and 1 at the upper limit.
-
-| Num | Leg | Joint | Min | Max | Unit |
-|---|---|---|---|---|---|
-| 0 | 1 RF | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
-| 1 | 1 RF | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
-| 2 | 1 RF | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
-| 3 | 2 RM | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
-| 4 | 2 RM | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
-| 5 | 2 RM | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
-| 6 | 3 RR | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
-| 7 | 3 RR | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
-| 8 | 3 RR | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
-| 9 | 4 LR | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
-| 10 | 4 LR | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
-| 11 | 4 LR | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
-| 12 | 5 LM | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
-| 13 | 5 LM | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
-| 14 | 5 LM | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
-| 15 | 6 LF | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
-| 16 | 6 LF | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
-| 17 | 6 LF | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
-
-## Observation Space
-
-`Box(-inf, inf, (74,), float32)` (76 with the route offset, 86 with the height
-scan, 88 with both), in groups whose
-names and slices are exported: `env.unwrapped.obs_names` (one name per entry)
-and `env.unwrapped.obs_slices` (`{group: slice}`).
-
-| Group | Entries | Unit | Description |
-|---|---|---|---|
-| `gait_phase` | 2 | - | sin and cos of the gait cycle's phase |
-| `projected_gravity` | 3 | - | unit gravity vector in the body frame |
-| `linear_velocity` | 3 | m/s | body linear velocity, body frame |
-| `angular_velocity` | 3 | rad/s | body angular velocity, body frame |
-| `height` | 1 | m | body centre above the terrain under it |
-| `joint_angles` | 18 | rad | joint angles, leg frame (the paper's alpha, beta, gamma) |
-| `joint_velocities` | 18 | rad/s | joint angular velocities |
-| `previous_action` | 18 | - | the previous step's action, clipped to [-1, 1] |
-| `foot_contacts` | 6 | - | 1 where the foot's normal force exceeds 0.1 N, else 0 |
-| `command` | 2 | m/s, rad | gait phase's forward speed; target minus current heading |
-| `route_offset` | 2 | m | excluded by default (`route_offset=True`): the nearest point of |
-| | | | the route, m ahead of and to the left of the body centre (heading frame, yaw only) |
-| `height_scan` | 12 | m | excluded by default (`height_scan=True`): body centre height |
-| | | | minus the terrain's at `scan_forward_m` x `scan_lateral_m` points |
-
-Noise (Gaussian, std; all 0 by default): `joint_angle_noise_rad`,
-`joint_velocity_noise_rad_s`, `angular_velocity_noise_rad_s`, `gravity_noise`.
-
-The Box is unbounded because velocities, angles and heights have no physical
-bounds to state (as in Gymnasium's MuJoCo environments), so
-`gymnasium.utils.env_checker.check_env` warns twice, intentionally: "A Box
-observation space minimum value is -infinity" and "... maximum value is
-infinity". SB3's `check_env` does not warn.
-
-| Num | Name | Group | Unit |
-|---|---|---|---|
-| 0 | `gait_phase_sin` | gait_phase | - |
-| 1 | `gait_phase_cos` | gait_phase | - |
-| 2 | `projected_gravity_x` | projected_gravity | - |
-| 3 | `projected_gravity_y` | projected_gravity | - |
-| 4 | `projected_gravity_z` | projected_gravity | - |
-| 5 | `linear_velocity_x` | linear_velocity | m/s |
-| 6 | `linear_velocity_y` | linear_velocity | m/s |
-| 7 | `linear_velocity_z` | linear_velocity | m/s |
-| 8 | `angular_velocity_x` | angular_velocity | rad/s |
-| 9 | `angular_velocity_y` | angular_velocity | rad/s |
-| 10 | `angular_velocity_z` | angular_velocity | rad/s |
-| 11 | `height` | height | m |
-| 12 | `joint_angle_leg1_alpha` | joint_angles | rad |
-| 13 | `joint_angle_leg1_beta` | joint_angles | rad |
-| 14 | `joint_angle_leg1_gamma` | joint_angles | rad |
-| 15 | `joint_angle_leg2_alpha` | joint_angles | rad |
-| 16 | `joint_angle_leg2_beta` | joint_angles | rad |
-| 17 | `joint_angle_leg2_gamma` | joint_angles | rad |
-| 18 | `joint_angle_leg3_alpha` | joint_angles | rad |
-| 19 | `joint_angle_leg3_beta` | joint_angles | rad |
-| 20 | `joint_angle_leg3_gamma` | joint_angles | rad |
-| 21 | `joint_angle_leg4_alpha` | joint_angles | rad |
-| 22 | `joint_angle_leg4_beta` | joint_angles | rad |
-| 23 | `joint_angle_leg4_gamma` | joint_angles | rad |
-| 24 | `joint_angle_leg5_alpha` | joint_angles | rad |
-| 25 | `joint_angle_leg5_beta` | joint_angles | rad |
-| 26 | `joint_angle_leg5_gamma` | joint_angles | rad |
-| 27 | `joint_angle_leg6_alpha` | joint_angles | rad |
-| 28 | `joint_angle_leg6_beta` | joint_angles | rad |
-| 29 | `joint_angle_leg6_gamma` | joint_angles | rad |
-| 30 | `joint_velocity_leg1_alpha` | joint_velocities | rad/s |
-| 31 | `joint_velocity_leg1_beta` | joint_velocities | rad/s |
-| 32 | `joint_velocity_leg1_gamma` | joint_velocities | rad/s |
-| 33 | `joint_velocity_leg2_alpha` | joint_velocities | rad/s |
-| 34 | `joint_velocity_leg2_beta` | joint_velocities | rad/s |
-| 35 | `joint_velocity_leg2_gamma` | joint_velocities | rad/s |
-| 36 | `joint_velocity_leg3_alpha` | joint_velocities | rad/s |
-| 37 | `joint_velocity_leg3_beta` | joint_velocities | rad/s |
-| 38 | `joint_velocity_leg3_gamma` | joint_velocities | rad/s |
-| 39 | `joint_velocity_leg4_alpha` | joint_velocities | rad/s |
-| 40 | `joint_velocity_leg4_beta` | joint_velocities | rad/s |
-| 41 | `joint_velocity_leg4_gamma` | joint_velocities | rad/s |
-| 42 | `joint_velocity_leg5_alpha` | joint_velocities | rad/s |
-| 43 | `joint_velocity_leg5_beta` | joint_velocities | rad/s |
-| 44 | `joint_velocity_leg5_gamma` | joint_velocities | rad/s |
-| 45 | `joint_velocity_leg6_alpha` | joint_velocities | rad/s |
-| 46 | `joint_velocity_leg6_beta` | joint_velocities | rad/s |
-| 47 | `joint_velocity_leg6_gamma` | joint_velocities | rad/s |
-| 48 | `previous_action_leg1_alpha` | previous_action | - |
-| 49 | `previous_action_leg1_beta` | previous_action | - |
-| 50 | `previous_action_leg1_gamma` | previous_action | - |
-| 51 | `previous_action_leg2_alpha` | previous_action | - |
-| 52 | `previous_action_leg2_beta` | previous_action | - |
-| 53 | `previous_action_leg2_gamma` | previous_action | - |
-| 54 | `previous_action_leg3_alpha` | previous_action | - |
-| 55 | `previous_action_leg3_beta` | previous_action | - |
-| 56 | `previous_action_leg3_gamma` | previous_action | - |
-| 57 | `previous_action_leg4_alpha` | previous_action | - |
-| 58 | `previous_action_leg4_beta` | previous_action | - |
-| 59 | `previous_action_leg4_gamma` | previous_action | - |
-| 60 | `previous_action_leg5_alpha` | previous_action | - |
-| 61 | `previous_action_leg5_beta` | previous_action | - |
-| 62 | `previous_action_leg5_gamma` | previous_action | - |
-| 63 | `previous_action_leg6_alpha` | previous_action | - |
-| 64 | `previous_action_leg6_beta` | previous_action | - |
-| 65 | `previous_action_leg6_gamma` | previous_action | - |
-| 66 | `foot_contact_leg1` | foot_contacts | - |
-| 67 | `foot_contact_leg2` | foot_contacts | - |
-| 68 | `foot_contact_leg3` | foot_contacts | - |
-| 69 | `foot_contact_leg4` | foot_contacts | - |
-| 70 | `foot_contact_leg5` | foot_contacts | - |
-| 71 | `foot_contact_leg6` | foot_contacts | - |
-| 72 | `command_forward_speed` | command | m/s |
-| 73 | `command_heading_error` | command | rad |
-| 74.. | `route_offset_forward`, `route_offset_left` | route_offset | m (excluded by default) |
-| 74.. | `height_scan_<k>` | height_scan | m (excluded by default; from 76 after the route offset) |
-
-## Rewards
-
-The reward of a step is the sum of nine weighted terms; each is reported as
-`info["reward_<term>"]` (already weighted, with its sign). The weight w of term
-`<term>` is the config key `task.reward.<term>`, also accepted as the keyword
-`<term>` (`HexapodEnv(task="stairs", energy=0.01)`; `height` is the image
-height, so its weight is `**{"task.reward.height": 40.0}`). dt is the control period
-(0.04 s), a the action, a' the previous action; defaults per task:
-
-| Term | Formula per step | straight | turn | stairs | course |
-|---|---|---|---|---|---|
-| `progress` | w x (metres gained along the route) | 10 | 0 | 10 | 10 |
-| `lateral` | -w x (distance from the route, m) x dt | 1 | 5 | 1 | 1 |
-| `heading` | w x (heading error removed, rad) | 1 | 5 | 1 | 5 |
-| `height` | w x (terrain height gained under the body, m) | 0 | 0 | 20 | 20 |
-| `attitude` | -w x (roll^2 + pitch^2) x dt | 1 | 1 | 1 | 1 |
-| `energy` | -w x (servo work sum abs(torque x speed) dt, J) | 0.005 | 0.005 | 0.005 | 0.005 |
-| `action` | -w x mean(a^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 |
-| `action_rate` | -w x mean((a - a')^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 |
-| `alive` | w x dt | 0 | 0 | 0 | 0 |
-
-`info` also carries the body pose, `x_position`, `y_position`, `z_position`
-(m, world frame), `roll`, `pitch` and `yaw` (rad; yaw is the heading,
-unwrapped, so a full turn reads 2 pi), the task metrics `distance` (m along the
-route), `deviation` (m from it), `height_gained` (m), `energy` (J this
-episode), `phase` (index of the walking-plan phase) and `success` (1.0 once
-the task's success condition has held, else 0.0), `physics_error` (bool),
-`action_clipped` (int: entries of the action outside [-1, 1], clipped) and
-`foot_forces` (float32 array of 6: each foot's normal force in N, legs 1-6).
-A reset's `info` has the pose and the metrics.
-
-## Starting State
-
-The robot stands at the world origin facing +x on its terrain, in the gait's
-initial pose, at rest. `reset.joint_noise_rad` adds uniform noise to every
-starting joint angle and `reset.yaw_noise_rad` to the heading; the
-`randomization.*_scale` ranges draw friction, body-mass and servo-strength
-scales per episode. All are off by default, so every episode starts the same
-unless the config says otherwise; `reset(seed=...)` seeds the environment's
-random numbers (in Rust) for reproducible noise.
-
-## Episode End
-
-### Termination
-
-The episode terminates when the robot falls: the body centre is less than
-`termination.min_height_m` (0.04 m) above the terrain, or the body tilts more
-than `termination.max_tilt_rad` (0.8 rad) from upright, or (with
-`termination.body_contact`, default true) the body touches the terrain.
-
-A physics fault also terminates it, with `info["physics_error"]` true: a
-non-finite state, or a finite one no motion of this robot reaches (body faster
-than 100 m/s, turning faster than 1000 rad/s, a joint faster than 1000 rad/s,
-or 10 km from the origin: a solver blow-up), or a step whose observation or
-reward is not finite. That step returns the last sound observation, reward 0,
-and the next reset rebuilds the world from its template; `physics_error_count`
-counts the faults. Configurations known to blow up are rejected when the env
-is made instead (links under 1 g or thinner than 1 mm, a body under 10 g,
-a `dt_s` out of its range; docs/RELIABILITY.md lists what was tried). A Rust panic
-inside the simulation raises `EnvPanicError` (a `RuntimeError`) naming the
-environment; the environment has already been reset, so `reset()` and carry
-on (`panic_count` counts them).
-
-### Truncation
-
-After `duration_s` of simulated time: 24, 12, 44 and 80 s (600, 300, 1100 and
-2000 steps of 0.04 s). The registered ids set `max_episode_steps` to the same
-number; when you shorten or lengthen `duration_s` through `gymnasium.make`,
-pass `max_episode_steps` too (the shorter of the two ends the episode).
-
-## Arguments
-
-```python
-import gymnasium as gym
-import hexapod_gym  # registers the ids
-
-env = gym.make("hexapod_gym/Stairs-v0", step_rise_m=0.03, duration_s=10.0, max_episode_steps=250)
-env = hexapod_gym.HexapodEnv(task="straight", **{"task.action.mode": "foot_residual"})
-```
-
-| Parameter | Type | Default | Description |
-|---|---|---|---|
-| `task` | str | `"straight"` | `straight`, `turn`, `stairs` or `course` |
-| `render_mode` | str or None | `None` | `"rgb_array"`: `render()` returns the current frame |
-| `width` | int | `640` | image width in pixels, in [1, 8192] |
-| `height` | int | `480` | image height in pixels, in [1, 8192] |
-| `camera_config` | dict or None | `None` | camera settings (keys below); None: the defaults |
-| `**overrides` | bool, int, float, str, list | - | any config key, see below |
-
-An override's key is a full dotted path (`"task.terrain.step_rise_m"`,
-`"robot.servo.stiffness_nm_per_rad"`) or a field name that occurs once
-(`step_rise_m`, `duration_s`, `residual_scale_rad`); `Config(task).override_keys()`
-lists them all, with units in their names (`configs/robot.toml` and
-`configs/tasks/*.toml` document each). An unknown key raises `TypeError` listing
-the valid keys; a wrong type or a value out of range raises `ValueError` naming
-the field.
-
-### Rendering
-
-With `render_mode="rgb_array"`, `render()` returns the current state as a
-fresh uint8 array `[height, width, 3]`, drawn in Rust by a small z-buffered
-software rasteriser: no GPU, display or OpenGL, about 7 ms at 640 x 480 on
-one core. It shows the terrain (0.1 m checker, the steps), the body, the 18
-links (tripod {1, 3, 5} blue, {2, 4, 6} teal), the feet and the robot's
-shadow, from a camera that follows the body centre (which lands on the
-image's centre) along a direction fixed in the world, so turns are seen as
-turns. `metadata["render_fps"]` is `1 / dt` rounded to an integer (25 at the
-default 0.04 s), the rate of one frame per step; `RecordVideo` uses it.
-Rendering off costs nothing: no renderer exists and `step` never draws.
-After the step that ends an episode the core has already started the next
-one, so `render()` then shows the new episode's first state.
-
-There is no `"human"` mode: a window needs a display, which the CPU-only,
-headless machines this is made for do not have (`gymnasium.make(...,
-render_mode="human")` would wrap the `rgb_array` frames in Gymnasium's
-`HumanRendering`, which needs pygame and a display).
-
-`camera_config` keys (any missing one keeps its default); an unknown key
-raises `TypeError` naming it, a value out of range `ValueError` naming it:
-
-- `distance_m`: from the camera to the body centre, m, in [0.1, 50] (default 1.0);
-- `azimuth_rad`: heading of the view, counter-clockwise from world +x, finite
-  (default 0.785: from behind and to the right of the start);
-- `elevation_rad`: how far the view looks down, in [-1.5, 1.5] (default 0.524);
-- `vertical_fov_rad`: vertical field of view, in [0.1, 3.0] (default 0.785).
-
-```python
-env = gym.make("hexapod_gym/Course-v0", render_mode="rgb_array", width=320, height=240,
-               camera_config={"distance_m": 1.5, "azimuth_rad": 1.57})
-env = gym.wrappers.RecordVideo(env, "videos")  # needs the video extra (moviepy)
-```
-
-### Copies and pickling
-
-`pickle`, `copy.copy` and `copy.deepcopy` rebuild the environment from its
-constructor arguments (Gymnasium's `EzPickle`, as the MuJoCo environments do):
-the copy is a new environment at its first state, not a snapshot of the
-current episode; reset both with the same seed to make them walk alike. The
-Rust objects underneath (`VecCore`, `Renderer`) refuse to be pickled or copied
-with a `TypeError` saying so; `Config` pickles as its full TOML text.
-
-## Version History
-
-* v0: initial version: four tasks of Table 2, three action modes, named
-  observation layout and reward terms, Rust vector core.
-  Rendering (same v0): `render_mode="rgb_array"` with `width`, `height` and
-  `camera_config` (Gymnasium MuJoCo's argument names); `render_fps` is
-  `round(1 / dt)`, an int. The keyword `height` is now the image height: the
-  height reward weight is set as `"task.reward.height"`.
-  Reliability (same v0): `info["action_clipped"]`; unphysical finite states
-  are physics faults; `EnvPanicError`; `physics_error_count` and `panic_count`.
-  Route offset (same v0): the optional observation group `route_offset`
-  (`route_offset=True`, off by default, so the default observation is unchanged):
-  the heading error alone leaves a policy blind to a sideways drift off the road.
+The class docstring is the environment's reference, as in Gymnasium's own envs:
+spaces, rewards, episode end, arguments, version history (``help(HexapodEnv)``).
 """
 
 from __future__ import annotations
@@ -421,7 +37,402 @@ __all__ = ["HexapodEnv"]
 
 
 class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
-    """One hexapod doing one task of the paper's walking plan (see the module docs).
+    r"""The hexapod of Liu et al. (2020) doing one task of the paper's walking plan.
+
+    ## Description
+
+    A small six-legged robot, the bionic hexapod of Liu et al. (2020),
+    [*Motion Simulation of Bionic Hexapod Robot Based on ADAMS/MATLAB
+    Co-simulation*](https://doi.org/10.1088/1742-6596/1601/6/062032) (J. Phys.:
+    Conf. Ser. 1601 062032), simulated in Rust with rapier3d. Each leg has three
+    revolute joints (alpha at the root, beta at the hip, gamma at the knee) driven
+    by position servos. The paper's analytic tripod gait (compound cycloid, eq.
+    5-7; half-wave-sine turning, eq. 8) runs underneath: in the default action
+    mode the policy's action is a **residual** on the gait's joint targets, so a
+    zero action *is* the paper's gait and every learned policy is measured
+    against it.
+
+    Legs are numbered 1-6 clockwise seen from above, starting right-front:
+    1 RF, 2 RM, 3 RR, 4 LR, 5 LM, 6 LF; tripods {1, 3, 5} and {2, 4, 6}. World
+    frame: z up, x along the straight road, y to the left; body frame: x forward.
+
+    There are four tasks, the phases of the paper's walking plan (Table 2):
+
+    | Task | Id | Terrain | Goal | Duration |
+    |---|---|---|---|---|
+    | `straight` | `hexapod_gym/Straight-v0` | flat | walk 1200 mm along +x | 24 s |
+    | `turn` | `hexapod_gym/Turn-v0` | flat | turn 90 deg left in place | 12 s |
+    | `stairs` | `hexapod_gym/Stairs-v0` | 8 steps of 20 mm | climb 1600 mm of steps | 44 s |
+    | `course` | `hexapod_gym/Course-v0` | the paper's course | all three phases in order | 80 s |
+
+    This class is the Rust vector core (:class:`hexapod_gym._core.VecCore`) with
+    one environment: :class:`hexapod_gym.HexapodVectorEnv` and
+    :class:`hexapod_gym.sb3.HexapodVecEnv` run the same code for N environments.
+
+    ## Action Space
+
+    `Box(-1, 1, (18,), float32)`: three joints per leg, legs 1-6, entry
+    `3 * (leg - 1) + joint`. Values outside [-1, 1] are clipped, however far out,
+    and counted: `info["action_clipped"]` is the number of clipped entries of that
+    step's action (0 to 18). A non-finite value (NaN, inf, or a float64 beyond
+    float32's range, which becomes inf) raises `ActionError` (a `ValueError`)
+    naming the entry, and nothing moves; so does a wrong shape, naming the shape
+    expected. Arrays of another real dtype, lists and
+    non-contiguous arrays are converted once to float32 (an extra copy: pass
+    float32 to avoid it). The mode is the config key `task.action.mode`.
+
+    ### `joint_residual` (default)
+
+    Joint target = the gait's target + `residual_scale_rad` (default 0.3 rad)
+    x action, clamped to the joint limits.
+
+    | Num | Leg | Joint | Min | Max | Unit |
+    |---|---|---|---|---|---|
+    | 0 | 1 RF | alpha | -1 | 1 | rad x residual_scale_rad |
+    | 1 | 1 RF | beta | -1 | 1 | rad x residual_scale_rad |
+    | 2 | 1 RF | gamma | -1 | 1 | rad x residual_scale_rad |
+    | 3 | 2 RM | alpha | -1 | 1 | rad x residual_scale_rad |
+    | 4 | 2 RM | beta | -1 | 1 | rad x residual_scale_rad |
+    | 5 | 2 RM | gamma | -1 | 1 | rad x residual_scale_rad |
+    | 6 | 3 RR | alpha | -1 | 1 | rad x residual_scale_rad |
+    | 7 | 3 RR | beta | -1 | 1 | rad x residual_scale_rad |
+    | 8 | 3 RR | gamma | -1 | 1 | rad x residual_scale_rad |
+    | 9 | 4 LR | alpha | -1 | 1 | rad x residual_scale_rad |
+    | 10 | 4 LR | beta | -1 | 1 | rad x residual_scale_rad |
+    | 11 | 4 LR | gamma | -1 | 1 | rad x residual_scale_rad |
+    | 12 | 5 LM | alpha | -1 | 1 | rad x residual_scale_rad |
+    | 13 | 5 LM | beta | -1 | 1 | rad x residual_scale_rad |
+    | 14 | 5 LM | gamma | -1 | 1 | rad x residual_scale_rad |
+    | 15 | 6 LF | alpha | -1 | 1 | rad x residual_scale_rad |
+    | 16 | 6 LF | beta | -1 | 1 | rad x residual_scale_rad |
+    | 17 | 6 LF | gamma | -1 | 1 | rad x residual_scale_rad |
+
+    ### `foot_residual`
+
+    Foot target = the gait's foot position in the leg frame (x outward from the
+    body's side, y along the walking direction, z up) + `foot_residual_scale_m`
+    (default 0.03 m) x action, through the inverse kinematics (eq. 4).
+
+    | Num | Leg | Joint | Min | Max | Unit |
+    |---|---|---|---|---|---|
+    | 0 | 1 RF | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
+    | 1 | 1 RF | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
+    | 2 | 1 RF | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
+    | 3 | 2 RM | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
+    | 4 | 2 RM | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
+    | 5 | 2 RM | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
+    | 6 | 3 RR | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
+    | 7 | 3 RR | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
+    | 8 | 3 RR | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
+    | 9 | 4 LR | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
+    | 10 | 4 LR | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
+    | 11 | 4 LR | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
+    | 12 | 5 LM | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
+    | 13 | 5 LM | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
+    | 14 | 5 LM | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
+    | 15 | 6 LF | foot x (outward) | -1 | 1 | m x foot_residual_scale_m |
+    | 16 | 6 LF | foot y (forward) | -1 | 1 | m x foot_residual_scale_m |
+    | 17 | 6 LF | foot z (up) | -1 | 1 | m x foot_residual_scale_m |
+
+    ### `joint_absolute`
+
+    No gait (the ablation that shows what the gait is worth): each action spans
+    its joint's limits linearly, -1 at the lower and 1 at the upper limit.
+
+    | Num | Leg | Joint | Min | Max | Unit |
+    |---|---|---|---|---|---|
+    | 0 | 1 RF | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
+    | 1 | 1 RF | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
+    | 2 | 1 RF | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
+    | 3 | 2 RM | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
+    | 4 | 2 RM | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
+    | 5 | 2 RM | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
+    | 6 | 3 RR | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
+    | 7 | 3 RR | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
+    | 8 | 3 RR | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
+    | 9 | 4 LR | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
+    | 10 | 4 LR | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
+    | 11 | 4 LR | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
+    | 12 | 5 LM | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
+    | 13 | 5 LM | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
+    | 14 | 5 LM | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
+    | 15 | 6 LF | alpha | -1 = -1.3090 | 1 = 1.3090 | rad |
+    | 16 | 6 LF | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
+    | 17 | 6 LF | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
+
+    ## Observation Space
+
+    `Box(-inf, inf, (74,), float32)` (76 with the route offset, 86 with the height
+    scan, 88 with both), in groups whose
+    names and slices are exported: `env.unwrapped.obs_names` (one name per entry)
+    and `env.unwrapped.obs_slices` (`{group: slice}`).
+
+    | Group | Entries | Unit | Description |
+    |---|---|---|---|
+    | `gait_phase` | 2 | - | sin and cos of the gait cycle's phase |
+    | `projected_gravity` | 3 | - | unit gravity vector in the body frame |
+    | `linear_velocity` | 3 | m/s | body linear velocity, body frame |
+    | `angular_velocity` | 3 | rad/s | body angular velocity, body frame |
+    | `height` | 1 | m | body centre above the terrain under it |
+    | `joint_angles` | 18 | rad | joint angles, leg frame (the paper's alpha, beta, gamma) |
+    | `joint_velocities` | 18 | rad/s | joint angular velocities |
+    | `previous_action` | 18 | - | the previous step's action, clipped to [-1, 1] |
+    | `foot_contacts` | 6 | - | 1 where the foot's normal force exceeds 0.1 N, else 0 |
+    | `command` | 2 | m/s, rad | gait phase's forward speed; target minus current heading |
+    | `route_offset` | 2 | m | excluded by default (`route_offset=True`): the nearest point of |
+    | | | | the route, m ahead of and to the left of the body centre (heading frame, yaw only) |
+    | `height_scan` | 12 | m | excluded by default (`height_scan=True`): body centre height |
+    | | | | minus the terrain's at `scan_forward_m` x `scan_lateral_m` points |
+
+    Noise (Gaussian, std; all 0 by default): `joint_angle_noise_rad`,
+    `joint_velocity_noise_rad_s`, `angular_velocity_noise_rad_s`, `gravity_noise`.
+
+    The Box is unbounded because velocities, angles and heights have no physical
+    bounds to state (as in Gymnasium's MuJoCo environments), so
+    `gymnasium.utils.env_checker.check_env` warns twice, intentionally: "A Box
+    observation space minimum value is -infinity" and "... maximum value is
+    infinity". SB3's `check_env` does not warn.
+
+    | Num | Name | Group | Unit |
+    |---|---|---|---|
+    | 0 | `gait_phase_sin` | gait_phase | - |
+    | 1 | `gait_phase_cos` | gait_phase | - |
+    | 2 | `projected_gravity_x` | projected_gravity | - |
+    | 3 | `projected_gravity_y` | projected_gravity | - |
+    | 4 | `projected_gravity_z` | projected_gravity | - |
+    | 5 | `linear_velocity_x` | linear_velocity | m/s |
+    | 6 | `linear_velocity_y` | linear_velocity | m/s |
+    | 7 | `linear_velocity_z` | linear_velocity | m/s |
+    | 8 | `angular_velocity_x` | angular_velocity | rad/s |
+    | 9 | `angular_velocity_y` | angular_velocity | rad/s |
+    | 10 | `angular_velocity_z` | angular_velocity | rad/s |
+    | 11 | `height` | height | m |
+    | 12 | `joint_angle_leg1_alpha` | joint_angles | rad |
+    | 13 | `joint_angle_leg1_beta` | joint_angles | rad |
+    | 14 | `joint_angle_leg1_gamma` | joint_angles | rad |
+    | 15 | `joint_angle_leg2_alpha` | joint_angles | rad |
+    | 16 | `joint_angle_leg2_beta` | joint_angles | rad |
+    | 17 | `joint_angle_leg2_gamma` | joint_angles | rad |
+    | 18 | `joint_angle_leg3_alpha` | joint_angles | rad |
+    | 19 | `joint_angle_leg3_beta` | joint_angles | rad |
+    | 20 | `joint_angle_leg3_gamma` | joint_angles | rad |
+    | 21 | `joint_angle_leg4_alpha` | joint_angles | rad |
+    | 22 | `joint_angle_leg4_beta` | joint_angles | rad |
+    | 23 | `joint_angle_leg4_gamma` | joint_angles | rad |
+    | 24 | `joint_angle_leg5_alpha` | joint_angles | rad |
+    | 25 | `joint_angle_leg5_beta` | joint_angles | rad |
+    | 26 | `joint_angle_leg5_gamma` | joint_angles | rad |
+    | 27 | `joint_angle_leg6_alpha` | joint_angles | rad |
+    | 28 | `joint_angle_leg6_beta` | joint_angles | rad |
+    | 29 | `joint_angle_leg6_gamma` | joint_angles | rad |
+    | 30 | `joint_velocity_leg1_alpha` | joint_velocities | rad/s |
+    | 31 | `joint_velocity_leg1_beta` | joint_velocities | rad/s |
+    | 32 | `joint_velocity_leg1_gamma` | joint_velocities | rad/s |
+    | 33 | `joint_velocity_leg2_alpha` | joint_velocities | rad/s |
+    | 34 | `joint_velocity_leg2_beta` | joint_velocities | rad/s |
+    | 35 | `joint_velocity_leg2_gamma` | joint_velocities | rad/s |
+    | 36 | `joint_velocity_leg3_alpha` | joint_velocities | rad/s |
+    | 37 | `joint_velocity_leg3_beta` | joint_velocities | rad/s |
+    | 38 | `joint_velocity_leg3_gamma` | joint_velocities | rad/s |
+    | 39 | `joint_velocity_leg4_alpha` | joint_velocities | rad/s |
+    | 40 | `joint_velocity_leg4_beta` | joint_velocities | rad/s |
+    | 41 | `joint_velocity_leg4_gamma` | joint_velocities | rad/s |
+    | 42 | `joint_velocity_leg5_alpha` | joint_velocities | rad/s |
+    | 43 | `joint_velocity_leg5_beta` | joint_velocities | rad/s |
+    | 44 | `joint_velocity_leg5_gamma` | joint_velocities | rad/s |
+    | 45 | `joint_velocity_leg6_alpha` | joint_velocities | rad/s |
+    | 46 | `joint_velocity_leg6_beta` | joint_velocities | rad/s |
+    | 47 | `joint_velocity_leg6_gamma` | joint_velocities | rad/s |
+    | 48 | `previous_action_leg1_alpha` | previous_action | - |
+    | 49 | `previous_action_leg1_beta` | previous_action | - |
+    | 50 | `previous_action_leg1_gamma` | previous_action | - |
+    | 51 | `previous_action_leg2_alpha` | previous_action | - |
+    | 52 | `previous_action_leg2_beta` | previous_action | - |
+    | 53 | `previous_action_leg2_gamma` | previous_action | - |
+    | 54 | `previous_action_leg3_alpha` | previous_action | - |
+    | 55 | `previous_action_leg3_beta` | previous_action | - |
+    | 56 | `previous_action_leg3_gamma` | previous_action | - |
+    | 57 | `previous_action_leg4_alpha` | previous_action | - |
+    | 58 | `previous_action_leg4_beta` | previous_action | - |
+    | 59 | `previous_action_leg4_gamma` | previous_action | - |
+    | 60 | `previous_action_leg5_alpha` | previous_action | - |
+    | 61 | `previous_action_leg5_beta` | previous_action | - |
+    | 62 | `previous_action_leg5_gamma` | previous_action | - |
+    | 63 | `previous_action_leg6_alpha` | previous_action | - |
+    | 64 | `previous_action_leg6_beta` | previous_action | - |
+    | 65 | `previous_action_leg6_gamma` | previous_action | - |
+    | 66 | `foot_contact_leg1` | foot_contacts | - |
+    | 67 | `foot_contact_leg2` | foot_contacts | - |
+    | 68 | `foot_contact_leg3` | foot_contacts | - |
+    | 69 | `foot_contact_leg4` | foot_contacts | - |
+    | 70 | `foot_contact_leg5` | foot_contacts | - |
+    | 71 | `foot_contact_leg6` | foot_contacts | - |
+    | 72 | `command_forward_speed` | command | m/s |
+    | 73 | `command_heading_error` | command | rad |
+    | 74.. | `route_offset_forward`, `route_offset_left` | route_offset | m (excluded by default) |
+    | 74.. | `height_scan_<k>` | height_scan | m (excluded by default; 76.. after route_offset) |
+
+    ## Rewards
+
+    The reward of a step is the sum of nine weighted terms; each is reported as
+    `info["reward_<term>"]` (already weighted, with its sign). The weight w of term
+    `<term>` is the config key `task.reward.<term>`, also accepted as the keyword
+    `<term>` (`HexapodEnv(task="stairs", energy=0.01)`; `height` is the image
+    height, so its weight is `**{"task.reward.height": 40.0}`). dt is the control period
+    (0.04 s), a the action, a' the previous action; defaults per task:
+
+    | Term | Formula per step | straight | turn | stairs | course |
+    |---|---|---|---|---|---|
+    | `progress` | w x (metres gained along the route) | 10 | 0 | 10 | 10 |
+    | `lateral` | -w x (distance from the route, m) x dt | 1 | 5 | 1 | 1 |
+    | `heading` | w x (heading error removed, rad) | 1 | 5 | 1 | 5 |
+    | `height` | w x (terrain height gained under the body, m) | 0 | 0 | 20 | 20 |
+    | `attitude` | -w x (roll^2 + pitch^2) x dt | 1 | 1 | 1 | 1 |
+    | `energy` | -w x (servo work sum abs(torque x speed) dt, J) | 0.005 | 0.005 | 0.005 | 0.005 |
+    | `action` | -w x mean(a^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 |
+    | `action_rate` | -w x mean((a - a')^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 |
+    | `alive` | w x dt | 0 | 0 | 0 | 0 |
+
+    `info` also carries the body pose, `x_position`, `y_position`, `z_position`
+    (m, world frame), `roll`, `pitch` and `yaw` (rad; yaw is the heading,
+    unwrapped, so a full turn reads 2 pi), the task metrics `distance` (m along the
+    route), `deviation` (m from it), `height_gained` (m), `energy` (J this
+    episode), `phase` (index of the walking-plan phase) and `success` (1.0 once
+    the task's success condition has held, else 0.0), `physics_error` (bool),
+    `action_clipped` (int: entries of the action outside [-1, 1], clipped) and
+    `foot_forces` (float32 array of 6: each foot's normal force in N, legs 1-6).
+    A reset's `info` has the pose and the metrics.
+
+    ## Starting State
+
+    The robot stands at the world origin facing +x on its terrain, in the gait's
+    initial pose, at rest. `reset.joint_noise_rad` adds uniform noise to every
+    starting joint angle and `reset.yaw_noise_rad` to the heading; the
+    `randomization.*_scale` ranges draw friction, body-mass and servo-strength
+    scales per episode. All are off by default, so every episode starts the same
+    unless the config says otherwise; `reset(seed=...)` seeds the environment's
+    random numbers (in Rust) for reproducible noise.
+
+    ## Episode End
+
+    ### Termination
+
+    The episode terminates when the robot falls: the body centre is less than
+    `termination.min_height_m` (0.04 m) above the terrain, or the body tilts more
+    than `termination.max_tilt_rad` (0.8 rad) from upright, or (with
+    `termination.body_contact`, default true) the body touches the terrain.
+
+    A physics fault also terminates it, with `info["physics_error"]` true: a
+    non-finite state, or a finite one no motion of this robot reaches (body faster
+    than 100 m/s, turning faster than 1000 rad/s, a joint faster than 1000 rad/s,
+    or 10 km from the origin: a solver blow-up), or a step whose observation or
+    reward is not finite. That step returns the last sound observation, reward 0
+    (every `reward_<term>` 0) and, in `info`, the last sound pose, foot forces and
+    metrics; the next reset rebuilds the world from its template.
+    `physics_error_count` counts the faults. Configurations known to blow up are
+    rejected when the env is made instead (links under 1 g or thinner than 1 mm, a
+    body under 10 g, a `dt_s` out of its range; docs/RELIABILITY.md lists what was
+    tried). A Rust panic inside the simulation raises `EnvPanicError` (a
+    `RuntimeError`) naming the environment; the environment has already been
+    reset, so `reset()` and carry on (`panic_count` counts them).
+
+    ### Truncation
+
+    After `duration_s` of simulated time: 24, 12, 44 and 80 s (600, 300, 1100 and
+    2000 steps of 0.04 s). The registered ids set `max_episode_steps` to the same
+    number; when you shorten or lengthen `duration_s` through `gymnasium.make`,
+    pass `max_episode_steps` too (the shorter of the two ends the episode).
+
+    ## Arguments
+
+    ```python
+    import gymnasium as gym
+    import hexapod_gym  # registers the ids
+
+    env = gym.make(
+        "hexapod_gym/Stairs-v0", step_rise_m=0.03, duration_s=10.0, max_episode_steps=250
+    )
+    env = hexapod_gym.HexapodEnv(task="straight", **{"task.action.mode": "foot_residual"})
+    ```
+
+    | Parameter | Type | Default | Description |
+    |---|---|---|---|
+    | `task` | str | `"straight"` | `straight`, `turn`, `stairs` or `course` |
+    | `render_mode` | str or None | `None` | `"rgb_array"`: `render()` returns the current frame |
+    | `width` | int | `640` | image width in pixels, in [1, 8192] |
+    | `height` | int | `480` | image height in pixels, in [1, 8192] |
+    | `camera_config` | dict or None | `None` | camera settings (keys below); None: the defaults |
+    | `**overrides` | bool, int, float, str, list | - | any config key, see below |
+
+    An override's key is a full dotted path (`"task.terrain.step_rise_m"`,
+    `"robot.servo.stiffness_nm_per_rad"`) or a field name that occurs once
+    (`step_rise_m`, `duration_s`, `residual_scale_rad`); `Config(task).override_keys()`
+    lists them all, with units in their names (`configs/robot.toml` and
+    `configs/tasks/*.toml` document each). An unknown key raises `TypeError` listing
+    the valid keys; a wrong type or a value out of range raises `ValueError` naming
+    the field.
+
+    ### Rendering
+
+    With `render_mode="rgb_array"`, `render()` returns the current state as a
+    fresh uint8 array `[height, width, 3]`, drawn in Rust by a small z-buffered
+    software rasteriser: no GPU, display or OpenGL, about 7 ms at 640 x 480 on
+    one core. It shows the terrain (0.1 m checker, the steps), the body, the 18
+    links (tripod {1, 3, 5} blue, {2, 4, 6} teal), the feet and the robot's
+    shadow, from a camera that follows the body centre (which lands on the
+    image's centre) along a direction fixed in the world, so turns are seen as
+    turns. `metadata["render_fps"]` is `1 / dt` rounded to an integer (25 at the
+    default 0.04 s), the rate of one frame per step; `RecordVideo` uses it.
+    Rendering off costs nothing: no renderer exists and `step` never draws.
+    After the step that ends an episode the core has already started the next
+    one, so `render()` then shows the new episode's first state.
+
+    There is no `"human"` mode: a window needs a display, which the CPU-only,
+    headless machines this is made for do not have (`gymnasium.make(...,
+    render_mode="human")` would wrap the `rgb_array` frames in Gymnasium's
+    `HumanRendering`, which needs pygame and a display).
+
+    `camera_config` keys (any missing one keeps its default); an unknown key
+    raises `TypeError` naming it, a value out of range `ValueError` naming it:
+
+    - `distance_m`: from the camera to the body centre, m, in [0.1, 50] (default 1.0);
+    - `azimuth_rad`: heading of the view, counter-clockwise from world +x, finite
+      (default 0.785: from behind and to the right of the start);
+    - `elevation_rad`: how far the view looks down, in [-1.5, 1.5] (default 0.524);
+    - `vertical_fov_rad`: vertical field of view, in [0.1, 3.0] (default 0.785).
+
+    ```python
+    env = gym.make("hexapod_gym/Course-v0", render_mode="rgb_array", width=320, height=240,
+                   camera_config={"distance_m": 1.5, "azimuth_rad": 1.57})
+    env = gym.wrappers.RecordVideo(env, "videos")  # needs the video extra (moviepy)
+    ```
+
+    ### Copies and pickling
+
+    `pickle`, `copy.copy` and `copy.deepcopy` rebuild the environment from its
+    constructor arguments (Gymnasium's `EzPickle`, as the MuJoCo environments do):
+    the copy is a new environment at its first state, not a snapshot of the
+    current episode; reset both with the same seed to make them walk alike. The
+    Rust objects underneath (`VecCore`, `Renderer`) refuse to be pickled or copied
+    with a `TypeError` saying so; `Config` pickles as its full TOML text.
+
+    ## Version History
+
+    * v0: initial version: four tasks of Table 2, three action modes, named
+      observation layout and reward terms, Rust vector core.
+      Rendering (same v0): `render_mode="rgb_array"` with `width`, `height` and
+      `camera_config` (Gymnasium MuJoCo's argument names); `render_fps` is
+      `round(1 / dt)`, an int. The keyword `height` is now the image height: the
+      height reward weight is set as `"task.reward.height"`.
+      Reliability (same v0): `info["action_clipped"]`; unphysical finite states
+      are physics faults; `EnvPanicError`; `physics_error_count` and `panic_count`.
+      Route offset (same v0): the optional observation group `route_offset`
+      (`route_offset=True`, off by default, so the default observation is unchanged):
+      the heading error alone leaves a policy blind to a sideways drift off the road.
+      Errors (same v0): a wrong action shape raises `ActionError` too (still a
+      `ValueError`); `width`, `height` and `camera_config` are checked without a
+      render mode as well; a faulted step's `info` keeps the last sound pose and foot
+      forces instead of zeros.
 
     Args:
         task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``.
@@ -429,7 +440,7 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
         width: image width in pixels (``render_mode="rgb_array"``).
         height: image height in pixels (the height reward weight is ``task.reward.height``).
         camera_config: camera settings: ``distance_m``, ``azimuth_rad``, ``elevation_rad``,
-            ``vertical_fov_rad`` (see the module docs' Rendering section).
+            ``vertical_fov_rad`` (see Rendering above).
         **overrides: config values by key (full dotted path or unique field name).
 
     Raises:
@@ -510,7 +521,7 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
         """Advances one control step (``dt`` s) with ``action`` (18 numbers in [-1, 1]).
 
         Raises:
-            ValueError: wrong shape, or a non-finite entry (``ActionError``; the env is
+            ActionError: wrong shape, or a non-finite entry (a ValueError; the env is
                 unchanged).
             TypeError: values that are not real numbers.
             EnvPanicError: a Rust panic inside the simulation (a RuntimeError); the

@@ -179,7 +179,7 @@ class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
         """Checks and stores ``actions`` ``[N, 18]`` for :meth:`step_wait`.
 
         Raises:
-            ValueError: wrong shape.
+            ActionError: wrong shape (a ValueError).
             TypeError: values that are not real numbers.
         """
         self._actions = as_actions(actions, self._action_shape)
@@ -188,7 +188,7 @@ class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
         """Steps every environment; see the module docs for the done conventions.
 
         Raises:
-            ValueError: a non-finite action (``ActionError``; nothing moves).
+            ActionError: a non-finite action (a ValueError; nothing moves).
             EnvPanicError: a Rust panic inside one environment, named by its index (a
                 RuntimeError); it was reset, the others took the step.
         """

@@ -206,7 +206,7 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
         """Steps every environment with ``actions`` ``[N, 18]``; see the module docs on autoreset.
 
         Raises:
-            ValueError: wrong shape, or a non-finite entry (``ActionError``; nothing moves).
+            ActionError: wrong shape, or a non-finite entry (a ValueError; nothing moves).
             TypeError: values that are not real numbers.
             EnvPanicError: a Rust panic inside one environment, named by its index (a
                 RuntimeError); it was reset, the others took the step.
