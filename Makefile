@@ -23,7 +23,7 @@ RUST_SOURCES := $(shell find env-core/src hexapod_gym/src configs -type f 2>/dev
 
 all: format lint test
 
-# The main job, about 15 minutes on 2 cores: residual PPO on `straight`
+# The main job, about 12 minutes on 2 cores from a fresh clone: residual PPO on `straight`
 # (configs/train/straight.toml), its best evaluated policy against the paper's analytic
 # gait on 20 held-out seeds (runs/train/evaluate.md), then the gait on the paper's
 # whole walking plan, Table 2 and Figures 5, 7-10 redrawn (runs/eval_gait/report.md).

@@ -21,7 +21,8 @@ Usage::
     python baselines/eval_gait.py --name mine --seed 3
     python baselines/eval_gait.py --video          # runs/eval_gait/course.mp4 too
 
-The paper's frame calls the road's direction "Y"; ours is x (DESIGN.md).
+The paper's frame calls the road's direction "Y"; ours is x (z up, y to the
+left: the world frame of HexapodEnv's docs).
 """
 
 from __future__ import annotations

@@ -113,7 +113,7 @@ pub struct ActionConfig {
     pub foot_residual_scale_m: f64,
 }
 
-/// The three action modes of DESIGN.md.
+/// The three action modes (the Action Space section of `HexapodEnv`'s docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ActionMode {

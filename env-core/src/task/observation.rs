@@ -15,7 +15,7 @@ pub struct ObsGroup {
     pub unit: &'static str,
 }
 
-/// The observation layout of DESIGN.md, in order.
+/// The observation layout, in order (the Observation Space table of `HexapodEnv`'s docs).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct ObsLayout {
     groups: Vec<ObsGroup>,
