@@ -36,7 +36,7 @@ import torch
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor
 
 from hexapod_gym.sb3 import HexapodVecEnv
-from train_ppo import Args, config_path, load_config, make_venv, new_model
+from train_ppo import Args, make_venv, new_model, task_defaults
 
 
 class NullVecEnv(VecEnv):
@@ -131,12 +131,14 @@ def step_alone_s(venv: HexapodVecEnv, args: Args, steps: int) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--task", default="straight")
-    parser.add_argument("--config", type=Path, default=None, help="default configs/train/<task>")
+    parser.add_argument(
+        "--config", type=Path, default=None, help="default configs/train/<task>.toml, if any"
+    )
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--rollouts", type=int, default=5, help="timed rollouts per measurement")
     parser.add_argument("--markdown", type=Path, default=None, help="also write the table here")
     cli = parser.parse_args()
-    args = Args(**load_config(config_path(cli.task, cli.config)))
+    args, _ = task_defaults(cli.task, cli.config)
     torch.set_num_threads(args.torch_threads)
     ours = make_venv(args, args.num_envs, seed=0)
     null = NullVecEnv(ours, ours.max_episode_steps)

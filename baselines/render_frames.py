@@ -3,7 +3,8 @@
 For each task, runs the analytic gait (zero residual) through
 :class:`hexapod_gym.HexapodEnv` with ``render_mode="rgb_array"`` and writes
 ``docs/frames/<task>.png``: two 640 x 480 frames side by side, the start pose
-(left) and the frame at ``--walk-s`` seconds into the episode, per task (right).
+(left) and a frame mid-walk (right), at the time ``WALK_S`` gives for the task
+(12 s on the road, 6 s into the turn, 30 s and 60 s on the stairs).
 
 Usage::
 

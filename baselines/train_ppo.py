@@ -2,8 +2,9 @@
 
 The policy adds a residual to the paper's analytic gait (the task's action
 mode); a zero action walks the gait. Options come from
-``configs/train/<task>.toml`` (``--config`` picks another file), and any
-option given on the command line wins over the file. A run writes, under
+``configs/train/<task>.toml`` (``--config`` picks another file; a task
+without one, such as ``turn``, trains with this script's built-in defaults),
+and any option given on the command line wins over the file. A run writes, under
 ``runs/<name>/``:
 
 - ``model.zip`` and ``vecnormalize.pkl``: the final policy and its observation
@@ -137,20 +138,36 @@ def load_config(path: Path) -> dict[str, Any]:
     return data
 
 
+def task_defaults(task: str, config: Path | None) -> tuple[Args, Path | None]:
+    """The options of ``config``, else of configs/train/<task>.toml, else Args' own.
+
+    Only some tasks have a file (straight, stairs_hard); the others train with
+    this script's built-in defaults, which a note on stderr says.
+    """
+    path = config_path(task, config)
+    if path.exists():
+        return Args(**load_config(path)), path
+    if config is not None:
+        raise SystemExit(f"--config {path}: no such file")
+    print(
+        f"note: no {path}: {task!r} uses train_ppo.py's built-in defaults (see --help) "
+        "and the task's own episodes",
+        file=sys.stderr,
+    )
+    return Args(task=task), None
+
+
 def parse_args(argv: list[str]) -> Args:
     """Args from the config file (chosen by --task / --config), then the command line."""
     peek = argparse.ArgumentParser(add_help=False)
     peek.add_argument("--task", default=Args.task)
     peek.add_argument("--config", type=Path, default=None)
     known, _ = peek.parse_known_args(argv)
-    path = config_path(known.task, known.config)
-    defaults = Args(**load_config(path)) if path.exists() else Args(task=known.task)
-    if known.config is not None and not path.exists():
-        raise SystemExit(f"--config {path}: no such file")
+    defaults, path = task_defaults(known.task, known.config)
     args = tyro.cli(Args, default=defaults, args=argv)
-    args.config = path if path.exists() else None
+    args.config = path
     if args.name is None:
-        args.name = path.stem
+        args.name = config_path(known.task, known.config).stem
     return args
 
 

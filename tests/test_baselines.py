@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
@@ -101,6 +102,24 @@ def test_train_ppo_rejects_an_unknown_config_key(tmp_path):
     result = subprocess.run(command, capture_output=True, text=True)
     assert result.returncode != 0
     assert "unknown key 'num_env'" in result.stderr
+
+
+def test_a_task_without_a_train_config_trains_on_the_built_in_defaults_and_says_so(
+    capsys, monkeypatch
+):
+    monkeypatch.syspath_prepend(str(BASELINES))
+    import train_ppo
+
+    turn = train_ppo.parse_args(["--task", "turn"])
+    assert (turn.task, turn.config, turn.name) == ("turn", None, "turn")
+    assert turn.ppo == train_ppo.PPOArgs() and turn.env == {}
+    note = capsys.readouterr().err
+    assert "turn.toml" in note and "built-in defaults" in note
+    straight = train_ppo.parse_args(["--task", "straight"])
+    assert straight.config is not None and straight.config.name == "straight.toml"
+    assert straight.ppo != train_ppo.PPOArgs() and capsys.readouterr().err == ""
+    with pytest.raises(SystemExit, match="no such file"):
+        train_ppo.parse_args(["--config", "missing.toml"])
 
 
 def test_bench_ppo_splits_ppo_time_into_environment_and_learner(tmp_path):

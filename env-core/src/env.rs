@@ -198,7 +198,7 @@ impl Env {
         let initial = schedule.initial_pose();
         let template = Hexapod::new(&config.robot, world, terrain.height_at(0.0, 0.0), &initial)?;
         let layout = config.obs_layout();
-        let tracker = TaskTracker::new(&config.task, terrain.top_height_m());
+        let tracker = TaskTracker::new(&config.task);
         let mut env = Env {
             hexapod: template.clone(),
             terrain: terrain.clone(),
@@ -277,7 +277,9 @@ impl Env {
         self.previous_action = [0.0; ACTION_DIM];
         let body = self.hexapod.body_state();
         let ground = self.ground_under(&body);
-        self.tracker.start(&body, ground, &mut self.last_metrics);
+        let top = self.terrain.top_height_m();
+        self.tracker
+            .start(&body, ground, top, &mut self.last_metrics);
         self.write_observation(&body, obs);
         self.last_obs.copy_from_slice(obs);
         self.remember_pose_and_forces(&body);

@@ -97,6 +97,36 @@ fn stairs_with_20_mm_rises_are_climbed_without_falling() {
 }
 
 #[test]
+fn randomised_rises_are_judged_against_that_episodes_top() {
+    // Every episode draws a 10 mm rise, above or below the configured one: success
+    // needs the top of the stairs the robot stands on (8 x 10 mm), not the config's.
+    for configured_rise_m in [0.02, 0.005] {
+        let overrides = [
+            ("step_rise_m", toml::Value::Float(configured_rise_m)),
+            ("rise_range_m", toml::Value::try_from([0.01, 0.01]).unwrap()),
+        ]
+        .map(|(key, value)| (key.to_owned(), value));
+        let config = EnvConfig::builtin(TaskKind::Stairs)
+            .with_overrides(&overrides)
+            .unwrap();
+        let r = run_zero_action(config);
+        let success = metric("success");
+        let first = r.metrics.iter().position(|m| m[success] == 1.0);
+        let Some(first) = first else {
+            panic!(
+                "configured {configured_rise_m} m: no success, metrics {:?}",
+                r.metrics.last()
+            );
+        };
+        let gained = r.metrics[first][metric("height_gained")];
+        assert!(
+            (gained - 0.08).abs() < 1e-3,
+            "configured {configured_rise_m} m: success at {gained} m gained, the top is 0.08 m"
+        );
+    }
+}
+
+#[test]
 fn straight_task_reproduces_the_walk() {
     let r = run_zero_action(EnvConfig::builtin(TaskKind::Straight));
     let m = r.metrics.last().unwrap();

@@ -159,8 +159,9 @@ pub(crate) fn wrap_angle(angle: f64) -> f64 {
 
 /// Joint ranges `[min, max]` in rad, the same for all six legs, in the leg frame.
 ///
-/// `configs/robot.toml` defaults: alpha `[-75, 75]` deg, beta `[-60, 90]` deg,
-/// gamma `[-160, -5]` deg (the paper gives none; these keep the knee-up branch).
+/// `configs/robot.toml` defaults ([`crate::config::DEFAULT_JOINT_LIMITS`]): alpha
+/// `[-75, 75]` deg, beta `[-20, 80]` deg, gamma `[-135, -5]` deg (the paper gives
+/// none; these keep the knee-up branch and the foot off the root axis).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct JointLimits {

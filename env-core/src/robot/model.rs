@@ -257,7 +257,7 @@ impl Hexapod {
     ///
     /// Each command is clamped to its joint limits (a non-finite one to a
     /// limit); each set-point then slews toward it at the servo's speed.
-    /// Returns how many of the 18 commands were clamped.
+    /// Returns how many legs (0-6) had at least one command clamped.
     pub fn step(&mut self, command: &LegAngles) -> usize {
         let mut clamped = 0;
         let max_step = self.gains.max_step_rad;
@@ -799,8 +799,10 @@ mod tests {
         let (_, stance, mut hexapod) = standing();
         let mut command = stance;
         command[2][1] = f64::NAN;
+        command[2][2] = f64::NAN;
+        command[4][0] = 10.0;
         let clamped = hexapod.step(&command);
-        assert_eq!(clamped, 1);
+        assert_eq!(clamped, 2, "legs 3 and 5");
         assert!(hexapod.is_finite());
         assert!(hexapod
             .joint_angles()

@@ -88,12 +88,12 @@ pub struct TaskTracker {
 }
 
 impl TaskTracker {
-    /// A tracker for `config`; `top_height_m` is the stairs' top, if any.
-    pub fn new(config: &TaskConfig, top_height_m: Option<f64>) -> Self {
+    /// A tracker for `config`; [`TaskTracker::start`] gives it each episode's terrain.
+    pub fn new(config: &TaskConfig) -> Self {
         TaskTracker {
             config: config.clone(),
             route: Route::new(config.route_m.clone()),
-            top_height_m,
+            top_height_m: None,
             start_ground_m: 0.0,
             last_along_m: 0.0,
             last_nearest_m: [0.0; 2],
@@ -106,10 +106,18 @@ impl TaskTracker {
         }
     }
 
-    /// Starts an episode from `body` standing on ground of height `ground_m`;
-    /// writes the starting metrics.
-    pub fn start(&mut self, body: &BodyState, ground_m: f64, metrics: &mut [f32]) {
+    /// Starts an episode from `body` standing on ground of height `ground_m`,
+    /// on a terrain whose stairs' top (if any) is `top_height_m`: this episode's,
+    /// which a randomised rise changes; writes the starting metrics.
+    pub fn start(
+        &mut self,
+        body: &BodyState,
+        ground_m: f64,
+        top_height_m: Option<f64>,
+        metrics: &mut [f32],
+    ) {
         let position = self.route.locate(body.position_m[0], body.position_m[1]);
+        self.top_height_m = top_height_m;
         self.yaw = body.rpy_rad[2];
         self.last_raw_yaw = self.yaw;
         self.start_ground_m = ground_m;

@@ -25,7 +25,9 @@ const STEP_OVERLAP_M: f64 = 1e-3;
 /// A flight of steps (paper section 4, Table 2: "climb 1600 mm, steps up to 20 mm").
 ///
 /// `start_m`, `step_tread_m` and `top_length_m` are measured along the direction
-/// the stairs rise, `width_m` across it.
+/// the stairs rise, `width_m` across it. The defaults below are those of
+/// `StairsConfig::default()`; the task files set every field (`configs/tasks/
+/// stairs.toml` puts the first riser at 0.3 m, `course.toml` at 0.25 m).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StairsConfig {
