@@ -16,7 +16,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import hexapod_gym
-from conftest import DOCUMENTED_CHECK_ENV_WARNINGS, NOISY, SHORT, random_actions
+from conftest import DOCUMENTED_CHECK_ENV_WARNINGS, NOISY, SHORT, SHORT_STEPS, random_actions
 from hexapod_gym import Config, ConfigError, HexapodEnv, HexapodVectorEnv, UnknownKeyError, VecCore
 from hexapod_gym._core import Renderer
 from hexapod_gym.sb3 import HexapodVecEnv
@@ -24,6 +24,7 @@ from hexapod_gym.sb3 import HexapodVecEnv
 ROOT = Path(__file__).resolve().parents[1]
 #: A small image: enough pixels for the checks, cheap to draw.
 SMALL = {"width_px": 160, "height_px": 120}
+SMALL_IMAGE = {"width": 160, "height": 120}
 
 
 def is_robot(pixels: np.ndarray) -> np.ndarray:
@@ -81,6 +82,26 @@ def test_render_fps_is_one_frame_per_step() -> None:
     # The class's list is not shared with instances (RecordVideo-style wrappers append to it).
     fast.metadata["render_modes"].append("rgb_array_list")
     assert HexapodEnv.metadata["render_modes"] == ["rgb_array"]
+
+
+def test_the_frame_after_an_episode_ends_shows_its_last_state() -> None:
+    env = HexapodEnv(render_mode="rgb_array", **SMALL_IMAGE, **SHORT)
+    env.reset(seed=0)
+    start = env.render()
+    for _ in range(SHORT_STEPS):
+        _, _, terminated, truncated, _ = env.step(np.zeros(18, np.float32))
+    assert truncated and not terminated
+    last = env.render()
+    assert not np.array_equal(last, start), "the ended episode's last state, not a new start"
+    np.testing.assert_array_equal(env.render(), last)  # it stays there until reset()
+    env.reset(seed=0)
+    np.testing.assert_array_equal(env.render(), start)
+
+
+def test_sb3_videos_play_at_one_frame_per_step() -> None:
+    venv = HexapodVecEnv(1, render_mode="rgb_array", action_repeat=1, **SMALL_IMAGE)
+    assert venv.metadata["render_fps"] == 50  # VecVideoRecorder's rate
+    assert HexapodVecEnv(1).metadata["render_fps"] == 25
 
 
 def test_no_render_mode_means_no_renderer_and_no_frame() -> None:

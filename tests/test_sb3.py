@@ -14,6 +14,8 @@ from hexapod_gym import INFO_KEYS, HexapodEnv, HexapodVectorEnv
 pytest.importorskip("stable_baselines3")
 
 from stable_baselines3 import PPO
+from stable_baselines3.common.callbacks import EvalCallback
+from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
@@ -37,6 +39,26 @@ def test_evaluate_policy_under_vec_monitor() -> None:
     )
     assert lengths == [SHORT_STEPS] * 4
     assert all(np.isfinite(rewards))
+
+
+def test_eval_callback_and_monitor_see_success_through_gym_make_too() -> None:
+    # DummyVecEnv around gym.make: SB3 reads info["is_success"] where an episode ends.
+    venv = make_vec_env(
+        "hexapod_gym/Straight-v0", n_envs=2, env_kwargs={**SHORT, "max_episode_steps": SHORT_STEPS}
+    )
+    callback = EvalCallback(venv, n_eval_episodes=2, eval_freq=16, verbose=0)
+    model = PPO("MlpPolicy", venv, n_steps=16, batch_size=16, n_epochs=1, device="cpu", seed=0)
+    model.learn(32, callback=callback)
+    assert callback._is_success_buffer == [False, False]  # 5 steps are no 1.08 m walk
+    assert list(model.ep_success_buffer) == [False] * len(model.ep_success_buffer)
+    assert len(model.ep_success_buffer) >= 2
+
+
+def test_max_episode_steps_cuts_episodes_as_in_the_vector_env() -> None:
+    venv = HexapodVecEnv(2, seed=0, max_episode_steps=3)
+    venv.reset()
+    dones = [venv.step(np.zeros((2, 18), np.float32))[2].all() for _ in range(3)]
+    assert dones == [False, False, True] and venv.max_episode_steps == 3
 
 
 def test_vec_normalize_and_vec_monitor_wrap_it() -> None:

@@ -60,7 +60,8 @@ def test_same_step_autoreset_reports_final_obs_and_final_info() -> None:
     assert final["_reward_progress"].all()
     # At the top level, an ended environment has its new episode's start.
     assert (infos["distance"] == 0).all() and infos["_distance"].all()
-    assert not infos["_reward_progress"].any()
+    assert "reward_progress" not in infos, "every environment restarted, as in SyncVectorEnv"
+    assert final["is_success"].dtype == np.bool_ and final["_is_success"].all()
     assert rewards[0] == pytest.approx(reward)
 
 
@@ -156,3 +157,54 @@ def test_make_vec_max_episode_steps_truncates_like_time_limit() -> None:
         "hexapod_gym/Turn-v0", num_envs=1, vectorization_mode="vector_entry_point", **SHORT
     )
     assert short.unwrapped.max_episode_steps == SHORT_STEPS
+
+
+# ---- NEXT_STEP autoreset ----
+
+
+def test_next_step_autoreset_equals_sync_vector_env_step_for_step() -> None:
+    kwargs = {**NOISY, **SHORT}
+    ours = gym.make_vec(
+        "hexapod_gym/Straight-v0", num_envs=3, autoreset_mode=AutoresetMode.NEXT_STEP, **kwargs
+    )
+    assert isinstance(ours, HexapodVectorEnv)
+    assert ours.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
+    sync = gym.vector.SyncVectorEnv(
+        [lambda: HexapodEnv(**kwargs) for _ in range(3)], autoreset_mode=AutoresetMode.NEXT_STEP
+    )
+    obs, _ = ours.reset(seed=4)
+    sync_obs, _ = sync.reset(seed=4)
+    np.testing.assert_array_equal(obs, sync_obs)
+    actions = random_actions(3, 2 * SHORT_STEPS + 3, seed=5)
+    restarts = 0
+    for k, action in enumerate(actions):
+        step, sync_step = ours.step(action), sync.step(action)
+        for ours_part, sync_part in zip(step[:4], sync_step[:4], strict=True):
+            np.testing.assert_array_equal(ours_part, sync_part, err_msg=f"step {k}")
+        infos, sync_infos = step[4], sync_step[4]
+        assert set(infos) == set(sync_infos), k
+        keys = {"x_position", "distance", "reward_progress", "foot_forces", "is_success"}
+        for key in keys & set(infos):
+            np.testing.assert_array_equal(infos[f"_{key}"], sync_infos[f"_{key}"], err_msg=key)
+            np.testing.assert_array_equal(infos[key], sync_infos[key], err_msg=key)
+        assert "final_obs" not in infos
+        restarts += 3 - int(infos.get("_reward_progress", np.zeros(3, np.bool_)).sum())
+    assert restarts == 6, "each of the 3 environments restarted twice"
+
+
+def test_next_step_autoreset_takes_gymnasiums_vector_observation_wrappers() -> None:
+    from gymnasium.wrappers.vector import NormalizeObservation
+
+    with pytest.raises(ValueError, match="autoreset_mode"):
+        NormalizeObservation(HexapodVectorEnv(num_envs=2, seed=0, **SHORT))
+    venv = NormalizeObservation(
+        HexapodVectorEnv(num_envs=2, seed=0, autoreset_mode=AutoresetMode.NEXT_STEP, **SHORT)
+    )
+    venv.reset(seed=0)
+    for _ in range(SHORT_STEPS + 2):
+        obs, *_ = venv.step(np.zeros((2, 18), np.float32))
+    assert np.isfinite(obs).all() and np.abs(obs).max() < 10.0
+    with pytest.raises(ValueError, match=r"autoreset_mode: expected AutoresetMode\.SAME_STEP"):
+        HexapodVectorEnv(num_envs=2, autoreset_mode=AutoresetMode.DISABLED)
+    with pytest.raises(ValueError, match="got 'next'"):
+        HexapodVectorEnv(num_envs=2, autoreset_mode="next")

@@ -9,6 +9,13 @@
 //! is seeded with `seed + i`, as Gymnasium's vector envs do; results do not
 //! depend on the number of threads.
 //!
+//! That is [`AutoresetMode::SameStep`], the default. With
+//! [`AutoresetMode::NextStep`] (Gymnasium's default mode) an ended environment
+//! keeps its last state, and its row of `obs` is its last observation; its next
+//! step ignores the action and resets it instead (reward 0, neither terminated
+//! nor truncated). Each environment draws the same random numbers in either
+//! mode, so the episodes are the same, one step apart.
+//!
 //! Faults stay inside their environment. A physics fault (a non-finite or
 //! unphysical state) ends that episode with `physics_error` set and is
 //! counted in [`VecEnv::physics_error_counts`]. A Rust panic inside one
@@ -30,7 +37,8 @@ use crate::robot::mount::NUM_LEGS;
 /// The batch buffers, row-major `[N, ...]`, overwritten by every step.
 #[derive(Clone, Debug, Default)]
 pub struct VecBuffers {
-    /// Observations `[N, obs_dim]`: after an episode ends, the next episode's first.
+    /// Observations `[N, obs_dim]`: after an episode ends, the next episode's first
+    /// ([`AutoresetMode::SameStep`]) or the ended one's last (`NextStep`).
     pub obs: Vec<f32>,
     /// Rewards `[N]`.
     pub rewards: Vec<f32>,
@@ -78,9 +86,24 @@ impl VecBuffers {
     }
 }
 
+/// When an environment whose episode ended starts the next one.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum AutoresetMode {
+    /// In the step that ends the episode: `obs` holds the next episode's first
+    /// observation, `terminal_obs` the last one.
+    #[default]
+    SameStep,
+    /// In the environment's next step, which ignores the action: the step that
+    /// ends the episode leaves its last observation in `obs`.
+    NextStep,
+}
+
 /// N environments of one configuration.
 pub struct VecEnv {
     envs: Vec<Env>,
+    autoreset_mode: AutoresetMode,
+    /// [`AutoresetMode::NextStep`]: the episode ended, the next step resets.
+    reset_pending: Vec<bool>,
     running_return: Vec<f32>,
     physics_errors: Vec<u64>,
     panics: Vec<u64>,
@@ -107,6 +130,8 @@ impl VecEnv {
         let buffers = VecBuffers::new(num_envs, obs_dim);
         let mut venv = VecEnv {
             envs,
+            autoreset_mode: AutoresetMode::default(),
+            reset_pending: vec![false; num_envs],
             running_return: vec![0.0; num_envs],
             physics_errors: vec![0; num_envs],
             panics: vec![0; num_envs],
@@ -116,6 +141,17 @@ impl VecEnv {
         };
         venv.reset(Some(seed))?;
         Ok(venv)
+    }
+
+    /// Sets when ended episodes restart (see the module docs); an episode that
+    /// already ended under [`AutoresetMode::NextStep`] still resets at its next step.
+    pub fn set_autoreset_mode(&mut self, mode: AutoresetMode) {
+        self.autoreset_mode = mode;
+    }
+
+    /// When ended episodes restart.
+    pub fn autoreset_mode(&self) -> AutoresetMode {
+        self.autoreset_mode
     }
 
     /// Number of environments.
@@ -202,6 +238,9 @@ impl VecEnv {
                 },
             );
         });
+        for (pending, &reset) in self.reset_pending.iter_mut().zip(mask) {
+            *pending &= !reset;
+        }
         self.report_panics(panicked)
     }
 
@@ -241,8 +280,10 @@ impl VecEnv {
             (
                 b.action_clipped.par_iter_mut(),
                 self.physics_errors.par_iter_mut(),
+                self.reset_pending.par_iter_mut(),
             ),
         );
+        let next_step = self.autoreset_mode == AutoresetMode::NextStep;
         let panicked = Mutex::new(Vec::new());
         self.pool.install(|| {
             rows.into_par_iter().enumerate().for_each(
@@ -259,12 +300,23 @@ impl VecEnv {
                         running,
                         flags,
                         episode,
-                        (clipped, fault_count),
+                        (clipped, fault_count, pending),
                     ),
                 )| {
                     let (reward, terminated, truncated) = flags;
                     let (physics_error, episode_return, episode_length) = episode;
                     let stepped = catch_unwind(AssertUnwindSafe(|| {
+                        if std::mem::take(pending) {
+                            // NextStep: this step starts the next episode instead.
+                            env.reset(None, obs);
+                            terms.fill(0.0);
+                            metrics.copy_from_slice(env.metrics());
+                            env.write_pose(pose);
+                            env.write_foot_forces(foot_forces);
+                            (*reward, *terminated, *truncated) = (0.0, false, false);
+                            (*physics_error, *clipped) = (false, 0);
+                            return;
+                        }
                         let out = StepBuffers {
                             obs: &mut *obs,
                             terms: &mut *terms,
@@ -291,11 +343,16 @@ impl VecEnv {
                             *episode_return = *running;
                             *episode_length = env.episode_steps() as u32;
                             *running = 0.0;
-                            env.reset(None, obs);
+                            if next_step {
+                                *pending = true;
+                            } else {
+                                env.reset(None, obs);
+                            }
                         }
                     }));
                     if let Err(payload) = stepped {
                         record_panic(&panicked, i, payload);
+                        *pending = false;
                         // The state is suspect: a new episode from the template replaces it.
                         let reset = catch_unwind(AssertUnwindSafe(|| env.reset(None, obs)));
                         if let Err(payload) = reset {

@@ -3,7 +3,7 @@
 use env_core::env::{EnvConfig, ACTION_DIM, NUM_METRICS, POSE_DIM};
 use env_core::robot::mount::NUM_LEGS;
 use env_core::task::{TaskConfig, TaskKind, METRICS};
-use env_core::vec_env::VecEnv;
+use env_core::vec_env::{AutoresetMode, VecEnv};
 use env_core::CoreError;
 
 fn noisy_straight() -> EnvConfig {
@@ -120,6 +120,65 @@ fn autoreset_returns_the_terminal_observation_separately() {
     venv.step(&zeros).unwrap();
     assert_eq!(venv.envs()[0].episode_steps(), 1);
     assert!(!venv.buffers().truncated[0]);
+}
+
+/// One episode's observations, from its first to its last (the terminal one).
+type Episode = Vec<Vec<f32>>;
+
+/// The episodes each environment finished in `steps` zero-action steps.
+fn episodes(venv: &mut VecEnv, steps: usize) -> Vec<Vec<Episode>> {
+    let (n, dim) = (venv.num_envs(), venv.obs_dim());
+    let row = |v: &[f32], i: usize| v[i * dim..(i + 1) * dim].to_vec();
+    let first = venv.buffers().obs.clone();
+    let mut current: Vec<Episode> = (0..n).map(|i| vec![row(&first, i)]).collect();
+    let mut done: Vec<Vec<Episode>> = vec![Vec::new(); n];
+    let next_step = venv.autoreset_mode() == AutoresetMode::NextStep;
+    let mut restarting = vec![false; n];
+    for _ in 0..steps {
+        venv.step(&vec![0.0; n * ACTION_DIM]).unwrap();
+        let b = venv.buffers();
+        for i in 0..n {
+            if std::mem::take(&mut restarting[i]) {
+                assert_eq!(
+                    (b.rewards[i], b.terminated[i], b.truncated[i]),
+                    (0.0, false, false)
+                );
+                current[i] = vec![row(&b.obs, i)];
+            } else if b.terminated[i] || b.truncated[i] {
+                let last = row(&b.terminal_obs, i);
+                if next_step {
+                    assert_eq!(row(&b.obs, i), last, "NextStep keeps the last observation");
+                    restarting[i] = true;
+                }
+                current[i].push(last);
+                done[i].push(std::mem::take(&mut current[i]));
+                current[i] = vec![row(&b.obs, i)];
+            } else {
+                current[i].push(row(&b.obs, i));
+            }
+        }
+    }
+    done
+}
+
+#[test]
+fn next_step_autoreset_gives_the_same_episodes_one_step_later() {
+    let mut config = short_episodes(0.4); // 10 control steps
+    config.task.reset.joint_noise_rad = 0.05; // every episode starts elsewhere
+    let mut same = VecEnv::new(config.clone(), 3, 2, 7).unwrap();
+    let mut next = VecEnv::new(config, 3, 2, 7).unwrap();
+    next.set_autoreset_mode(AutoresetMode::NextStep);
+    let (same_episodes, next_episodes) = (episodes(&mut same, 30), episodes(&mut next, 33));
+    for (i, (a, b)) in same_episodes.iter().zip(&next_episodes).enumerate() {
+        assert_eq!(a.len(), 3, "env {i}: three 10-step episodes");
+        assert_eq!(a, b, "env {i}: the same episodes, bit for bit");
+        assert_ne!(a[0][0], a[1][0], "env {i}: the episodes start apart");
+    }
+    // A reset clears a pending restart: the next step is the new episode's first.
+    next.step(&[0.0; 3 * ACTION_DIM]).unwrap();
+    next.reset(Some(3)).unwrap();
+    next.step(&[0.0; 3 * ACTION_DIM]).unwrap();
+    assert!(next.envs().iter().all(|env| env.episode_steps() == 1));
 }
 
 #[test]

@@ -11,7 +11,7 @@
 //! already parallel: SB3's `SubprocVecEnv` is neither needed nor safe here.
 
 use env_core::env::ACTION_DIM;
-use env_core::vec_env::VecEnv;
+use env_core::vec_env::{AutoresetMode, VecEnv};
 use env_core::{CoreError, RobotConfig};
 use numpy::{PyArray2, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
@@ -38,27 +38,33 @@ pub struct PyVecCore {
 impl PyVecCore {
     /// Builds `num_envs` environments of `config` on a pool of `num_threads`
     /// threads (0: one per core); environment `i` is seeded with `seed + i`.
+    /// `autoreset_mode` is "SameStep" (an ended episode restarts in the step
+    /// that ends it) or "NextStep" (in the environment's next step), the values
+    /// of Gymnasium's `AutoresetMode`.
     ///
     /// Raises:
-    ///     ConfigError (ValueError): num_envs < 1, num_threads < 0, or a
-    ///         configuration the physics cannot build.
+    ///     ConfigError (ValueError): num_envs < 1, num_threads < 0, an unknown
+    ///         autoreset mode, or a configuration the physics cannot build.
     ///     ValueError: a seed outside [0, 2**64).
     #[new]
-    #[pyo3(signature = (config, num_envs = 1, num_threads = 0, seed = 0))]
+    #[pyo3(signature = (config, num_envs = 1, num_threads = 0, seed = 0, autoreset_mode = "SameStep"))]
     fn new(
         config: Bound<'_, PyConfig>,
         num_envs: i64,
         num_threads: i64,
         seed: i128,
+        autoreset_mode: &str,
     ) -> PyResult<Self> {
         let num_envs = count("num_envs", num_envs, 1)?;
         let num_threads = count("num_threads", num_threads, 0)?;
         let seed = to_seed(seed)?;
+        let mode = parse_autoreset_mode(autoreset_mode)?;
         let env_config = config.get().inner.clone();
         let py = config.py();
-        let inner = py
+        let mut inner = py
             .detach(|| VecEnv::new(env_config, num_envs, num_threads, seed))
             .map_err(to_py_err)?;
+        inner.set_autoreset_mode(mode);
         Ok(PyVecCore {
             actions: vec![0.0; num_envs * ACTION_DIM],
             inner,
@@ -77,6 +83,15 @@ impl PyVecCore {
     #[getter]
     fn num_threads(&self) -> usize {
         self.inner.num_threads()
+    }
+
+    /// When ended episodes restart: "SameStep" or "NextStep".
+    #[getter]
+    fn autoreset_mode(&self) -> &'static str {
+        match self.inner.autoreset_mode() {
+            AutoresetMode::SameStep => "SameStep",
+            AutoresetMode::NextStep => "NextStep",
+        }
     }
 
     /// Length of one observation.
@@ -308,6 +323,17 @@ fn count(name: &str, value: i64, min: usize) -> PyResult<usize> {
                 format!("must be >= {min} (got {value})"),
             ))
         })
+}
+
+fn parse_autoreset_mode(name: &str) -> PyResult<AutoresetMode> {
+    match name {
+        "SameStep" => Ok(AutoresetMode::SameStep),
+        "NextStep" => Ok(AutoresetMode::NextStep),
+        _ => Err(to_py_err(CoreError::config(
+            "autoreset_mode",
+            format!("expected \"SameStep\" or \"NextStep\", got {name:?}"),
+        ))),
+    }
 }
 
 fn to_seed(value: i128) -> PyResult<u64> {

@@ -182,6 +182,21 @@ def as_actions(actions: Any, shape: tuple[int, ...]) -> NDArray[np.float32]:
         return np.ascontiguousarray(array, dtype=np.float32)
 
 
+def limit_episode_steps(config: Config, max_episode_steps: int | None) -> Config:
+    """``config`` with its episodes cut to ``max_episode_steps`` if that is shorter.
+
+    As ``gymnasium.make``'s ``TimeLimit`` does: the shorter of the two limits wins.
+
+    Raises:
+        ValueError: ``max_episode_steps`` < 1.
+    """
+    if max_episode_steps is None or max_episode_steps >= config.max_episode_steps:
+        return config
+    if max_episode_steps < 1:
+        raise ValueError(f"max_episode_steps must be >= 1 (got {max_episode_steps})")
+    return config.with_overrides({"task.duration_s": max_episode_steps * config.dt})
+
+
 def float_table(pose: NDArray[np.float32], *parts: NDArray[np.float32]) -> NDArray[np.float32]:
     """Pose (without its yaw column) and ``parts`` side by side: one row per environment."""
     return np.concatenate((pose[:, :5], *parts), axis=1)

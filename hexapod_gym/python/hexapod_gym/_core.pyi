@@ -169,15 +169,26 @@ class VecCore:
         num_envs: number of environments (>= 1).
         num_threads: threads of the pool; 0 means one per core.
         seed: environment ``i`` is seeded with ``seed + i``.
+        autoreset_mode: ``"SameStep"`` (an ended episode restarts in the step that
+            ends it; ``Batch.terminal_obs`` keeps its last observation) or
+            ``"NextStep"`` (in that environment's next step, which ignores its action).
     """
 
     def __new__(
-        cls, config: Config, num_envs: int = 1, num_threads: int = 0, seed: int = 0
+        cls,
+        config: Config,
+        num_envs: int = 1,
+        num_threads: int = 0,
+        seed: int = 0,
+        autoreset_mode: str = "SameStep",
     ) -> VecCore: ...
     @property
     def num_envs(self) -> int: ...
     @property
     def num_threads(self) -> int: ...
+    @property
+    def autoreset_mode(self) -> str:
+        """``"SameStep"`` or ``"NextStep"``."""
     @property
     def obs_dim(self) -> int: ...
     @property

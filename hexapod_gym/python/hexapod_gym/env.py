@@ -301,7 +301,9 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
     the task's success condition has held, else 0.0), `physics_error` (bool),
     `action_clipped` (int: entries of the action outside [-1, 1], clipped) and
     `foot_forces` (float32 array of 6: each foot's normal force in N, legs 1-6).
-    A reset's `info` has the pose and the metrics.
+    The step that ends an episode adds `is_success` (bool, `success` as SB3's
+    `Monitor` and `EvalCallback` read it). A reset's `info` has the pose and the
+    metrics.
 
     ## Starting State
 
@@ -384,8 +386,8 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
     turns. `metadata["render_fps"]` is `1 / dt` rounded to an integer (25 at the
     default 0.04 s), the rate of one frame per step; `RecordVideo` uses it.
     Rendering off costs nothing: no renderer exists and `step` never draws.
-    After the step that ends an episode the core has already started the next
-    one, so `render()` then shows the new episode's first state.
+    After the step that ends an episode `render()` shows its last state (the
+    fall, if it fell) until `reset()`.
 
     There is no `"human"` mode: a window needs a display, which the CPU-only,
     headless machines this is made for do not have (`gymnasium.make(...,
@@ -433,6 +435,8 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
       `ValueError`); `width`, `height` and `camera_config` are checked without a
       render mode as well; a faulted step's `info` keeps the last sound pose and foot
       forces instead of zeros.
+      Episode ends (same v0): `render()` after the step that ends an episode shows
+      its last state, not the next start; that step's `info` has `is_success`.
 
     Args:
         task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``.
@@ -473,7 +477,12 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
         )
         check_render_mode(render_mode)
         self._config = make_config(task, overrides)
-        self._core: VecCore | None = VecCore(self._config, num_envs=1, num_threads=1, seed=0)
+        # NextStep: an ended episode keeps its last state (render() shows the fall)
+        # until reset(), which draws the next start as a SameStep autoreset would:
+        # the random stream, so the episodes, match the vector envs'.
+        self._core: VecCore | None = VecCore(
+            self._config, num_envs=1, num_threads=1, seed=0, autoreset_mode="NextStep"
+        )
         self._renderer = make_renderer(self._core, render_mode, width, height, camera_config)
         self.render_mode = render_mode
         self.action_space = action_space()
@@ -483,10 +492,6 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
             "render_modes": list(RENDER_MODES),
             "render_fps": render_fps(self._config),
         }
-        # True once the core has started the next episode by itself (it resets
-        # in the step that ends one): the next unseeded reset() then only
-        # reports that episode's start, so the random stream matches the vector envs'.
-        self._started_next = False
         self._seeded = False
 
     def reset(
@@ -508,12 +513,9 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
             obs = core.reset(seed)
         elif not self._seeded:
             obs = core.reset(int(self.np_random.integers(2**63)))
-        elif self._started_next:
-            obs = core.observations()
         else:
             obs = core.reset(None)
         self._seeded = True
-        self._started_next = False
         info = reset_infos(core.current_pose(), core.current_metrics())[0]
         return obs[0], info
 
@@ -532,18 +534,17 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
         batch = core.step(actions)
         terminated = bool(batch.terminated[0])
         truncated = bool(batch.truncated[0])
-        ended = terminated or truncated
-        obs = batch.terminal_obs[0] if ended else batch.obs[0]
-        self._started_next = ended
         info = step_infos(batch)[0]
-        return obs, float(batch.rewards[0]), terminated, truncated, info
+        if terminated or truncated:
+            info["is_success"] = bool(info["success"])  # read by SB3's Monitor and EvalCallback
+        return batch.obs[0], float(batch.rewards[0]), terminated, truncated, info
 
     def render(self) -> NDArray[np.uint8] | None:
         """The current state as a uint8 ``[height, width, 3]`` RGB frame (None without a mode).
 
         A fresh array each call, drawn in Rust on the CPU (about 7 ms at 640 x 480).
-        After the step that ends an episode the core has already started the next
-        one, so the frame shows that episode's start.
+        After the step that ends an episode it shows that episode's last state
+        (a fall, say) until ``reset()``.
         """
         self._live_core()
         return None if self._renderer is None else self._renderer.render(0)

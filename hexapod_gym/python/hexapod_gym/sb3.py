@@ -52,7 +52,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -78,9 +78,11 @@ from hexapod_gym._common import (
     check_render_mode,
     check_seed,
     fresh_seed,
+    limit_episode_steps,
     make_config,
     make_renderer,
     observation_space,
+    render_fps,
     reset_core,
     reset_infos,
     step_infos,
@@ -100,6 +102,8 @@ class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
         task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``.
         num_threads: threads of the Rust pool; 0 (default) means one per core.
         seed: environment ``i`` is seeded with ``seed + i``; ``None`` draws a seed.
+        max_episode_steps: truncate episodes after at most this many steps;
+            ``duration_s`` also applies and the shorter wins (as ``HexapodVectorEnv``).
         render_mode: ``None`` or ``"rgb_array"``: ``get_images()`` returns one frame per
             environment and ``render("rgb_array")`` tiles them.
         width: image width in pixels.
@@ -119,6 +123,7 @@ class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
         *,
         num_threads: int = 0,
         seed: int | None = None,
+        max_episode_steps: int | None = None,
         render_mode: str | None = None,
         width: int = DEFAULT_WIDTH,
         height: int = DEFAULT_HEIGHT,
@@ -126,7 +131,7 @@ class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
         **overrides: Any,
     ):
         check_render_mode(render_mode)
-        config = make_config(task, overrides)
+        config = limit_episode_steps(make_config(task, overrides), max_episode_steps)
         if seed is None:
             seed = fresh_seed()
         EzPickle.__init__(
@@ -135,6 +140,7 @@ class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
             task,
             num_threads=num_threads,
             seed=seed,
+            max_episode_steps=max_episode_steps,
             render_mode=render_mode,
             width=width,
             height=height,
@@ -152,6 +158,8 @@ class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
         # Read by VecEnv.__init__ through get_attr("render_mode").
         self.render_mode: str | None = render_mode
         super().__init__(num_envs, observation_space(config), action_space())
+        # VecVideoRecorder writes at this rate (30 fps without it: videos 20 % fast).
+        cast("dict[str, Any]", self.metadata)["render_fps"] = render_fps(config)
         self.reset_infos = reset_infos(self._core.current_pose(), self._core.current_metrics())
 
     @property

@@ -6,15 +6,25 @@ Each environment owns a rapier world; a rayon pool of ``num_threads`` threads
 steps them while the GIL is released, and results come back as numpy arrays
 with no per-environment Python objects.
 
-Autoreset is ``AutoresetMode.SAME_STEP``: an environment whose episode ends is
-reset inside that same ``step``. The returned observation is then the new
-episode's first; the ended episode's last observation is in
+Autoreset is ``AutoresetMode.SAME_STEP`` by default: an environment whose
+episode ends is reset inside that same ``step``. The returned observation is
+then the new episode's first; the ended episode's last observation is in
 ``infos["final_obs"]`` (an object array, ``None`` where nothing ended) and its
 step info in ``infos["final_info"]`` (a dict of arrays), each with a boolean
 ``_final_obs`` / ``_final_info`` mask. At the top level of ``infos`` an ended
 environment has its new episode's start info (pose and metrics), as
 ``SyncVectorEnv`` does in this mode: the reward terms, ``physics_error`` and
 ``foot_forces`` of that step are in ``final_info`` and masked out at the top.
+
+``autoreset_mode=AutoresetMode.NEXT_STEP`` (Gymnasium's default, which its
+vector observation wrappers such as ``NormalizeObservation`` require) is also
+supported: the step that ends an episode returns its last observation and info
+as any other step, and that environment's next step ignores its action and
+starts the next episode instead (reward 0, neither terminated nor truncated,
+the start's info: pose and metrics). Each environment's episodes are the same
+in both modes, one step apart, and equal ``SyncVectorEnv``'s in that mode.
+``gymnasium.make_vec(id, num_envs=N, autoreset_mode=AutoresetMode.NEXT_STEP)``
+passes it through.
 
 Every info key ``k`` comes with a boolean mask ``infos["_k"]`` saying which
 environments have it. Keys and their meaning are those of
@@ -64,6 +74,7 @@ from hexapod_gym._common import (
     check_render_mode,
     check_seed,
     fresh_seed,
+    limit_episode_steps,
     make_config,
     make_renderer,
     observation_space,
@@ -73,6 +84,8 @@ from hexapod_gym._common import (
 from hexapod_gym._core import ACTION_DIM, Batch, VecCore
 
 __all__ = ["HexapodVectorEnv"]
+
+_SUCCESS = METRIC_KEYS.index("success")
 
 
 class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
@@ -86,6 +99,8 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
         max_episode_steps: truncate episodes after at most this many steps
             (``make_vec`` passes the registered value); ``duration_s`` also applies
             and the shorter wins, as with ``gymnasium.make``'s ``TimeLimit``.
+        autoreset_mode: ``AutoresetMode.SAME_STEP`` (default) or ``NEXT_STEP`` (see
+            the module docs); ``DISABLED`` is not supported.
         render_mode: ``None`` or ``"rgb_array"``: ``render()`` returns one frame per environment.
         width: image width in pixels.
         height: image height in pixels.
@@ -95,6 +110,7 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
     Raises:
         ConfigError: unknown task, a value of the wrong type or out of range (a ValueError).
         UnknownKeyError: an override key that is not a config key (a TypeError).
+        ValueError: an autoreset mode other than ``SAME_STEP`` and ``NEXT_STEP``.
     """
 
     metadata: dict[str, Any] = {  # noqa: RUF012
@@ -111,6 +127,7 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
         num_threads: int = 0,
         seed: int | None = None,
         max_episode_steps: int | None = None,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP,
         render_mode: str | None = None,
         width: int = DEFAULT_WIDTH,
         height: int = DEFAULT_HEIGHT,
@@ -118,11 +135,8 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
         **overrides: Any,
     ):
         check_render_mode(render_mode)
-        config = make_config(task, overrides)
-        if max_episode_steps is not None and max_episode_steps < config.max_episode_steps:
-            if max_episode_steps < 1:
-                raise ValueError(f"max_episode_steps must be >= 1 (got {max_episode_steps})")
-            config = config.with_overrides({"task.duration_s": max_episode_steps * config.dt})
+        mode = _autoreset_mode(autoreset_mode)
+        config = limit_episode_steps(make_config(task, overrides), max_episode_steps)
         if seed is None:
             seed = fresh_seed()
         EzPickle.__init__(
@@ -132,6 +146,7 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
             num_threads=num_threads,
             seed=seed,
             max_episode_steps=max_episode_steps,
+            autoreset_mode=mode,
             render_mode=render_mode,
             width=width,
             height=height,
@@ -139,7 +154,7 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
             **overrides,
         )
         self._config = config
-        self._core: VecCore | None = VecCore(config, num_envs, num_threads, seed)
+        self._core: VecCore | None = VecCore(config, num_envs, num_threads, seed, mode.value)
         self._renderer = make_renderer(self._core, render_mode, width, height, camera_config)
         self.num_envs = num_envs
         self.render_mode = render_mode
@@ -149,10 +164,14 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.metadata = {
             **type(self).metadata,
+            "autoreset_mode": mode,
             "render_modes": list(RENDER_MODES),
             "render_fps": render_fps(config),
         }
         self._action_shape = (num_envs, ACTION_DIM)
+        # NEXT_STEP: the environments whose episode ended in the last step; their
+        # next step starts a new one (the core does that, this only shapes the infos).
+        self._restarting = np.zeros(num_envs, dtype=np.bool_)
         # The core starts every episode at construction (seeded with seed + i):
         # the first reset() without a seed reports those starts instead of drawing new ones.
         self._at_start = True
@@ -195,6 +214,10 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
             if isinstance(seed, list):
                 raise ValueError("reset_mask takes one seed (environment i gets seed + i)")
             obs = core.reset_where(mask.tolist(), seed)
+        if mask is None:
+            self._restarting[:] = False
+        else:
+            self._restarting &= ~mask
         self._at_start = False
         return obs, self._start_infos(core.current_pose(), core.current_metrics())
 
@@ -216,29 +239,26 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
         self._at_start = False
         ended = batch.terminated | batch.truncated
         columns = _step_columns(batch)
-        if not ended.any():
+        # An ended episode's info has is_success, as HexapodEnv's (SB3 reads it).
+        success = {"is_success": batch.metrics[:, _SUCCESS] == 1.0}
+        if self.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP:
+            # As SyncVectorEnv: a restarted environment's info is its reset's.
+            started, self._restarting = self._restarting, ended
+            infos = _infos_with_starts(columns, started, core)
+            if ended.any():
+                infos.update(_with_masks(success, ended))
+        elif not ended.any():
             infos = _with_masks(columns, np.ones(self.num_envs, dtype=np.bool_))
         else:
             # SAME_STEP, as SyncVectorEnv: the ended step's info goes to final_info;
             # the top level has the new episode's start where an episode ended.
-            start = _start_columns(core.current_pose(), core.current_metrics())
-            running = ~ended
-            infos = _with_masks(
-                {key: column for key, column in columns.items() if key not in start},
-                running,
-            )
-            infos.update(
-                _with_masks(
-                    {key: _where(ended, start[key], columns[key]) for key in start},
-                    np.ones(self.num_envs, dtype=np.bool_),
-                )
-            )
+            infos = _infos_with_starts(columns, ended, core)
             final_obs = np.full(self.num_envs, None, dtype=object)
             for i in np.flatnonzero(ended):
                 final_obs[i] = batch.terminal_obs[i]
             infos["final_obs"] = final_obs
             infos["_final_obs"] = ended.copy()
-            infos["final_info"] = _with_masks(columns, ended)
+            infos["final_info"] = _with_masks({**columns, **success}, ended)
             infos["_final_info"] = ended.copy()
         return (
             batch.obs,
@@ -251,8 +271,9 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
     def render(self) -> tuple[NDArray[np.uint8], ...] | None:
         """One uint8 ``[height, width, 3]`` frame per environment, in order (None without a mode).
 
-        Each environment is drawn in its current state (after an autoreset: the
-        new episode's start), one after another, with the GIL released.
+        Each environment is drawn in its current state (after a SAME_STEP
+        autoreset: the new episode's start; NEXT_STEP shows the ended episode's
+        last state until the next step), one after another, with the GIL released.
         """
         self._live_core()
         if self._renderer is None:
@@ -268,6 +289,45 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
         self, pose: NDArray[np.float32], metrics: NDArray[np.float32]
     ) -> dict[str, Any]:
         return _with_masks(_start_columns(pose, metrics), np.ones(self.num_envs, dtype=np.bool_))
+
+
+def _autoreset_mode(mode: AutoresetMode | str) -> AutoresetMode:
+    """``mode`` as an ``AutoresetMode`` the core supports (its value string is accepted)."""
+    supported = (AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP)
+    try:
+        parsed = AutoresetMode(mode)
+    except ValueError:
+        parsed = None
+    if parsed is None or parsed not in supported:
+        raise ValueError(
+            f"autoreset_mode: expected AutoresetMode.SAME_STEP or AutoresetMode.NEXT_STEP, "
+            f"got {mode!r}"
+        )
+    return parsed
+
+
+def _infos_with_starts(
+    columns: dict[str, Any], started: NDArray[np.bool_], core: VecCore
+) -> dict[str, Any]:
+    """The step's info columns, with the start info (pose, metrics) where ``started``.
+
+    Where an episode started, only the keys of a reset's info are present, as in
+    ``SyncVectorEnv``; every other environment has the whole step info (a key no
+    environment has is left out, as there).
+    """
+    if not started.any():
+        return _with_masks(columns, np.ones(len(started), dtype=np.bool_))
+    start = _start_columns(core.current_pose(), core.current_metrics())
+    running = ~started
+    step_only = {key: column for key, column in columns.items() if key not in start}
+    infos = _with_masks(step_only, running) if running.any() else {}
+    infos.update(
+        _with_masks(
+            {key: _where(started, start[key], columns[key]) for key in start},
+            np.ones(len(started), dtype=np.bool_),
+        )
+    )
+    return infos
 
 
 def _start_columns(pose: NDArray[np.float32], metrics: NDArray[np.float32]) -> dict[str, Any]:
