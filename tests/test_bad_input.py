@@ -148,6 +148,10 @@ def test_config_errors_from_every_face(face: str) -> None:
         make(task="stairs", step_rise_m=-0.01)
     with pytest.raises(TypeError, match=r'override "step_rise_m": expected a bool, int, float'):
         make(task="stairs", step_rise_m=object())
+    with pytest.raises(
+        TypeError, match=r'"durationn_s" is not a config key \(did you mean "duration_s"\?\)'
+    ):
+        make(task="straight", durationn_s=2.0)
     with pytest.raises(TypeError, match='"width_m" is not a config key'):
         make(task="straight", width_m=1.0)  # a stairs key: the flat road has no width
     with pytest.raises(TypeError, match="not a config key"):

@@ -141,6 +141,30 @@ fn collect_leaves(table: &Table, prefix: &str, out: &mut Vec<String>) {
     }
 }
 
+/// The key a typo most likely meant, as it would be typed: a field name that
+/// occurs once if `key` has no dot, else a full path; None when nothing is
+/// within two edits (a third of the key's length for long keys).
+fn closest_key(key: &str, keys: &[String]) -> Option<String> {
+    let field = |path: &str| path.rsplit('.').next().unwrap_or(path).to_owned();
+    let unique_field = |name: &str| keys.iter().filter(|k| field(k) == name).count() == 1;
+    let candidates: Vec<String> = if key.contains('.') {
+        keys.to_vec()
+    } else {
+        let mut fields: Vec<String> = keys.iter().map(|k| field(k)).collect();
+        fields.sort();
+        fields.dedup();
+        fields.retain(|name| unique_field(name));
+        fields
+    };
+    let limit = (key.len() / 3).max(2);
+    candidates
+        .into_iter()
+        .map(|candidate| (strsim::levenshtein(key, &candidate), candidate))
+        .filter(|(distance, _)| *distance <= limit)
+        .min()
+        .map(|(_, candidate)| candidate)
+}
+
 /// The full path `key` names: itself, or the one path ending in `.key`.
 fn resolve(key: &str, keys: &[String]) -> Result<String> {
     if keys.iter().any(|k| k == key) {
@@ -152,7 +176,10 @@ fn resolve(key: &str, keys: &[String]) -> Result<String> {
         [one] => Ok((*one).clone()),
         [] => Err(CoreError::UnknownKey {
             key: key.to_owned(),
-            reason: "is not a config key".into(),
+            reason: match closest_key(key, keys) {
+                Some(near) => format!("is not a config key (did you mean {near:?}?)"),
+                None => "is not a config key".into(),
+            },
             valid: keys.to_vec(),
         }),
         many => Err(CoreError::UnknownKey {
@@ -223,6 +250,25 @@ mod tests {
         assert_eq!(key, "step_height");
         assert!(valid.iter().any(|k| k == "task.terrain.step_rise_m"));
         assert!(err.to_string().contains("step_height"), "{err}");
+    }
+
+    #[test]
+    fn a_typo_gets_the_nearest_key_as_it_would_be_typed() {
+        let message = |key: &str| set(key, Value::Float(1.0)).unwrap_err().to_string();
+        assert!(
+            message("durationn_s").starts_with(
+                "\"durationn_s\" is not a config key (did you mean \"duration_s\"?); valid keys:"
+            ),
+            "{}",
+            message("durationn_s")
+        );
+        let dotted = message("task.terrain.step_rse_m");
+        assert!(
+            dotted.contains("(did you mean \"task.terrain.step_rise_m\"?)"),
+            "{dotted}"
+        );
+        // Nothing near: no guess.
+        assert!(message("zzzz").contains("\"zzzz\" is not a config key; valid keys:"));
     }
 
     #[test]

@@ -371,8 +371,8 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
     (`step_rise_m`, `duration_s`, `residual_scale_rad`); `Config(task).override_keys()`
     lists them all, with units in their names (`configs/robot.toml` and
     `configs/tasks/*.toml` document each). An unknown key raises `TypeError` listing
-    the valid keys; a wrong type or a value out of range raises `ValueError` naming
-    the field.
+    the valid keys (and the nearest one, for a typo); a wrong type or a value out of
+    range raises `ValueError` naming the field.
 
     ### Rendering
 
