@@ -39,6 +39,7 @@ RESET_FLOAT_KEYS = POSE_KEYS + METRIC_KEYS
 #: ``action_clipped`` (int: entries of the action outside [-1, 1], clipped) and
 #: ``foot_forces`` (float32 array of 6, N, legs 1-6).
 INFO_KEYS = (*STEP_FLOAT_KEYS, "physics_error", "action_clipped", "foot_forces")
+_SUCCESS = METRIC_KEYS.index("success")
 
 #: The render modes of every face: frames as uint8 [height, width, 3] arrays. There
 #: is no "human" mode: drawing to a window needs a display, which the machines
@@ -180,6 +181,15 @@ def as_actions(actions: Any, shape: tuple[int, ...]) -> NDArray[np.float32]:
         raise ActionError(f"actions: expected shape {shape}, got {array.shape}")
     with np.errstate(over="ignore"):
         return np.ascontiguousarray(array, dtype=np.float32)
+
+
+def episode_success(batch: Any) -> NDArray[np.bool_]:
+    """Each environment's success flag after a step (the metric is 0.0 or 1.0).
+
+    Every face reports it as ``info["is_success"]`` where an episode ends: the key
+    SB3's ``Monitor``, ``VecMonitor`` and ``EvalCallback`` read.
+    """
+    return batch.metrics[:, _SUCCESS] == 1.0
 
 
 def limit_episode_steps(config: Config, max_episode_steps: int | None) -> Config:

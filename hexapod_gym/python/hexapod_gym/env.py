@@ -24,6 +24,7 @@ from hexapod_gym._common import (
     check_no_options,
     check_render_mode,
     check_seed,
+    episode_success,
     make_config,
     make_renderer,
     observation_space,
@@ -536,7 +537,7 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
         truncated = bool(batch.truncated[0])
         info = step_infos(batch)[0]
         if terminated or truncated:
-            info["is_success"] = bool(info["success"])  # read by SB3's Monitor and EvalCallback
+            info["is_success"] = bool(episode_success(batch)[0])
         return batch.obs[0], float(batch.rewards[0]), terminated, truncated, info
 
     def render(self) -> NDArray[np.uint8] | None:

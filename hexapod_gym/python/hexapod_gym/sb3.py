@@ -77,6 +77,7 @@ from hexapod_gym._common import (
     check_no_options,
     check_render_mode,
     check_seed,
+    episode_success,
     fresh_seed,
     limit_episode_steps,
     make_config,
@@ -87,11 +88,9 @@ from hexapod_gym._common import (
     reset_infos,
     step_infos,
 )
-from hexapod_gym._core import ACTION_DIM, METRICS, VecCore
+from hexapod_gym._core import ACTION_DIM, VecCore
 
 __all__ = ["HexapodVecEnv"]
-
-_SUCCESS = METRICS.index("success")
 
 
 class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
@@ -213,7 +212,7 @@ class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
             info["TimeLimit.truncated"] = time_limit
         if dones.any():
             starts = reset_infos(core.current_pose(), core.current_metrics())
-            success = batch.metrics[:, _SUCCESS] > 0.5
+            success = episode_success(batch)
             for i in np.flatnonzero(dones).tolist():
                 infos[i]["terminal_observation"] = batch.terminal_obs[i]
                 infos[i]["is_success"] = bool(success[i])

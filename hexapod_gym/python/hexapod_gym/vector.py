@@ -73,6 +73,7 @@ from hexapod_gym._common import (
     check_no_options,
     check_render_mode,
     check_seed,
+    episode_success,
     fresh_seed,
     limit_episode_steps,
     make_config,
@@ -84,8 +85,6 @@ from hexapod_gym._common import (
 from hexapod_gym._core import ACTION_DIM, Batch, VecCore
 
 __all__ = ["HexapodVectorEnv"]
-
-_SUCCESS = METRIC_KEYS.index("success")
 
 
 class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
@@ -240,7 +239,7 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
         ended = batch.terminated | batch.truncated
         columns = _step_columns(batch)
         # An ended episode's info has is_success, as HexapodEnv's (SB3 reads it).
-        success = {"is_success": batch.metrics[:, _SUCCESS] == 1.0}
+        success = {"is_success": episode_success(batch)}
         if self.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP:
             # As SyncVectorEnv: a restarted environment's info is its reset's.
             started, self._restarting = self._restarting, ended
