@@ -230,9 +230,7 @@ impl VecEnv {
                         if let Err(payload) = result {
                             record_panic(&panicked, i, payload);
                         }
-                        env.write_pose(pose);
-                        env.write_foot_forces(forces);
-                        metrics.copy_from_slice(env.metrics());
+                        write_start(env, metrics, pose, forces);
                         *running = 0.0;
                     }
                 },
@@ -310,9 +308,7 @@ impl VecEnv {
                             // NextStep: this step starts the next episode instead.
                             env.reset(None, obs);
                             terms.fill(0.0);
-                            metrics.copy_from_slice(env.metrics());
-                            env.write_pose(pose);
-                            env.write_foot_forces(foot_forces);
+                            write_start(env, metrics, pose, foot_forces);
                             (*reward, *terminated, *truncated) = (0.0, false, false);
                             (*physics_error, *clipped) = (false, 0);
                             return;
@@ -359,9 +355,7 @@ impl VecEnv {
                             record_panic(&panicked, i, payload);
                         }
                         terms.fill(0.0);
-                        metrics.copy_from_slice(env.metrics());
-                        env.write_pose(pose);
-                        env.write_foot_forces(foot_forces);
+                        write_start(env, metrics, pose, foot_forces);
                         terminal_obs.copy_from_slice(obs);
                         (*reward, *terminated, *truncated) = (0.0, true, false);
                         (*physics_error, *clipped) = (true, 0);
@@ -419,6 +413,14 @@ impl VecEnv {
         }
         Ok(())
     }
+}
+
+/// Writes the metrics, pose and foot forces of `env`'s new episode's start into
+/// its rows (after a reset, a NextStep restart, or a caught panic's reset).
+fn write_start(env: &Env, metrics: &mut [f32], pose: &mut [f32], foot_forces: &mut [f32]) {
+    metrics.copy_from_slice(env.metrics());
+    env.write_pose(pose);
+    env.write_foot_forces(foot_forces);
 }
 
 /// Notes a caught panic of environment `i` with its message.
