@@ -73,8 +73,14 @@ fn main() -> ExitCode {
     let steps_per_second = (1.0 / config.physics.dt_s).round() as usize;
     let total = (seconds * steps_per_second as f64).round() as usize;
     let start = std::time::Instant::now();
+    let servo = &config.servo;
+    let (mut fastest, mut saturated) = (0.0_f64, 0usize);
     for k in 1..=total {
         walk.step();
+        let hexapod = walk.hexapod();
+        let speeds = hexapod.joint_velocities();
+        fastest = speeds.iter().flatten().fold(fastest, |f, w| f.max(w.abs()));
+        saturated += hexapod.saturated_servos();
         if k % steps_per_second == 0 || k == total {
             let s = walk.hexapod().body_state();
             let [x, y, z] = s.position_m.map(|v| v * 1e3);
@@ -97,6 +103,11 @@ fn main() -> ExitCode {
         summary.pitch_range_rad[0] * d,
         summary.pitch_range_rad[1] * d,
         seconds / wall,
+    );
+    println!(
+        "servos: fastest joint {fastest:.2} rad/s (no-load speed {:.1}); drive saturated in {:.2} % of joint-steps",
+        servo.speed_limit_rad_s,
+        100.0 * saturated as f64 / (18 * total) as f64,
     );
     ExitCode::SUCCESS
 }

@@ -71,10 +71,15 @@ pub struct LinkConfig {
     pub femur_mass_kg: f64,
     /// Tibia (knee link, L3) mass in kg, foot included, >= 0.001 (default `0.03`).
     pub tibia_mass_kg: f64,
-    /// Capsule radius of the links in m, for inertia only, >= 0.001 (default `0.01`).
+    /// Capsule radius of the links in m, for their inertia, >= 0.001 (default `0.01`).
     pub radius_m: f64,
     /// Radius of the spherical foot at the tibia's tip in m (default `0.008`).
     pub foot_radius_m: f64,
+    /// Radius in m of the capsules with which coxa, femur and tibia collide with
+    /// the terrain (and are drawn), in (0, foot_radius_m): thinner than the foot,
+    /// so that the tibia's capsule, which ends at the foot's centre, stays inside
+    /// the foot there and a standing foot touches first (default `0.006`).
+    pub collision_radius_m: f64,
 }
 
 /// Foot-ground contact. See `configs/robot.toml` for how Table 1 maps onto rapier.
@@ -97,24 +102,44 @@ pub struct ContactConfig {
     pub damping_ratio: f64,
 }
 
-/// Position-controlled servos: rapier implicit joint springs with dof damping.
+/// Position-controlled servos: a proportional-derivative controller driving a DC
+/// motor, which obeys the motor's linear torque-speed line.
 ///
-/// Torque = stiffness * (target - angle) - damping * velocity, saturated at
-/// `torque_limit_nm`; the target itself moves toward the commanded angle no faster
-/// than `speed_limit_rad_s`, as a hobby servo's internal controller does.
+/// The controller's drive is `clamp(stiffness * (target - angle) - (damping -
+/// b) * velocity, +/- torque_limit_nm)` (the voltage it can apply), and the
+/// motor's back-EMF takes `b * velocity` from it, with `b = torque_limit_nm /
+/// speed_limit_rad_s`: the torque is the stall torque at rest and zero at the
+/// no-load speed, `|torque + b * velocity| <= torque_limit_nm`. While the drive
+/// does not saturate, the servo is the PD law `stiffness * (target - angle) -
+/// damping * velocity`. The target itself moves toward the commanded angle no
+/// faster than `speed_limit_rad_s`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ServoConfig {
     /// Proportional gain in N m/rad (default `20`).
     pub stiffness_nm_per_rad: f64,
-    /// Derivative gain in N m s/rad (default `0.5`).
+    /// Damping while the drive does not saturate, N m s/rad: the motor's back-EMF
+    /// `b = torque_limit_nm / speed_limit_rad_s` plus the controller's derivative
+    /// gain; at least b and below 2 b (default `0.5`: b = 0.333 and 0.167).
     pub damping_nms_per_rad: f64,
-    /// Stall torque in N m (default `2.0`, a 20 kg cm hobby servo).
+    /// Stall torque in N m: the torque at zero speed (default `2.0`, a 20 kg cm hobby servo).
     pub torque_limit_nm: f64,
-    /// No-load speed in rad/s (default `6.0`, about 0.17 s per 60 deg).
+    /// No-load speed in rad/s: the speed at which the torque falls to zero
+    /// (default `6.0`, about 0.17 s per 60 deg).
     pub speed_limit_rad_s: f64,
+    /// The speed limiter's margin: beyond the no-load speed the controller
+    /// brakes, reaching the stall torque at `(1 + margin)` times it, in (0, 1]
+    /// (default `0.1`).
+    pub overspeed_margin: f64,
     /// Rotor inertia reflected through the gearbox, kg m^2 per joint (default `0.005`).
     pub armature_kgm2: f64,
+}
+
+impl ServoConfig {
+    /// The motor's back-EMF damping, N m s/rad: the slope of its torque-speed line.
+    pub fn back_emf_nms_per_rad(&self) -> f64 {
+        self.torque_limit_nm / self.speed_limit_rad_s
+    }
 }
 
 /// Integrator and solver settings.
@@ -175,6 +200,7 @@ impl Default for RobotConfig {
                 tibia_mass_kg: 0.03,
                 radius_m: 0.01,
                 foot_radius_m: 0.008,
+                collision_radius_m: 0.006,
             },
             contact: ContactConfig {
                 static_friction: 0.7,
@@ -189,6 +215,7 @@ impl Default for RobotConfig {
                 damping_nms_per_rad: 0.5,
                 torque_limit_nm: 2.0,
                 speed_limit_rad_s: 6.0,
+                overspeed_margin: 0.1,
                 armature_kgm2: 0.005,
             },
             physics: PhysicsConfig {
@@ -321,6 +348,16 @@ impl RobotConfig {
             TINY_INERTIA,
         )?;
         require_positive("links.foot_radius_m", l.foot_radius_m, "m")?;
+        if !(l.collision_radius_m > 0.0 && l.collision_radius_m < l.foot_radius_m) {
+            return Err(CoreError::config(
+                "links.collision_radius_m",
+                format!(
+                    "must be in (0, links.foot_radius_m = {} m) so that a foot touches \
+                     before its tibia (got {})",
+                    l.foot_radius_m, l.collision_radius_m
+                ),
+            ));
+        }
         // Standing, the body centre is |z0| + foot radius up: its box must clear the ground.
         let standing_height = -self.gait.straight.foot_nominal_m[2] + l.foot_radius_m;
         let half_height = self.body.size_m[2] / 2.0;
@@ -371,14 +408,22 @@ impl RobotConfig {
             s.stiffness_nm_per_rad,
             "N m/rad",
         )?;
-        require_in_range(
-            "servo.damping_nms_per_rad",
-            s.damping_nms_per_rad,
-            0.0,
-            f64::MAX,
-        )?;
         require_positive("servo.torque_limit_nm", s.torque_limit_nm, "N m")?;
         require_positive("servo.speed_limit_rad_s", s.speed_limit_rad_s, "rad/s")?;
+        require_in_range("servo.overspeed_margin", s.overspeed_margin, 1e-3, 1.0)?;
+        // The back-EMF is the motor's; the controller's derivative gain is the
+        // rest, explicit in the step, so it must stay below b to be stable.
+        let back_emf = s.back_emf_nms_per_rad();
+        if !(s.damping_nms_per_rad >= back_emf && s.damping_nms_per_rad < 2.0 * back_emf) {
+            return Err(CoreError::config(
+                "servo.damping_nms_per_rad",
+                format!(
+                    "must be in [b, 2 b) with b = torque_limit_nm / speed_limit_rad_s = \
+                     {back_emf} N m s/rad, the motor's back-EMF (got {})",
+                    s.damping_nms_per_rad
+                ),
+            ));
+        }
         require_in_range("servo.armature_kgm2", s.armature_kgm2, 0.0, f64::MAX)
     }
 

@@ -25,8 +25,6 @@ const GROUND: Rgb = [0.70, 0.72, 0.74];
 /// Steps, alternating so that neighbouring treads read apart.
 const STEPS: [Rgb; 2] = [[0.86, 0.72, 0.52], [0.78, 0.62, 0.44]];
 
-/// Half the links' square cross-section, as a fraction of `links.radius_m`.
-const LINK_HALF_WIDTH: f32 = 0.8;
 /// Sphere tessellation of the feet.
 const FOOT_SEGMENTS: usize = 8;
 const FOOT_RINGS: usize = 5;
@@ -180,7 +178,7 @@ impl RobotShape {
         let leg_reach = mount_reach + lengths_m.iter().sum::<f32>();
         RobotShape {
             body_half_m: config.body.size_m.map(|s| s as f32 / 2.0),
-            link_half_width_m: LINK_HALF_WIDTH * config.links.radius_m as f32,
+            link_half_width_m: config.links.collision_radius_m as f32,
             foot_radius_m: config.links.foot_radius_m as f32,
             lengths_m,
             leg_axes,

@@ -40,24 +40,106 @@ pub struct Hexapod {
     /// The servo's internal set-point, slewed toward the command at the servo's speed.
     setpoints: [f64; NUM_JOINTS],
     gains: ServoGains,
+    /// Each servo's mode in the last step.
+    modes: [ServoMode; NUM_JOINTS],
+    /// Each servo's law in the last step: constant torque (N m) and damping (N m s/rad).
+    laws: [(f64, f64); NUM_JOINTS],
     /// Torque each servo applied in the last step, N m.
     torques: [f64; NUM_JOINTS],
     steps: u64,
 }
 
-/// Where a joint lives in the multibody.
+/// Where a joint lives in the multibody, and the two links it turns.
 #[derive(Clone, Copy, Debug)]
 struct ServoJoint {
     link: usize,
     dof: usize,
+    parent: RigidBodyHandle,
+    child: RigidBodyHandle,
+    /// The joint's axis in the child link's frame.
+    axis: Vector,
 }
 
+/// The servo law of [`crate::config::ServoConfig`], scaled by the motor strength.
 #[derive(Clone, Copy, Debug)]
 struct ServoGains {
     stiffness: f64,
+    /// Damping while tracking (back-EMF and derivative gain), N m s/rad.
     damping: f64,
+    /// Stall torque, N m.
     max_torque: f64,
+    /// Slope of the torque-speed line, N m s/rad.
+    back_emf: f64,
+    /// No-load speed, rad/s.
+    max_speed: f64,
+    /// Slope of the speed limiter's braking line beyond the no-load speed, N m s/rad.
+    brake: f64,
     max_step_rad: f64,
+    /// rapier's substep, s: its implicit spring damps by `stiffness * substep_s`.
+    substep_s: f64,
+}
+
+impl ServoGains {
+    fn new(config: &RobotConfig, strength: f64) -> Self {
+        let (servo, physics) = (&config.servo, &config.physics);
+        ServoGains {
+            stiffness: servo.stiffness_nm_per_rad * strength,
+            damping: servo.damping_nms_per_rad * strength,
+            max_torque: servo.torque_limit_nm * strength,
+            back_emf: servo.back_emf_nms_per_rad() * strength,
+            max_speed: servo.speed_limit_rad_s,
+            brake: servo.back_emf_nms_per_rad() * strength / servo.overspeed_margin,
+            max_step_rad: servo.speed_limit_rad_s * physics.dt_s,
+            substep_s: physics.dt_s / physics.substeps as f64,
+        }
+    }
+
+    /// What the servo does this step from angle `q` and speed `w`: the
+    /// controller's drive (its voltage, as a torque) is the PD law plus the
+    /// back-EMF it must overcome; within the stall torque it tracks, beyond
+    /// it the drive saturates.
+    ///
+    /// At or beyond the no-load speed, a drive that would keep the joint going
+    /// gives way to the speed limiter, which brakes along a line from zero at the
+    /// no-load speed to the stall torque at `1 + overspeed_margin` times it (or
+    /// at full reverse drive, if that brakes harder): a load that overhauls the
+    /// motor cannot run the joint away.
+    fn mode(&self, setpoint: f64, q: f64, w: f64) -> ServoMode {
+        let drive = self.stiffness * (setpoint - q) - (self.damping - self.back_emf) * w;
+        let full_reverse = -self.max_torque.copysign(w) - self.back_emf * w;
+        let limiter = self.brake * (self.max_speed.copysign(w) - w);
+        if w.abs() >= self.max_speed && drive * w > 0.0 && limiter.abs() < full_reverse.abs() {
+            ServoMode::SpeedLimit(self.max_speed.copysign(w))
+        } else if w.abs() >= self.max_speed && drive * w > 0.0 {
+            ServoMode::Saturated(-self.max_torque.copysign(w))
+        } else if drive.abs() <= self.max_torque {
+            ServoMode::Track
+        } else {
+            ServoMode::Saturated(self.max_torque.copysign(drive))
+        }
+    }
+
+    /// The constant part of a mode's torque (N m) and its damping (N m s/rad),
+    /// applied implicitly: torque = constant - damping * speed (tracking's
+    /// constant is the spring's at the step's start, `stiffness * (setpoint - q)`).
+    fn law(&self, mode: ServoMode, setpoint: f64, q: f64) -> (f64, f64) {
+        match mode {
+            ServoMode::Track => (self.stiffness * (setpoint - q), self.damping),
+            ServoMode::Saturated(drive) => (drive, self.back_emf),
+            ServoMode::SpeedLimit(speed) => (self.brake * speed, self.brake),
+        }
+    }
+}
+
+/// How a servo acts during one physics step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum ServoMode {
+    /// The PD law, as rapier's implicit joint spring and the dof's damping.
+    Track,
+    /// A constant drive of this torque, N m, less the back-EMF (the dof's damping).
+    Saturated(f64),
+    /// The speed limiter toward this speed, rad/s: braking, implicit in the speed.
+    SpeedLimit(f64),
 }
 
 /// Body pose and velocity in the world frame.
@@ -142,6 +224,8 @@ impl Clone for Hexapod {
             feet: self.feet,
             setpoints: self.setpoints,
             gains: self.gains,
+            modes: self.modes,
+            laws: self.laws,
             torques: self.torques,
             steps: self.steps,
         }
@@ -171,20 +255,25 @@ impl Hexapod {
         }
         let joints: Vec<ServoJoint> = handles
             .iter()
-            .map(|&handle| {
+            .map(|&(handle, parent, child, axis)| {
                 let (multibody, link) = world.multibody_joints.get(handle).expect("just inserted");
                 let dof = multibody.link(link).expect("just inserted").assembly_id();
-                ServoJoint { link, dof }
+                ServoJoint {
+                    link,
+                    dof,
+                    parent,
+                    child,
+                    axis,
+                }
             })
             .collect();
-        let servo = &config.servo;
         let mut hexapod = Hexapod {
             config: config.clone(),
             world,
             friction: SlipFriction::new(config),
             body,
             body_collider,
-            multibody: handles[0],
+            multibody: handles[0].0,
             joints: joints
                 .try_into()
                 .unwrap_or_else(|_| unreachable!("3 joints per leg")),
@@ -192,12 +281,9 @@ impl Hexapod {
                 .try_into()
                 .unwrap_or_else(|_| unreachable!("one foot per leg")),
             setpoints: [0.0; NUM_JOINTS],
-            gains: ServoGains {
-                stiffness: servo.stiffness_nm_per_rad,
-                damping: servo.damping_nms_per_rad,
-                max_torque: servo.torque_limit_nm,
-                max_step_rad: servo.speed_limit_rad_s * config.physics.dt_s,
-            },
+            gains: ServoGains::new(config, 1.0),
+            modes: [ServoMode::Track; NUM_JOINTS],
+            laws: [(0.0, 0.0); NUM_JOINTS],
             torques: [0.0; NUM_JOINTS],
             steps: 0,
         };
@@ -217,6 +303,7 @@ impl Hexapod {
         self.world.bodies[self.body].set_position(pose, true);
         self.multibody_mut().generalized_velocity_mut().fill(0.0);
         self.pose_legs(angles);
+        self.laws = [(0.0, 0.0); NUM_JOINTS];
         self.torques = [0.0; NUM_JOINTS];
         self.steps = 0;
     }
@@ -235,11 +322,10 @@ impl Hexapod {
         self.world.colliders[self.body_collider].set_mass(mass);
     }
 
-    /// Scales servo stiffness and torque limit (motor strength randomisation).
+    /// Scales the servos' gains and stall torque, and so the slope of their
+    /// torque-speed line: the no-load speed stays (motor strength randomisation).
     pub fn set_motor_strength_scale(&mut self, scale: f64) {
-        let servo = &self.config.servo;
-        self.gains.stiffness = servo.stiffness_nm_per_rad * scale;
-        self.gains.max_torque = servo.torque_limit_nm * scale;
+        self.gains = ServoGains::new(&self.config, scale);
         self.set_dof_inertia_and_damping();
     }
 
@@ -269,8 +355,10 @@ impl Hexapod {
                 self.setpoints[i] += (q - self.setpoints[i]).clamp(-max_step, max_step);
             }
         }
-        self.aim_servos();
+        let start_speeds = self.joint_velocities();
+        self.drive_servos();
         self.world.step_with_events(&self.friction, &());
+        self.record_applied_torques(&start_speeds);
         self.steps += 1;
         clamped
     }
@@ -307,6 +395,14 @@ impl Hexapod {
     /// Torque each servo applied during the last step, N m.
     pub fn joint_torques_nm(&self) -> LegAngles {
         self.per_joint_index(|i| self.torques[i])
+    }
+
+    /// How many servos saturated (drove at their stall torque) in the last step.
+    pub fn saturated_servos(&self) -> usize {
+        self.modes
+            .iter()
+            .filter(|m| matches!(m, ServoMode::Saturated(_)))
+            .count()
     }
 
     /// Mechanical power of the servos, sum |torque * joint speed|, W.
@@ -430,52 +526,99 @@ impl Hexapod {
         std::array::from_fn(|leg| std::array::from_fn(|j| read(3 * leg + j)))
     }
 
-    /// Aims every servo at its set-point.
+    /// Sets every servo for the coming step ([`ServoMode`], chosen from the
+    /// state at the step's start).
     ///
-    /// A servo is rapier's implicit joint spring (stiffness k) plus the dof's
-    /// implicit damping: stable with stiff gains on light links, and no
-    /// constraint to solve. Saturation: the spring's rest point is moved so
-    /// that the torque at the current state is the clamped PD torque
-    /// `clamp(k (target - q) - d q', +/- limit)`.
-    fn aim_servos(&mut self) {
-        let ServoGains {
-            stiffness: k,
-            damping: d,
-            max_torque,
-            ..
-        } = self.gains;
+    /// Tracking, a servo is rapier's implicit joint spring at its set-point plus
+    /// the dof's damping (the PD law, stable with stiff gains on light links).
+    /// Saturated, it is a constant torque on the joint (equal and opposite
+    /// torques on the two links it connects) and the dof's damping is the
+    /// motor's back-EMF, implicit in rapier's solve: the step applies `drive - b
+    /// v` at its own speed v, on the torque-speed line, and a joint the drive
+    /// alone pushes approaches the no-load speed from below (an explicit
+    /// back-EMF at 20 ms would overshoot it).
+    fn drive_servos(&mut self) {
         let angles = self.joint_angles();
         let speeds = self.joint_velocities();
-        let joints = self.joints;
-        let setpoints = self.setpoints;
-        let mut torques = [0.0; NUM_JOINTS];
-        let multibody = self.multibody_mut();
-        for (i, joint) in joints.iter().enumerate() {
+        let gains = self.gains;
+        let modes: [ServoMode; NUM_JOINTS] = std::array::from_fn(|i| {
             let (q, w) = (angles[i / 3][i % 3], speeds[i / 3][i % 3]);
-            let torque = (k * (setpoints[i] - q) - d * w).clamp(-max_torque, max_torque);
-            torques[i] = torque;
-            let rest = q + (torque + d * w) / k;
-            let link = multibody.link_mut(joint.link).expect("link exists");
-            link.joint.set_spring(ANGULAR_X, k as Real, rest as Real);
+            gains.mode(self.setpoints[i], q, w)
+        });
+        let bodies = &mut self.world.bodies;
+        for joint in &self.joints {
+            bodies[joint.parent].reset_torques(false);
+            bodies[joint.child].reset_torques(false);
         }
-        self.torques = torques;
+        let setpoints = self.setpoints;
+        let laws: [(f64, f64); NUM_JOINTS] =
+            std::array::from_fn(|i| gains.law(modes[i], setpoints[i], angles[i / 3][i % 3]));
+        for ((joint, mode), (constant, _)) in self.joints.iter().zip(&modes).zip(&laws) {
+            if *mode != ServoMode::Track {
+                let torque = bodies[joint.child].rotation() * joint.axis * *constant as Real;
+                bodies[joint.child].add_torque(torque, false);
+                bodies[joint.parent].add_torque(-torque, false);
+            }
+        }
+        let joints = self.joints;
+        // rapier's implicit spring already damps by k times its substep.
+        let spring_damping = gains.stiffness * gains.substep_s;
+        let multibody = self.multibody_mut();
+        for (i, (joint, mode)) in joints.iter().zip(&modes).enumerate() {
+            let (stiffness, damping) = match mode {
+                ServoMode::Track => (gains.stiffness, (laws[i].1 - spring_damping).max(0.0)),
+                _ => (0.0, laws[i].1),
+            };
+            multibody.damping_mut()[joint.dof] = damping as Real;
+            let link = multibody.link_mut(joint.link).expect("link exists");
+            link.joint
+                .set_spring(ANGULAR_X, stiffness as Real, setpoints[i] as Real);
+        }
+        self.laws = laws;
+        self.modes = modes;
     }
 
-    /// Rotor inertia (armature) and servo damping on every joint dof; no
-    /// damping on the body's free dofs (rapier's default would drag the body).
-    ///
-    /// The implicit spring already damps by k dt (backward Euler), so the dof
-    /// gets `max(d - k dt, 0)` and the total is the configured d.
+    /// The torque each servo applied in the step just taken: its drive (the
+    /// spring's at the step's start, or the saturated one) less its damping at
+    /// the speed the step ended with, as rapier's implicit step applies it.
+    fn record_applied_torques(&mut self, start_speeds: &LegAngles) {
+        let speeds = self.free_speeds(start_speeds);
+        self.torques = std::array::from_fn(|i| {
+            let (constant, damping) = self.laws[i];
+            constant - damping * speeds[i]
+        });
+    }
+
+    /// The joint speeds the servo's damping acted on in the step just taken:
+    /// rapier's free velocities, before contacts and joint limits (exact with one
+    /// substep; with several, the step's end speed stands in for them).
+    fn free_speeds(&self, start_speeds: &LegAngles) -> [f64; NUM_JOINTS] {
+        let multibody = self.multibody();
+        let (accelerations, velocities) = (
+            multibody.generalized_acceleration(),
+            multibody.generalized_velocity(),
+        );
+        let one_substep = self.config.physics.substeps == 1;
+        std::array::from_fn(|i| {
+            let dof = self.joints[i].dof;
+            if one_substep {
+                start_speeds[i / 3][i % 3] + self.dt_s() * accelerations[dof] as f64
+            } else {
+                velocities[dof] as f64
+            }
+        })
+    }
+
+    /// Rotor inertia (armature) on every joint dof; no damping on the body's
+    /// free dofs (rapier's default would drag the body). The joints' damping is
+    /// set each step with their mode.
     fn set_dof_inertia_and_damping(&mut self) {
         let armature = self.config.servo.armature_kgm2 as Real;
-        let implicit = self.gains.stiffness * self.config.physics.dt_s;
-        let damping = (self.gains.damping - implicit).max(0.0) as Real;
         let joints = self.joints;
         let multibody = self.multibody_mut();
         multibody.damping_mut().rows_mut(0, ROOT_DOFS).fill(0.0);
         for joint in joints {
             multibody.armature_mut()[joint.dof] = armature;
-            multibody.damping_mut()[joint.dof] = damping;
         }
     }
 
@@ -551,14 +694,19 @@ fn insert_body(
     world.insert(body, collider)
 }
 
+/// A joint as built: its handle, the parent and child links, and its axis in
+/// the child's frame.
+type BuiltJoint = (MultibodyJointHandle, RigidBodyHandle, RigidBodyHandle, Vector);
+
 /// Adds coxa, femur and tibia (with its foot) of one leg, straight out along
-/// the leg's outward axis, every link with the body's orientation.
+/// the leg's outward axis, every link with the body's orientation; each link
+/// collides with the terrain as a capsule from its joint to the next.
 fn insert_leg(
     world: &mut PhysicsWorld,
     config: &RobotConfig,
     body: RigidBodyHandle,
     leg: usize,
-) -> ([MultibodyJointHandle; 3], ColliderHandle) {
+) -> ([BuiltJoint; 3], ColliderHandle) {
     let mount = &config.mounts[leg];
     let u = to_vector(mount.leg_axes(leg)[0]);
     // Positive beta and gamma raise the outer link: they rotate u toward +z.
@@ -595,7 +743,9 @@ fn insert_leg(
             .limits([lo as Real, hi as Real])
             .contacts_enabled(false);
         let handle = world.multibody_joints.insert(parent, child, joint, true);
-        handles.push(handle.expect("a fresh link has no parent yet"));
+        let handle = handle.expect("a fresh link has no parent yet");
+        handles.push((handle, parent, child, axes[j]));
+        insert_link_collider(world, config, child, tip);
         parent = child;
         anchor_in_parent = tip;
         origin += tip;
@@ -612,6 +762,26 @@ fn capsule_mass(mass_kg: f64, tip: Vector, radius_m: f64) -> MassProperties {
     let radius = radius_m as Real;
     let unit = MassProperties::from_capsule(1.0, Vector::ZERO, tip, radius);
     MassProperties::from_capsule(mass_kg as Real / unit.mass(), Vector::ZERO, tip, radius)
+}
+
+/// The link's capsule from its frame's origin (its joint) to `tip`; massless
+/// (the link's mass is set apart). The tibia's ends at the foot's centre, inside
+/// the thicker foot. A link on the ground slides with the feet's friction model.
+fn insert_link_collider(
+    world: &mut PhysicsWorld,
+    config: &RobotConfig,
+    link: RigidBodyHandle,
+    tip: Vector,
+) {
+    let radius = config.links.collision_radius_m as Real;
+    let capsule = ColliderBuilder::capsule_from_endpoints(Vector::ZERO, tip, radius)
+        .density(0.0)
+        .friction(config.contact.static_friction as Real)
+        .collision_groups(robot_groups())
+        .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS);
+    world
+        .colliders
+        .insert_with_parent(capsule, link, &mut world.bodies);
 }
 
 fn insert_foot(

@@ -1,0 +1,192 @@
+//! What a learned policy cannot exploit: the servos' torque-speed envelope and
+//! the leg links' collisions with the terrain.
+
+use env_core::env::{Env, EnvConfig, StepRecord, ACTION_DIM};
+use env_core::gait::{AnalyticGait, GaitKind};
+use env_core::robot::model::{Hexapod, LegAngles};
+use env_core::task::{ActionMode, TaskKind};
+use env_core::terrain::{flat_ground, ROBOT_GROUP, TERRAIN_GROUP};
+use env_core::RobotConfig;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rapier3d::prelude::*;
+
+/// Bang-bang joint-absolute actions: every joint at -1 or +1 (its limits),
+/// each sign drawn afresh every 3 control steps.
+fn bang_bang(rng: &mut ChaCha8Rng, step: usize, action: &mut [f32; ACTION_DIM]) {
+    if step % 3 == 0 {
+        for a in action.iter_mut() {
+            *a = if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+        }
+    }
+}
+
+/// Joint speeds of `steps` control steps of bang-bang actions on the stairs
+/// (every joint driven to one of its limits), over as many episodes as that takes.
+fn bang_bang_joint_speeds(steps: usize) -> (Vec<f64>, usize) {
+    let mut config = EnvConfig::builtin(TaskKind::Stairs);
+    config.task.action.mode = ActionMode::JointAbsolute;
+    let mut env = Env::new(config, 7).unwrap();
+    let mut record = StepRecord::new(env.obs_layout().dim());
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut action = [0.0; ACTION_DIM];
+    let (mut speeds, mut saturated) = (vec![], 0);
+    for step in 0..steps {
+        bang_bang(&mut rng, step, &mut action);
+        let outcome = env.step(&action, record.buffers()).unwrap();
+        let hexapod = env.hexapod();
+        speeds.extend(hexapod.joint_velocities().iter().flatten().map(|w| w.abs()));
+        saturated += hexapod.saturated_servos();
+        assert!(!outcome.physics_error, "step {step}: {outcome:?}");
+        if outcome.terminated || outcome.truncated {
+            env.reset(None, &mut record.obs);
+        }
+    }
+    (speeds, saturated)
+}
+
+#[test]
+fn bang_bang_actions_keep_the_joints_near_the_no_load_speed() {
+    // v0 (no torque-speed line): 18.5 rad/s at most, 25 % of joint-steps above
+    // 1.1 x the 6 rad/s no-load speed. Now the drive cannot push a joint past
+    // the line, and the speed limiter brakes an overhauled one; what remains is
+    // the body's weight landing on a collapsing leg within one step.
+    let steps = 1200;
+    let (speeds, saturated) = bang_bang_joint_speeds(steps);
+    let no_load = RobotConfig::default().servo.speed_limit_rad_s;
+    let fastest = speeds.iter().copied().fold(0.0, f64::max);
+    let over = speeds.iter().filter(|&&w| w > 1.1 * no_load).count();
+    let share = over as f64 / speeds.len() as f64;
+    eprintln!(
+        "bang-bang, {steps} steps: fastest joint {fastest:.2} rad/s; {over} joint-steps \
+         ({:.2} %) above 1.1 x the no-load speed; {saturated} servo-steps saturated",
+        100.0 * share
+    );
+    assert!(saturated > steps, "the actions saturate the servos ({saturated})");
+    assert!(share < 0.005, "{:.3} % above 1.1 x", 100.0 * share);
+    assert!(fastest < 1.5 * no_load, "fastest joint {fastest} rad/s");
+}
+
+#[test]
+fn a_saturated_servo_follows_the_torque_speed_line() {
+    // One joint of a lifted leg driven far from its angle: the drive saturates
+    // and the joint's speed settles below the no-load speed, the torque on the line.
+    let (config, stance) = standing_config();
+    let mut hexapod = Hexapod::new(&config, flat_ground(0.7), 0.0, &stance).unwrap();
+    let mut command = lifted(&stance, 1);
+    settle(&mut hexapod, &command, 50);
+    command[1][0] = 1.2; // leg 2's root joint, from about 0 rad
+    let servo = &config.servo;
+    let b = servo.back_emf_nms_per_rad();
+    let mut fastest = 0.0_f64;
+    for _ in 0..15 {
+        hexapod.step(&command);
+        let w = hexapod.joint_velocities()[1][0];
+        let torque = hexapod.joint_torques_nm()[1][0];
+        fastest = fastest.max(w.abs());
+        if hexapod.joint_angles()[1][0] < 0.8 {
+            // Saturated and turning toward the command: on the line.
+            let on_line = servo.torque_limit_nm - b * w;
+            // The line at the step's free speed (before contacts and limits),
+            // which differs from its end speed by the legs' coupling.
+            assert!((torque - on_line).abs() < 0.02, "{torque} vs {on_line}");
+        }
+    }
+    assert!(fastest > 0.5 * servo.speed_limit_rad_s, "it turned: {fastest}");
+    assert!(
+        fastest <= servo.speed_limit_rad_s,
+        "{fastest} rad/s, no-load {}",
+        servo.speed_limit_rad_s
+    );
+}
+
+fn standing_config() -> (RobotConfig, LegAngles) {
+    let config = RobotConfig::default();
+    let stance = AnalyticGait::new(GaitKind::Stand, &config)
+        .joint_targets(0.0)
+        .angles;
+    (config, stance)
+}
+
+/// The stance with `leg` (0-based) lifted clear of the ground.
+fn lifted(stance: &LegAngles, leg: usize) -> LegAngles {
+    let mut command = *stance;
+    command[leg][1] += 0.5;
+    command
+}
+
+fn settle(hexapod: &mut Hexapod, command: &LegAngles, steps: usize) {
+    for _ in 0..steps {
+        hexapod.step(command);
+    }
+}
+
+/// Midpoint of leg 1's tibia (knee to foot), world frame.
+fn tibia_middle(hexapod: &Hexapod) -> [f64; 3] {
+    let tibia = hexapod.link_bodies()[0][2];
+    let knee = hexapod.world().bodies[tibia].translation();
+    let foot = hexapod.foot_positions_m()[0];
+    [0, 1, 2].map(|k| 0.5 * (knee[k] as f64 + foot[k]))
+}
+
+/// Swings the lifted leg 1's root joint toward 0.9 rad from where it stands,
+/// for 1 s; returns the tibia's midpoint at every step.
+fn swing_leg_1(world: PhysicsWorld) -> Vec<[f64; 3]> {
+    let (config, stance) = standing_config();
+    let mut hexapod = Hexapod::new(&config, world, 0.0, &stance).unwrap();
+    let mut command = lifted(&stance, 0);
+    settle(&mut hexapod, &command, 50);
+    command[0][0] = hexapod.joint_angles()[0][0] + 0.9;
+    (0..50)
+        .map(|_| {
+            hexapod.step(&command);
+            tibia_middle(&hexapod)
+        })
+        .collect()
+}
+
+/// Largest coordinate difference (the box metric), m.
+fn box_distance(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (0..3).map(|k| (a[k] - b[k]).abs()).fold(0.0, f64::max)
+}
+
+/// Distance from `p` to the cube of half-size `half` centred on `centre`, m.
+fn distance_to_cube(p: [f64; 3], centre: [f64; 3], half: f64) -> f64 {
+    let outside = (0..3).map(|k| ((p[k] - centre[k]).abs() - half).max(0.0));
+    outside.map(|d| d * d).sum::<f64>().sqrt()
+}
+
+#[test]
+fn a_tibia_driven_into_a_riser_stops_at_it() {
+    // Free swing: the block is put where the tibia's middle is halfway through it.
+    let free = swing_leg_1(flat_ground(0.7));
+    let centre = free[free.len() / 8];
+    let half = 0.02;
+    let mut world = flat_ground(0.7);
+    let block = ColliderBuilder::cuboid(half as Real, half as Real, half as Real)
+        .translation(Vector::new(centre[0] as Real, centre[1] as Real, centre[2] as Real))
+        .collision_groups(InteractionGroups::new(
+            TERRAIN_GROUP,
+            ROBOT_GROUP,
+            InteractionTestMode::And,
+        ));
+    world.colliders.insert(block);
+    let blocked = swing_leg_1(world);
+    // The tibia's axis stays outside the block (pressed by the stalled servo,
+    // about 20 N, rapier's soft contact lets the 6 mm capsule in by 3-4 mm), and
+    // it stops: its middle ends where it met the block, not where the free
+    // swing took it.
+    let radius = RobotConfig::default().links.collision_radius_m;
+    let closest = blocked
+        .iter()
+        .map(|&p| distance_to_cube(p, centre, half))
+        .fold(f64::INFINITY, f64::min);
+    let (free_end, blocked_end) = (free[free.len() - 1], blocked[blocked.len() - 1]);
+    eprintln!(
+        "tibia middle: closest to the block {closest:.4} m (capsule radius {radius} m); \
+         ends {:.4} m from the free swing's end",
+        box_distance(free_end, blocked_end)
+    );
+    assert!(closest > 0.25 * radius, "{closest} m");
+    assert!(box_distance(free_end, blocked_end) > 0.02);
+}
