@@ -29,16 +29,20 @@ const CONTACT_FORCE_N: f64 = 0.1;
 const SCAN_CLEARANCE_M: f64 = 1.0;
 
 /// Beyond these bounds a finite state is a physics blow-up, not a motion of
-/// this 2 kg robot (it walks at 0.05 m/s; a fall from its height lands at
-/// about 1.5 m/s): the step is a physics fault, as a non-finite state is.
-/// Body speed, m/s.
-pub const MAX_BODY_SPEED_M_S: f64 = 100.0;
-/// Body angular speed, rad/s.
-pub const MAX_BODY_ANGULAR_SPEED_RAD_S: f64 = 1000.0;
-/// Joint speed, rad/s (a hobby servo turns at about 6 rad/s).
-pub const MAX_JOINT_SPEED_RAD_S: f64 = 1000.0;
-/// Distance of the body from the world origin, m (routes end within 1 km).
-pub const MAX_DISTANCE_M: f64 = 1.0e4;
+/// this 2 kg robot: each is a few times what the robot can do. The step is a
+/// physics fault, as a non-finite state is.
+/// Body speed, m/s: its feet move at most about 1.2 m/s (no-load speed x
+/// reach), and a fall from its height lands at about 1.5 m/s.
+pub const MAX_BODY_SPEED_M_S: f64 = 5.0;
+/// Body angular speed, rad/s: a tumble of the 0.4 m body at those speeds turns
+/// it at a few rad/s.
+pub const MAX_BODY_ANGULAR_SPEED_RAD_S: f64 = 30.0;
+/// Joint speed, rad/s: the servos' no-load speed is 6 rad/s, and impacts
+/// back-drive them to 1.5 times that at most (env-core/tests/credibility.rs).
+pub const MAX_JOINT_SPEED_RAD_S: f64 = 30.0;
+/// Distance of the body from the world origin, m: the longest task is 80 s,
+/// and the robot covers 100 m in it only at 1.2 m/s.
+pub const MAX_DISTANCE_M: f64 = 100.0;
 
 /// The robot and the task: everything an environment is made from.
 #[derive(Clone, Debug, PartialEq)]
@@ -56,6 +60,15 @@ impl EnvConfig {
             robot: RobotConfig::default(),
             task: TaskConfig::builtin(task),
         }
+    }
+
+    /// The shipped task with no reset noise: the paper's experiment, whose
+    /// every episode is the same (the default noise makes seeds matter).
+    pub fn paper_reproduction(task: TaskKind) -> Self {
+        let mut config = Self::builtin(task);
+        config.task.reset.joint_noise_rad = 0.0;
+        config.task.reset.yaw_noise_rad = 0.0;
+        config
     }
 
     /// Validates both parts.
@@ -91,9 +104,11 @@ impl EnvConfig {
 pub struct StepOutcome {
     /// Sum of the reward terms.
     pub reward: f32,
-    /// The episode ended: a fall, or a physics fault.
+    /// The episode ended in a terminal state: a fall or body contact (with the
+    /// termination penalty), or a success held for `success.hold_s`.
     pub terminated: bool,
-    /// The episode reached the task's duration.
+    /// The episode was cut short of a terminal state: the task's duration, or a
+    /// physics fault.
     pub truncated: bool,
     /// The physics state became non-finite or left the physical range (see
     /// [`MAX_BODY_SPEED_M_S`] and the bounds below it), or the step produced a
@@ -350,6 +365,11 @@ impl Env {
             // Finite physics can still overflow f32 or a reward term: a fault too.
             return Ok(self.fault(out, action_clipped));
         }
+        let fallen = self.has_fallen(&body, ground);
+        if fallen {
+            self.tracker.end_with_fall(out.terms, out.metrics);
+        }
+        let reward: f32 = out.terms.iter().sum();
         self.remember_pose_and_forces(&body);
         out.pose.copy_from_slice(&self.last_pose);
         out.foot_forces.copy_from_slice(&self.last_foot_forces);
@@ -357,7 +377,7 @@ impl Env {
         self.last_metrics.copy_from_slice(out.metrics);
         Ok(StepOutcome {
             reward,
-            terminated: self.has_fallen(&body, ground),
+            terminated: fallen || self.tracker.goal_held(),
             truncated: self.steps >= self.config.max_episode_steps(),
             physics_error: false,
             action_clipped,
@@ -427,18 +447,21 @@ impl Env {
         (work_j, self.is_sound())
     }
 
-    /// A physics fault: the episode ends with reward 0 (every term 0); the
-    /// observation, metrics, pose and foot forces are those of the last sound state.
+    /// A physics fault: the episode is cut short (truncated, not a terminal
+    /// state of the task: the simulator failed, not the robot) with reward 0
+    /// (every term 0) and no success; the observation, pose and foot forces are
+    /// those of the last sound state.
     fn fault(&mut self, out: StepBuffers, action_clipped: u32) -> StepOutcome {
         out.obs.copy_from_slice(&self.last_obs);
         out.terms.fill(0.0);
         out.metrics.copy_from_slice(&self.last_metrics);
+        self.tracker.end_with_fault(out.metrics);
         out.pose.copy_from_slice(&self.last_pose);
         out.foot_forces.copy_from_slice(&self.last_foot_forces);
         StepOutcome {
             reward: 0.0,
-            terminated: true,
-            truncated: false,
+            terminated: false,
+            truncated: true,
             physics_error: true,
             action_clipped,
         }

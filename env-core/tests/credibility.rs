@@ -62,7 +62,10 @@ fn bang_bang_actions_keep_the_joints_near_the_no_load_speed() {
          ({:.2} %) above 1.1 x the no-load speed; {saturated} servo-steps saturated",
         100.0 * share
     );
-    assert!(saturated > steps, "the actions saturate the servos ({saturated})");
+    assert!(
+        saturated > steps,
+        "the actions saturate the servos ({saturated})"
+    );
     assert!(share < 0.005, "{:.3} % above 1.1 x", 100.0 * share);
     assert!(fastest < 1.5 * no_load, "fastest joint {fastest} rad/s");
 }
@@ -92,7 +95,10 @@ fn a_saturated_servo_follows_the_torque_speed_line() {
             assert!((torque - on_line).abs() < 0.02, "{torque} vs {on_line}");
         }
     }
-    assert!(fastest > 0.5 * servo.speed_limit_rad_s, "it turned: {fastest}");
+    assert!(
+        fastest > 0.5 * servo.speed_limit_rad_s,
+        "it turned: {fastest}"
+    );
     assert!(
         fastest <= servo.speed_limit_rad_s,
         "{fastest} rad/s, no-load {}",
@@ -164,7 +170,11 @@ fn a_tibia_driven_into_a_riser_stops_at_it() {
     let half = 0.02;
     let mut world = flat_ground(0.7);
     let block = ColliderBuilder::cuboid(half as Real, half as Real, half as Real)
-        .translation(Vector::new(centre[0] as Real, centre[1] as Real, centre[2] as Real))
+        .translation(Vector::new(
+            centre[0] as Real,
+            centre[1] as Real,
+            centre[2] as Real,
+        ))
         .collision_groups(InteractionGroups::new(
             TERRAIN_GROUP,
             ROBOT_GROUP,
@@ -189,4 +199,67 @@ fn a_tibia_driven_into_a_riser_stops_at_it() {
     );
     assert!(closest > 0.25 * radius, "{closest} m");
     assert!(box_distance(free_end, blocked_end) > 0.02);
+}
+
+/// The lowest return of any rest of an episode (from some step to its end)
+/// under `policy`, with falls not ending it: what the rest of an episode can
+/// cost a policy that flails but does not fall.
+fn worst_rest_of_episode(
+    task: TaskKind,
+    seed: u64,
+    policy: fn(&mut ChaCha8Rng, usize) -> f32,
+) -> f64 {
+    let mut config = EnvConfig::builtin(task);
+    let t = &mut config.task.termination;
+    (t.min_height_m, t.max_tilt_rad, t.body_contact) = (0.0, std::f64::consts::PI, false);
+    let mut env = Env::new(config, seed).unwrap();
+    let mut record = StepRecord::new(env.obs_layout().dim());
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut rewards = vec![];
+    loop {
+        let action: [f32; ACTION_DIM] = std::array::from_fn(|_| policy(&mut rng, rewards.len()));
+        let outcome = env.step(&action, record.buffers()).unwrap();
+        rewards.push(outcome.reward as f64);
+        if outcome.terminated || outcome.truncated {
+            break;
+        }
+    }
+    // Suffix sums, from the last step back.
+    let mut rest = 0.0;
+    let mut worst = 0.0_f64;
+    for r in rewards.iter().rev() {
+        rest += r;
+        worst = worst.min(rest);
+    }
+    worst
+}
+
+#[test]
+fn no_task_pays_a_policy_to_end_its_episode() {
+    let policies: [(&str, fn(&mut ChaCha8Rng, usize) -> f32); 3] = [
+        ("uniform", |rng, _| rng.random_range(-1.0..=1.0)),
+        (
+            "bang-bang",
+            |rng, _| if rng.random_bool(0.5) { 1.0 } else { -1.0 },
+        ),
+        ("constant", |_, _| 1.0),
+    ];
+    for task in [
+        TaskKind::Straight,
+        TaskKind::Turn,
+        TaskKind::Stairs,
+        TaskKind::Course,
+    ] {
+        let penalty = EnvConfig::builtin(task).task.reward.termination;
+        for (name, policy) in policies {
+            for seed in 0..2 {
+                let worst = worst_rest_of_episode(task, seed, policy);
+                eprintln!("{task:?} {name} seed {seed}: worst rest of episode {worst:.2}, penalty {penalty}");
+                assert!(
+                    -worst < 0.5 * penalty,
+                    "{task:?} {name}: {worst} vs {penalty}"
+                );
+            }
+        }
+    }
 }

@@ -434,7 +434,10 @@ fn an_unphysical_but_finite_state_is_a_physics_fault_of_that_env_only() {
     let mut record = StepRecord::new(kicked.obs_dim());
     envs[0].kick_for_testing([2.0 * MAX_BODY_SPEED_M_S, 0.0, 0.0]);
     let outcome = envs[0].step(&actions(1, 9, 1.0), record.buffers()).unwrap();
-    assert!(outcome.physics_error && outcome.terminated, "{outcome:?}");
+    assert!(
+        outcome.physics_error && outcome.truncated && !outcome.terminated,
+        "{outcome:?}"
+    );
     assert!(record.obs.iter().all(|v| v.is_finite()));
     // A fast but physical velocity is not.
     envs[1].kick_for_testing([2.0, 0.0, 0.0]);

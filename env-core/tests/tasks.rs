@@ -43,7 +43,7 @@ fn at(record: &Record, t: f64) -> usize {
 
 #[test]
 fn course_covers_the_three_phases_of_table_2() {
-    let r = run_zero_action(EnvConfig::builtin(TaskKind::Course));
+    let r = run_zero_action(EnvConfig::paper_reproduction(TaskKind::Course));
     let last = r.outcomes.last().unwrap();
     assert!(
         last.truncated && !last.terminated,
@@ -80,7 +80,7 @@ fn course_covers_the_three_phases_of_table_2() {
 
 #[test]
 fn stairs_with_20_mm_rises_are_climbed_without_falling() {
-    let config = EnvConfig::builtin(TaskKind::Stairs);
+    let config = EnvConfig::paper_reproduction(TaskKind::Stairs);
     let r = run_zero_action(config);
     let last = r.outcomes.last().unwrap();
     let m = r.metrics.last().unwrap();
@@ -88,12 +88,21 @@ fn stairs_with_20_mm_rises_are_climbed_without_falling() {
         "stairs: end pose {:?}, metrics {m:?}",
         r.poses.last().unwrap()
     );
-    assert!(last.truncated && !last.terminated, "{last:?}");
+    // Success is standing on the top for `success.hold_s`: the episode ends
+    // there, a terminal state without the termination penalty.
+    assert!(last.terminated && !last.truncated, "{last:?}");
+    assert!(last.reward > -1.0, "no penalty: {last:?}");
     assert!(
         (m[metric("height_gained")] - 0.16).abs() < 1e-3,
         "climbed all 8 steps: {m:?}"
     );
     assert_eq!(m[metric("success")], 1.0);
+    let held = r
+        .metrics
+        .iter()
+        .rev()
+        .take_while(|m| m[metric("height_gained")] > 0.159);
+    assert!(held.count() >= 25, "1 s on the top, 25 control steps");
 }
 
 #[test]
@@ -106,7 +115,7 @@ fn randomised_rises_are_judged_against_that_episodes_top() {
             ("rise_range_m", toml::Value::try_from([0.01, 0.01]).unwrap()),
         ]
         .map(|(key, value)| (key.to_owned(), value));
-        let config = EnvConfig::builtin(TaskKind::Stairs)
+        let config = EnvConfig::paper_reproduction(TaskKind::Stairs)
             .with_overrides(&overrides)
             .unwrap();
         let r = run_zero_action(config);
@@ -128,7 +137,7 @@ fn randomised_rises_are_judged_against_that_episodes_top() {
 
 #[test]
 fn straight_task_reproduces_the_walk() {
-    let r = run_zero_action(EnvConfig::builtin(TaskKind::Straight));
+    let r = run_zero_action(EnvConfig::paper_reproduction(TaskKind::Straight));
     let m = r.metrics.last().unwrap();
     let x = r.poses.last().unwrap()[0];
     assert!((1.08..=1.32).contains(&(x as f64)), "x {x}");
@@ -138,7 +147,7 @@ fn straight_task_reproduces_the_walk() {
 
 #[test]
 fn turn_task_turns_90_degrees_left() {
-    let r = run_zero_action(EnvConfig::builtin(TaskKind::Turn));
+    let r = run_zero_action(EnvConfig::paper_reproduction(TaskKind::Turn));
     let m = r.metrics.last().unwrap();
     let yaw = m[metric("yaw")] as f64 / DEG;
     assert!((yaw - 90.0).abs() <= 10.0, "yaw {yaw:.1}");
@@ -158,7 +167,7 @@ fn walk_env(env: &mut Env, steps: usize) -> [f32; POSE_DIM] {
 #[test]
 fn zero_residual_is_exactly_the_analytic_gait() {
     use env_core::gait::GaitKind;
-    let config = EnvConfig::builtin(TaskKind::Straight);
+    let config = EnvConfig::paper_reproduction(TaskKind::Straight);
     let mut env = Env::new(config.clone(), 0).unwrap();
     walk_env(&mut env, 50);
     let mut walk = env_core::Walk::on_flat_ground(&config.robot, GaitKind::Straight).unwrap();
@@ -172,8 +181,8 @@ fn zero_residual_is_exactly_the_analytic_gait() {
 
 #[test]
 fn zero_foot_residual_follows_the_gait_too() {
-    let mut joint = Env::new(EnvConfig::builtin(TaskKind::Straight), 0).unwrap();
-    let mut config = EnvConfig::builtin(TaskKind::Straight);
+    let mut joint = Env::new(EnvConfig::paper_reproduction(TaskKind::Straight), 0).unwrap();
+    let mut config = EnvConfig::paper_reproduction(TaskKind::Straight);
     config.task.action.mode = env_core::task::ActionMode::FootResidual;
     let mut foot = Env::new(config, 0).unwrap();
     let (a, b) = (walk_env(&mut joint, 100), walk_env(&mut foot, 100));
@@ -187,7 +196,7 @@ fn zero_foot_residual_follows_the_gait_too() {
 
 #[test]
 fn joint_absolute_spans_the_limits_and_has_no_gait() {
-    let mut config = EnvConfig::builtin(TaskKind::Straight);
+    let mut config = EnvConfig::paper_reproduction(TaskKind::Straight);
     config.task.action.mode = env_core::task::ActionMode::JointAbsolute;
     config.task.duration_s = 4.0;
     let mut env = Env::new(config, 0).unwrap();
@@ -206,7 +215,7 @@ fn standing_height_after(config: EnvConfig) -> f64 {
 
 #[test]
 fn randomisation_changes_the_physics_and_is_off_by_default() {
-    let base = EnvConfig::builtin(TaskKind::Straight);
+    let base = EnvConfig::paper_reproduction(TaskKind::Straight);
     let nominal = standing_height_after(base.clone());
     let mut heavy = base.clone();
     heavy.task.randomization.body_mass_scale = [3.0, 3.0];
@@ -244,7 +253,7 @@ fn randomisation_changes_the_physics_and_is_off_by_default() {
 
 #[test]
 fn reset_noise_moves_the_start_and_follows_the_seed() {
-    let mut config = EnvConfig::builtin(TaskKind::Straight);
+    let mut config = EnvConfig::paper_reproduction(TaskKind::Straight);
     config.task.reset.joint_noise_rad = 0.05;
     config.task.reset.yaw_noise_rad = 0.2;
     let angles = |seed| {
@@ -262,7 +271,7 @@ fn reset_noise_moves_the_start_and_follows_the_seed() {
 
 #[test]
 fn the_height_scan_sees_the_first_step() {
-    let mut config = EnvConfig::builtin(TaskKind::Stairs);
+    let mut config = EnvConfig::paper_reproduction(TaskKind::Stairs);
     config.task.observation.height_scan = true;
     config.task.observation.scan_forward_m = vec![0.1, 0.4];
     config.task.observation.scan_lateral_m = vec![0.0];
@@ -288,7 +297,7 @@ fn the_height_scan_sees_the_first_step() {
 #[test]
 fn the_route_offset_points_at_the_road() {
     // A road 0.1 m to the left of the start; the start pose turned a little.
-    let mut config = EnvConfig::builtin(TaskKind::Straight);
+    let mut config = EnvConfig::paper_reproduction(TaskKind::Straight);
     config.task.route_m = vec![[-1.0, 0.1], [3.0, 0.1]];
     config.task.observation.route_offset = true;
     config.task.reset.yaw_noise_rad = 0.3;
@@ -332,4 +341,39 @@ fn the_route_offset_points_at_the_road() {
         0.0 < left && left < start_left - 0.03,
         "{start_left} -> {left}"
     );
+}
+
+#[test]
+fn with_the_default_reset_noise_every_seed_is_its_own_episode() {
+    // The gait (zero action) on every task, 20 seeds: 20 different episodes;
+    // the success rate is the gait's baseline on that task.
+    for task in [
+        TaskKind::Straight,
+        TaskKind::Turn,
+        TaskKind::Stairs,
+        TaskKind::Course,
+    ] {
+        let mut ends = Vec::new();
+        let mut successes = 0;
+        for seed in 0..20 {
+            let mut env = Env::new(EnvConfig::builtin(task), seed).unwrap();
+            let mut step = StepRecord::new(env.obs_layout().dim());
+            loop {
+                let outcome = env.step(&[0.0; ACTION_DIM], step.buffers()).unwrap();
+                if outcome.terminated || outcome.truncated {
+                    break;
+                }
+            }
+            successes += usize::from(step.metrics[metric("success")] == 1.0);
+            ends.push(step.pose.map(f32::to_bits));
+        }
+        ends.sort();
+        ends.dedup();
+        eprintln!("{task:?}: the gait succeeds on {successes} of 20 seeds");
+        assert_eq!(ends.len(), 20, "{task:?}: 20 different episodes");
+        assert!(
+            successes >= 10,
+            "{task:?}: the gait mostly succeeds ({successes}/20)"
+        );
+    }
 }

@@ -77,7 +77,7 @@ fn different_seeds_differ_when_noise_is_on() {
 }
 
 fn short_episodes(duration_s: f64) -> EnvConfig {
-    let mut config = EnvConfig::builtin(TaskKind::Straight);
+    let mut config = EnvConfig::paper_reproduction(TaskKind::Straight);
     config.task.duration_s = duration_s;
     config
 }
@@ -224,7 +224,9 @@ fn a_physics_fault_ends_only_its_episode() {
     clean.step(&actions(3, 5)).unwrap();
     let (f, c) = (faulty.buffers(), clean.buffers());
     assert_eq!(f.physics_error, [false, true, false]);
-    assert_eq!(f.terminated, [false, true, false]);
+    // Truncated, not terminated: the simulator failed, not the robot.
+    assert_eq!(f.truncated, [false, true, false]);
+    assert_eq!(f.terminated, [false, false, false]);
     // The faulted step reports the last sound pose and forces, not zeros.
     assert_eq!(f.pose[POSE_DIM..2 * POSE_DIM], sound_pose[..]);
     assert_eq!(f.foot_forces[NUM_LEGS..2 * NUM_LEGS], sound_forces[..]);

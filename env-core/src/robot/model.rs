@@ -696,7 +696,12 @@ fn insert_body(
 
 /// A joint as built: its handle, the parent and child links, and its axis in
 /// the child's frame.
-type BuiltJoint = (MultibodyJointHandle, RigidBodyHandle, RigidBodyHandle, Vector);
+type BuiltJoint = (
+    MultibodyJointHandle,
+    RigidBodyHandle,
+    RigidBodyHandle,
+    Vector,
+);
 
 /// Adds coxa, femur and tibia (with its foot) of one leg, straight out along
 /// the leg's outward axis, every link with the body's orientation; each link

@@ -170,6 +170,10 @@ pub struct RewardWeights {
     pub action_rate: f64,
     /// Per s alive (`reward_alive`).
     pub alive: f64,
+    /// Per fall or body contact, on the step that ends the episode
+    /// (`reward_termination`, a penalty): larger than anything the rest of an
+    /// episode can lose, so that ending early never pays.
+    pub termination: f64,
 }
 
 /// Early termination: a fall.
@@ -184,7 +188,8 @@ pub struct TerminationConfig {
     pub body_contact: bool,
 }
 
-/// When the task is achieved (`info["success"]`).
+/// When the task is achieved (`info["success"]`): at the episode's end, or
+/// once the condition has held for `hold_s`, which then ends the episode.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SuccessConfig {
@@ -194,6 +199,11 @@ pub struct SuccessConfig {
     pub heading_tolerance_rad: f64,
     /// Largest distance of the body centre from the route, m.
     pub max_deviation_m: f64,
+    /// 0: success is the condition at the episode's last step. Above 0: success
+    /// once the condition has held this long, s, and the episode ends there
+    /// (terminated, no penalty; stairs: standing on the top). Default `0`.
+    #[serde(default)]
+    pub hold_s: f64,
 }
 
 /// The starting state.
@@ -355,6 +365,7 @@ impl TaskConfig {
             ("action", w.action),
             ("action_rate", w.action_rate),
             ("alive", w.alive),
+            ("termination", w.termination),
         ];
         for (name, weight) in weights {
             require_non_negative(&format!("reward.{name}"), weight, "")?;
@@ -378,7 +389,8 @@ impl TaskConfig {
             s.heading_tolerance_rad,
             "rad",
         )?;
-        require_positive("success.max_deviation_m", s.max_deviation_m, "m")
+        require_positive("success.max_deviation_m", s.max_deviation_m, "m")?;
+        require_non_negative("success.hold_s", s.hold_s, "s")
     }
 
     fn validate_reset(&self) -> Result<()> {

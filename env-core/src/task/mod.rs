@@ -20,7 +20,7 @@ use crate::robot::kinematics::wrap_angle;
 use crate::robot::model::BodyState;
 
 /// Reward terms, in the order of the per-term buffers; `info["reward_<term>"]`.
-pub const REWARD_TERMS: [&str; 9] = [
+pub const REWARD_TERMS: [&str; 10] = [
     "progress",
     "lateral",
     "heading",
@@ -30,7 +30,11 @@ pub const REWARD_TERMS: [&str; 9] = [
     "action",
     "action_rate",
     "alive",
+    "termination",
 ];
+
+/// Index of the termination penalty in [`REWARD_TERMS`].
+const TERMINATION: usize = 9;
 
 /// Metrics, in the order of the metric buffers; `info["<metric>"]`.
 ///
@@ -40,7 +44,9 @@ pub const REWARD_TERMS: [&str; 9] = [
 /// - `height_gained`: terrain height under the body minus at the start, m;
 /// - `energy`: mechanical work sum |torque * joint speed| dt this episode, J;
 /// - `phase`: index of the walking-plan phase (Table 2 row - 1);
-/// - `success`: 1 once the task's success condition has held, else 0.
+/// - `success`: 1 while the task's success condition holds (with `success.hold_s`,
+///   once it has held that long), else 0; a fall clears it. Its value at the
+///   episode's last step is the episode's success (`info["is_success"]`).
 pub const METRICS: [&str; 7] = [
     "distance",
     "deviation",
@@ -84,6 +90,7 @@ pub struct TaskTracker {
     yaw: f64,
     last_raw_yaw: f64,
     energy_j: f64,
+    held_s: f64,
     success: bool,
 }
 
@@ -102,6 +109,7 @@ impl TaskTracker {
             yaw: 0.0,
             last_raw_yaw: 0.0,
             energy_j: 0.0,
+            held_s: 0.0,
             success: false,
         }
     }
@@ -126,6 +134,7 @@ impl TaskTracker {
         self.last_nearest_m = position.nearest_m;
         self.last_heading_error = self.heading_error(0);
         self.energy_j = 0.0;
+        self.held_s = 0.0;
         self.success = false;
         self.write_metrics(&position, 0, ground_m, metrics);
     }
@@ -174,6 +183,7 @@ impl TaskTracker {
                 )
                 * step.dt_s,
             w.alive * step.dt_s,
+            0.0, // termination: see `end_with_fall`
         ];
         for (term, value) in terms.iter_mut().zip(values) {
             *term = value as f32;
@@ -182,8 +192,36 @@ impl TaskTracker {
         self.last_nearest_m = position.nearest_m;
         self.last_heading_error = heading_error;
         self.last_ground_m = step.ground_m;
-        self.success |= self.is_achieved(&position, heading_error, step.ground_m);
+        let achieved = self.is_achieved(&position, heading_error, step.ground_m);
+        self.held_s = if achieved {
+            self.held_s + step.dt_s
+        } else {
+            0.0
+        };
+        let hold_s = self.config.success.hold_s;
+        // A small tolerance: the held time is a sum of control periods.
+        self.success = achieved && self.held_s >= hold_s - 1e-9;
         self.write_metrics(&position, step.phase, step.ground_m, metrics);
+    }
+
+    /// Whether the episode ends here as a success: the condition has held for
+    /// `success.hold_s` (tasks with a hold only).
+    pub fn goal_held(&self) -> bool {
+        self.config.success.hold_s > 0.0 && self.success
+    }
+
+    /// A physics fault cut the episode short: no success.
+    pub fn end_with_fault(&mut self, metrics: &mut [f32]) {
+        self.success = false;
+        metrics[SUCCESS] = 0.0;
+    }
+
+    /// The step ended the episode with a fall: the termination penalty goes
+    /// into `terms` and success is cleared in `metrics`.
+    pub fn end_with_fall(&mut self, terms: &mut [f32], metrics: &mut [f32]) {
+        terms[TERMINATION] = -self.config.reward.termination as f32;
+        self.success = false;
+        metrics[SUCCESS] = 0.0;
     }
 
     fn write_metrics(
@@ -210,9 +248,10 @@ impl TaskTracker {
     fn is_achieved(&self, position: &RoutePosition, heading_error: f64, ground_m: f64) -> bool {
         let s = &self.config.success;
         let on_route = position.deviation_m <= s.max_deviation_m;
+        let heading_held = heading_error.abs() <= s.heading_tolerance_rad;
         let goal = match self.config.task {
-            TaskKind::Straight => position.along_m >= s.distance_m,
-            TaskKind::Turn => heading_error.abs() <= s.heading_tolerance_rad,
+            TaskKind::Straight => position.along_m >= s.distance_m && heading_held,
+            TaskKind::Turn => heading_held,
             // Standing on the top step: the stairs' top under the body centre.
             TaskKind::Stairs | TaskKind::Course => {
                 self.top_height_m.is_some_and(|top| ground_m >= top - 1e-3)
@@ -221,6 +260,9 @@ impl TaskTracker {
         on_route && goal
     }
 }
+
+/// Index of `success` in [`METRICS`].
+const SUCCESS: usize = 6;
 
 fn mean_square(values: impl ExactSizeIterator<Item = f64>) -> f64 {
     let n = values.len().max(1) as f64;
