@@ -201,6 +201,9 @@ fn a_tibia_driven_into_a_riser_stops_at_it() {
     assert!(box_distance(free_end, blocked_end) > 0.02);
 }
 
+/// An action entry from the random stream and the step count.
+type Policy = fn(&mut ChaCha8Rng, usize) -> f32;
+
 /// The lowest return of any rest of an episode (from some step to its end)
 /// under `policy`, with falls not ending it: what the rest of an episode can
 /// cost a policy that flails but does not fall.
@@ -236,7 +239,7 @@ fn worst_rest_of_episode(
 
 #[test]
 fn no_task_pays_a_policy_to_end_its_episode() {
-    let policies: [(&str, fn(&mut ChaCha8Rng, usize) -> f32); 3] = [
+    let policies: [(&str, Policy); 3] = [
         ("uniform", |rng, _| rng.random_range(-1.0..=1.0)),
         (
             "bang-bang",
