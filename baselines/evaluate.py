@@ -6,8 +6,9 @@ if given) for ``--episodes`` episodes on seeds ``--seed``, ``--seed + 1``, ...
 Writes ``runs/<name>/evaluate.md`` (mean and spread of return, distance or yaw
 reached, success rate, episodes ended early by a fall, body contact or walking
 off the far end of the stairs' top, falls (ended early without success),
-energy per metre), ``evaluate.png`` (a bar
-chart) and, with ``--video``, one MP4 per policy of its first episode.
+energy per metre), ``evaluate.json`` (the physics step and every episode),
+``evaluate.png`` (a bar chart) and, with ``--video``, one MP4 per policy of its
+first episode.
 
 Usage::
 
@@ -19,12 +20,21 @@ Usage::
 
 ``--config`` evaluates on the task and the ``[env]`` overrides of a training
 config (baselines/train_ppo.py), i.e. on the episodes the policy was trained for.
+``--physics-dt`` and ``--substeps`` evaluate it with another physics step or more
+solver iterations (rapier's ``num_solver_iterations``) than it was trained with, at
+the same control period: ``action_repeat`` is rescaled so that ``action_repeat x
+dt`` stays the task's control period, and episodes keep their length in steps::
+
+    python baselines/evaluate.py --config configs/train/straight.toml --physics-dt 0.005 \\
+        --model runs/train/best_model.zip --vecnormalize runs/train/best_vecnormalize.pkl
 """
 
 from __future__ import annotations
 
 import argparse
-from dataclasses import dataclass
+import json
+import sys
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +47,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecEnv, VecNormalize
 
 from eval_gait import video_writer
+from hexapod_gym import Config
 from hexapod_gym.sb3 import HexapodVecEnv
 from train_ppo import load_config
 
@@ -51,11 +62,43 @@ class Episode:
     success: bool
     ended_early: bool  # terminated: a fall, body contact, or off the far end of the top
     energy_j: float
+    steps: int
 
     @property
     def fell(self) -> bool:
         """Ended early without reaching the goal: a fall or body contact on the way."""
         return self.ended_early and not self.success
+
+
+def physics_overrides(
+    task: str, overrides: dict[str, Any], dt_s: float | None, substeps: int | None
+) -> dict[str, Any]:
+    """`overrides` with the physics step `dt_s` at the same control period, and `substeps`."""
+    overrides = dict(overrides)
+    if dt_s is not None:
+        period = Config(task, overrides or None).dt  # action_repeat x the trained physics dt
+        repeat = round(period / dt_s)
+        if repeat < 1 or abs(repeat * dt_s - period) > 1e-9 * period:
+            raise SystemExit(
+                f"--physics-dt {dt_s} does not divide the control period {period} s "
+                f"(action_repeat x physics dt): give {period} / n for a whole n"
+            )
+        overrides |= {"robot.physics.dt_s": dt_s, "task.action_repeat": repeat}
+    if substeps is not None:
+        overrides["robot.physics.substeps"] = substeps
+    return overrides
+
+
+def physics_of(config: Config) -> dict[str, Any]:
+    """The physics step, solver substeps and control period the episodes run with."""
+    values = config.to_dict()
+    return {
+        "dt_s": values["robot"]["physics"]["dt_s"],
+        "substeps": values["robot"]["physics"]["substeps"],
+        "action_repeat": values["task"]["action_repeat"],
+        "control_dt_s": config.dt,
+        "max_episode_steps": config.max_episode_steps,
+    }
 
 
 def make_env(task: str, seed: int, render: bool, overrides: dict[str, Any]) -> HexapodVecEnv:
@@ -74,7 +117,7 @@ def run_episode(policy: PPO | None, env: VecEnv, video: Path | None, fps: int) -
     """One episode; `policy` None is the analytic gait (zero residual)."""
     obs = env.reset()
     writer = None if video is None else video_writer(video, fps)
-    ret = 0.0
+    ret, steps = 0.0, 0
     while True:
         if writer is not None:
             writer.append_data(env.get_images()[0])
@@ -83,7 +126,9 @@ def run_episode(policy: PPO | None, env: VecEnv, video: Path | None, fps: int) -
         else:
             action, _ = policy.predict(obs, deterministic=True)
         obs, reward, done, infos = env.step(action)
-        ret += float(env.get_original_reward()[0]) if isinstance(env, VecNormalize) else reward[0]
+        steps += 1
+        raw = env.get_original_reward() if isinstance(env, VecNormalize) else reward
+        ret += float(raw[0])
         if done[0]:
             info = infos[0]
             if writer is not None:
@@ -95,17 +140,15 @@ def run_episode(policy: PPO | None, env: VecEnv, video: Path | None, fps: int) -
                 success=bool(info["success"]),
                 ended_early=not info.get("TimeLimit.truncated", False),
                 energy_j=float(info["energy"]),
+                steps=steps,
             )
 
 
 def evaluate(name: str, args: argparse.Namespace, out: Path) -> list[Episode]:
-    overrides = dict(args.overrides)
-    if args.duration_s is not None:
-        overrides["duration_s"] = args.duration_s
     policy = None if name == "analytic gait" else PPO.load(args.model, device="cpu")
     episodes = []
     for k in range(args.episodes):
-        base = make_env(args.task, args.seed + k, args.video and k == 0, overrides)
+        base = make_env(args.task, args.seed + k, args.video and k == 0, args.overrides)
         env: VecEnv = base
         if policy is not None and args.vecnormalize is not None:
             env = VecNormalize.load(str(args.vecnormalize), env)
@@ -164,11 +207,19 @@ def main() -> None:
     parser.add_argument("--runs", type=Path, default=Path("runs"), help="where run folders go")
     parser.add_argument("--video", action="store_true", help="MP4 of each policy's first episode")
     parser.add_argument("--duration-s", type=float, default=None, help="cut episodes (tests)")
+    parser.add_argument(
+        "--physics-dt", type=float, default=None, help="physics step / s, same control period"
+    )
+    parser.add_argument("--substeps", type=int, default=None, help="rapier solver iterations")
     args = parser.parse_args()
-    args.overrides = {}
+    overrides: dict[str, Any] = {}
     if args.config is not None:
         config = load_config(args.config)
-        args.task, args.overrides = config.get("task", args.task), config.get("env", {})
+        args.task, overrides = config.get("task", args.task), config.get("env", {})
+    if args.duration_s is not None:
+        overrides = {**overrides, "duration_s": args.duration_s}
+    args.overrides = physics_overrides(args.task, overrides, args.physics_dt, args.substeps)
+    physics = physics_of(Config(args.task, args.overrides or None))
     out = args.runs / args.name
     out.mkdir(parents=True, exist_ok=True)
     names = ["analytic gait"] + ([] if args.model is None else ["residual PPO"])
@@ -176,7 +227,21 @@ def main() -> None:
     bar_chart(results, out / "evaluate.png")
     report = out / "evaluate.md"
     heading = f"# `{args.task}`: {args.episodes} held-out episodes from seed {args.seed}"
-    report.write_text(f"{heading}\n\n{table(results)}\n\n![evaluate](evaluate.png)\n")
+    step = (
+        f"Physics step {physics['dt_s']:g} s x {physics['action_repeat']} per "
+        f"{physics['control_dt_s']:g} s control step, {physics['substeps']} solver substep(s), "
+        f"{physics['max_episode_steps']} steps per episode."
+    )
+    report.write_text(f"{heading}\n\n{step}\n\n{table(results)}\n\n![evaluate](evaluate.png)\n")
+    summary = {
+        "command": " ".join(["python", *sys.argv]),
+        "task": args.task,
+        "seed": args.seed,
+        "physics": physics,
+        "episodes": {name: [asdict(e) for e in eps] for name, eps in results.items()},
+    }
+    (out / "evaluate.json").write_text(json.dumps(summary, indent=2))
+    print(step)
     print(table(results))
     print(f"report: {report}")
 

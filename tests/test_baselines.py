@@ -45,6 +45,48 @@ def test_evaluate_compares_a_saved_policy_with_the_gait_and_writes_videos(tmp_pa
         assert (out / name).stat().st_size > 1000, name
 
 
+def test_evaluate_at_a_finer_physics_step_keeps_the_control_period_and_episodes(tmp_path):
+    # Trained at the shipped 20 ms x 2 (25 Hz control), evaluated at 10 ms x 4 and 2 substeps.
+    venv = VecNormalize(HexapodVecEnv(num_envs=2, task="straight", seed=0, duration_s=1.0))
+    model = PPO("MlpPolicy", venv, n_steps=64, batch_size=64, n_epochs=1, device="cpu")
+    model.learn(128)
+    model.save(tmp_path / "model.zip")
+    venv.save(tmp_path / "vecnormalize.pkl")
+    command = [
+        sys.executable,
+        str(BASELINES / "evaluate.py"),
+        "--model", str(tmp_path / "model.zip"),
+        "--vecnormalize", str(tmp_path / "vecnormalize.pkl"),
+        "--episodes", "2",
+        "--duration-s", "1",
+        "--runs", str(tmp_path),
+    ]  # fmt: skip
+    finer = [*command, "--physics-dt", "0.01", "--substeps", "2"]
+    subprocess.run(finer, check=True, capture_output=True, timeout=240)
+    out = tmp_path / "evaluate"
+    summary = json.loads((out / "evaluate.json").read_text())
+    assert summary["physics"] == {
+        "dt_s": 0.01,
+        "substeps": 2,
+        "action_repeat": 4,
+        "control_dt_s": 0.04,
+        "max_episode_steps": 25,
+    }
+    report = (out / "evaluate.md").read_text()
+    assert "Physics step 0.01 s x 4 per 0.04 s control step, 2 solver substep(s)" in report
+    episodes = summary["episodes"]
+    assert list(episodes) == ["analytic gait", "residual PPO"]
+    for name, eps in episodes.items():
+        assert len(eps) == 2, name
+        assert all(e["steps"] == 25 or e["ended_early"] for e in eps), name
+    assert [e["steps"] for e in episodes["analytic gait"]] == [25, 25]
+
+    # A step that does not divide the 40 ms control period is refused before any episode.
+    result = subprocess.run([*command, "--physics-dt", "0.015"], capture_output=True, text=True)
+    assert result.returncode != 0
+    assert "--physics-dt 0.015 does not divide the control period 0.04 s" in result.stderr
+
+
 def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path):
     train = [
         sys.executable,
