@@ -86,7 +86,10 @@ def run_analytic_gait(
     With `video`, also writes the episode there as an MP4: the start, then one
     frame after each step.
     """
-    overrides = {} if duration_s is None else {"duration_s": duration_s}
+    # The paper's experiment: no reset noise (the v1 tasks' default is 0.03 rad).
+    overrides: dict[str, float] = {"joint_noise_rad": 0.0, "yaw_noise_rad": 0.0}
+    if duration_s is not None:
+        overrides["duration_s"] = duration_s
     render_mode = None if video is None else "rgb_array"
     env = hexapod_gym.HexapodEnv(task=task, render_mode=render_mode, **overrides)
     obs, info = env.reset(seed=seed)

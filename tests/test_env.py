@@ -42,7 +42,7 @@ def test_sb3_check_env_passes_without_warnings(task: str) -> None:
 
 
 def test_spaces_dt_and_names() -> None:
-    env = gym.make("hexapod_gym/Straight-v0")
+    env = gym.make("hexapod_gym/Straight-v1")
     u = env.unwrapped
     assert env.action_space == gym.spaces.Box(-1.0, 1.0, (18,), np.float32)
     assert env.observation_space.shape == (74,)
@@ -59,7 +59,7 @@ def test_spaces_dt_and_names() -> None:
 
 def test_the_optional_groups_pass_both_checkers_and_see_the_road() -> None:
     sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
-    env = gym.make("hexapod_gym/Stairs-v0", route_offset=True, height_scan=True)
+    env = gym.make("hexapod_gym/Stairs-v1", route_offset=True, height_scan=True)
     u = env.unwrapped
     assert env.observation_space.shape == (88,)
     assert list(u.obs_slices)[-2:] == ["route_offset", "height_scan"]

@@ -17,7 +17,7 @@ STEPS = {"straight": 600, "turn": 300, "stairs": 1100, "course": 2000}
 
 def test_every_task_has_an_id_with_its_episode_length(task: str) -> None:
     env_id = ENV_IDS[task]
-    assert env_id == f"hexapod_gym/{task.capitalize()}-v0"
+    assert env_id == f"hexapod_gym/{task.capitalize()}-v1"
     spec = gym.spec(env_id)
     assert spec.entry_point == "hexapod_gym.env:HexapodEnv"
     assert spec.vector_entry_point == "hexapod_gym.vector:HexapodVectorEnv"
@@ -34,16 +34,16 @@ def test_the_ids_are_exactly_the_four_tasks() -> None:
     ours = sorted(i for i in gym.registry if i.startswith("hexapod_gym/"))
     assert ours == sorted(
         [
-            "hexapod_gym/Straight-v0",
-            "hexapod_gym/Turn-v0",
-            "hexapod_gym/Stairs-v0",
-            "hexapod_gym/Course-v0",
+            "hexapod_gym/Straight-v1",
+            "hexapod_gym/Turn-v1",
+            "hexapod_gym/Stairs-v1",
+            "hexapod_gym/Course-v1",
         ]
     )
 
 
 def test_make_passes_overrides_and_time_limit_follows_max_episode_steps() -> None:
-    env = gym.make("hexapod_gym/Stairs-v0", step_rise_m=0.03, max_episode_steps=4)
+    env = gym.make("hexapod_gym/Stairs-v1", step_rise_m=0.03, max_episode_steps=4)
     assert env.unwrapped.config.to_dict()["task"]["terrain"]["step_rise_m"] == 0.03
     env.reset(seed=0)
     truncated = [env.step(np.zeros(18, np.float32))[3] for _ in range(4)]
@@ -52,14 +52,14 @@ def test_make_passes_overrides_and_time_limit_follows_max_episode_steps() -> Non
 
 def test_make_vec_modes() -> None:
     native = gym.make_vec(
-        "hexapod_gym/Turn-v0", num_envs=4, vectorization_mode="vector_entry_point"
+        "hexapod_gym/Turn-v1", num_envs=4, vectorization_mode="vector_entry_point"
     )
     assert isinstance(native, HexapodVectorEnv)
     assert native.unwrapped.task == "turn"
     # The default mode for an id with a vector entry point is the native env too.
-    assert isinstance(gym.make_vec("hexapod_gym/Turn-v0", num_envs=2), HexapodVectorEnv)
+    assert isinstance(gym.make_vec("hexapod_gym/Turn-v1", num_envs=2), HexapodVectorEnv)
     # Sync mode still works: N HexapodEnv in Gymnasium's SyncVectorEnv.
-    sync = gym.make_vec("hexapod_gym/Turn-v0", num_envs=2, vectorization_mode="sync")
+    sync = gym.make_vec("hexapod_gym/Turn-v1", num_envs=2, vectorization_mode="sync")
     obs, _ = sync.reset(seed=0)
     np.testing.assert_array_equal(obs, native.reset(seed=0)[0][:2])
     sync.close()
@@ -74,6 +74,6 @@ def test_registering_again_is_a_silent_no_op() -> None:
 def test_an_unknown_id_raises_gymnasiums_error() -> None:
     # Gymnasium's own error for ids (not a ValueError); it suggests the close names.
     with pytest.raises(gym.error.NameNotFound, match="Straight"):
-        gym.make("hexapod_gym/Straigth-v0")
+        gym.make("hexapod_gym/Straigth-v1")
     with pytest.raises(gym.error.VersionNotFound):
         gym.make("hexapod_gym/Straight-v1")

@@ -14,7 +14,7 @@ from hexapod_gym import INFO_KEYS, HexapodEnv, HexapodVectorEnv
 
 def test_make_vec_returns_the_native_vector_env() -> None:
     venv = gym.make_vec(
-        "hexapod_gym/Straight-v0", num_envs=64, vectorization_mode="vector_entry_point"
+        "hexapod_gym/Straight-v1", num_envs=64, vectorization_mode="vector_entry_point"
     )
     assert isinstance(venv, HexapodVectorEnv)
     assert venv.num_envs == 64
@@ -144,7 +144,7 @@ def test_record_episode_statistics_sees_same_step_episodes() -> None:
 
 def test_make_vec_max_episode_steps_truncates_like_time_limit() -> None:
     venv = gym.make_vec(
-        "hexapod_gym/Turn-v0",
+        "hexapod_gym/Turn-v1",
         num_envs=2,
         vectorization_mode="vector_entry_point",
         max_episode_steps=3,
@@ -154,7 +154,7 @@ def test_make_vec_max_episode_steps_truncates_like_time_limit() -> None:
     assert truncated == [False, False, True]
     # The registered value (300) does not lengthen a shorter duration_s.
     short = gym.make_vec(
-        "hexapod_gym/Turn-v0", num_envs=1, vectorization_mode="vector_entry_point", **SHORT
+        "hexapod_gym/Turn-v1", num_envs=1, vectorization_mode="vector_entry_point", **SHORT
     )
     assert short.unwrapped.max_episode_steps == SHORT_STEPS
 
@@ -165,7 +165,7 @@ def test_make_vec_max_episode_steps_truncates_like_time_limit() -> None:
 def test_next_step_autoreset_equals_sync_vector_env_step_for_step() -> None:
     kwargs = {**NOISY, **SHORT}
     ours = gym.make_vec(
-        "hexapod_gym/Straight-v0", num_envs=3, autoreset_mode=AutoresetMode.NEXT_STEP, **kwargs
+        "hexapod_gym/Straight-v1", num_envs=3, autoreset_mode=AutoresetMode.NEXT_STEP, **kwargs
     )
     assert isinstance(ours, HexapodVectorEnv)
     assert ours.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP

@@ -61,10 +61,10 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
 
     | Task | Id | Terrain | Goal | Duration |
     |---|---|---|---|---|
-    | `straight` | `hexapod_gym/Straight-v0` | flat | walk 1200 mm along +x | 24 s |
-    | `turn` | `hexapod_gym/Turn-v0` | flat | turn 90 deg left in place | 12 s |
-    | `stairs` | `hexapod_gym/Stairs-v0` | 8 steps of 20 mm | climb 1600 mm of steps | 44 s |
-    | `course` | `hexapod_gym/Course-v0` | the paper's course | all three phases in order | 80 s |
+    | `straight` | `hexapod_gym/Straight-v1` | flat | walk 1200 mm along +x | 24 s |
+    | `turn` | `hexapod_gym/Turn-v1` | flat | turn 90 deg left in place | 12 s |
+    | `stairs` | `hexapod_gym/Stairs-v1` | 8 steps of 20 mm | climb 1600 mm of steps | 44 s |
+    | `course` | `hexapod_gym/Course-v1` | the paper's course | all three phases in order | 80 s |
 
     This class is the Rust vector core (:class:`hexapod_gym._core.VecCore`) with
     one environment: :class:`hexapod_gym.HexapodVectorEnv` and
@@ -273,9 +273,28 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
     | 74.. | `route_offset_forward`, `route_offset_left` | route_offset | m (excluded by default) |
     | 74.. | `height_scan_<k>` | height_scan | m (excluded by default; 76.. after route_offset) |
 
+    ## Physics
+
+    What a policy can make the robot do is what the real one could:
+
+    - **Servos** follow a DC motor's torque-speed line: the stall torque
+      (`robot.servo.torque_limit_nm`, 2 N m) at rest, falling linearly to zero at
+      the no-load speed (`speed_limit_rad_s`, 6 rad/s). Their controller is a PD
+      law (`stiffness_nm_per_rad`, `damping_nms_per_rad`) whose drive saturates
+      at the stall torque; beyond the no-load speed (a load can overhaul a
+      motor) it brakes, reaching the stall torque at 1.1 times that speed. The
+      torque in the energy term is the one the simulation applies.
+      `configs/robot.toml` gives the sources.
+    - **Collisions**: the body (a box), every leg link (coxa, femur and tibia,
+      capsules of radius `links.collision_radius_m`, 6 mm, drawn as rendered) and
+      the feet (8 mm balls) collide with the terrain; a shin cannot pass through a
+      riser. The robot does not collide with itself. Only the feet's forces are
+      `info["foot_forces"]` and the foot-contact observation; only the body's
+      contact ends an episode.
+
     ## Rewards
 
-    The reward of a step is the sum of nine weighted terms; each is reported as
+    The reward of a step is the sum of ten weighted terms; each is reported as
     `info["reward_<term>"]` (already weighted, with its sign). The weight w of term
     `<term>` is the config key `task.reward.<term>`, also accepted as the keyword
     `<term>` (`HexapodEnv(task="stairs", energy=0.01)`; `height` is the image
@@ -293,51 +312,66 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
     | `action` | -w x mean(a^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 |
     | `action_rate` | -w x mean((a - a')^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 |
     | `alive` | w x dt | 0 | 0 | 0 | 0 |
+    | `termination` | -w on the step of a fall or body contact | 60 | 30 | 110 | 200 |
+
+    The termination penalty is 2.5 per second of the task: more than twice the
+    worst rest of an episode measured under flailing actions that fall and go on
+    (env-core/tests/credibility.rs), so that ending an episode early never pays.
 
     `info` also carries the body pose, `x_position`, `y_position`, `z_position`
     (m, world frame), `roll`, `pitch` and `yaw` (rad; yaw is the heading,
     unwrapped, so a full turn reads 2 pi), the task metrics `distance` (m along the
     route), `deviation` (m from it), `height_gained` (m), `energy` (J this
-    episode), `phase` (index of the walking-plan phase) and `success` (1.0 once
-    the task's success condition has held, else 0.0), `physics_error` (bool),
+    episode), `phase` (index of the walking-plan phase) and `success` (1.0 while
+    the task's success condition holds, see Episode End; a fall clears it),
+    `physics_error` (bool),
     `action_clipped` (int: entries of the action outside [-1, 1], clipped) and
     `foot_forces` (float32 array of 6: each foot's normal force in N, legs 1-6).
-    The step that ends an episode adds `is_success` (bool, `success` as SB3's
-    `Monitor` and `EvalCallback` read it). A reset's `info` has the pose and the
+    The step that ends an episode adds `is_success` (bool: `success` at that
+    step, as SB3's `Monitor` and `EvalCallback` read it). A reset's `info` has the pose and the
     metrics.
 
     ## Starting State
 
     The robot stands at the world origin facing +x on its terrain, in the gait's
-    initial pose, at rest. `reset.joint_noise_rad` adds uniform noise to every
-    starting joint angle and `reset.yaw_noise_rad` to the heading; the
+    initial pose, at rest, with reset noise: `reset.joint_noise_rad` (default
+    0.03 rad) of uniform noise on every starting joint angle and
+    `reset.yaw_noise_rad` (0.03 rad) on the heading, so different seeds give
+    different episodes, as Gymnasium's MuJoCo envs do with `reset_noise_scale`.
+    The paper's experiment sets both to 0 (`joint_noise_rad=0.0,
+    yaw_noise_rad=0.0`; baselines/eval_gait.py does). The
     `randomization.*_scale` ranges draw friction, body-mass and servo-strength
-    scales per episode. All are off by default, so every episode starts the same
-    unless the config says otherwise; `reset(seed=...)` seeds the environment's
-    random numbers (in Rust) for reproducible noise.
+    scales per episode (off by default). `reset(seed=...)` seeds the
+    environment's random numbers (in Rust) for reproducible noise.
 
     ## Episode End
 
     ### Termination
 
-    The episode terminates when the robot falls: the body centre is less than
-    `termination.min_height_m` (0.04 m) above the terrain, or the body tilts more
-    than `termination.max_tilt_rad` (0.8 rad) from upright, or (with
-    `termination.body_contact`, default true) the body touches the terrain.
+    The episode terminates when the robot falls, with the termination penalty:
+    the body centre is less than `termination.min_height_m` (0.04 m) above the
+    terrain, or the body tilts more than `termination.max_tilt_rad` (0.8 rad)
+    from upright, or (with `termination.body_contact`, default true) the body
+    touches the terrain. A fall is never a success.
 
-    A physics fault also terminates it, with `info["physics_error"]` true: a
-    non-finite state, or a finite one no motion of this robot reaches (body faster
-    than 100 m/s, turning faster than 1000 rad/s, a joint faster than 1000 rad/s,
-    or 10 km from the origin: a solver blow-up), or a step whose observation or
-    reward is not finite. That step returns the last sound observation, reward 0
-    (every `reward_<term>` 0) and, in `info`, the last sound pose, foot forces and
-    metrics; the next reset rebuilds the world from its template.
-    `physics_error_count` counts the faults. Configurations known to blow up are
-    rejected when the env is made instead (links under 1 g or thinner than 1 mm, a
-    body under 10 g, a `dt_s` out of its range; docs/RELIABILITY.md lists what was
-    tried). A Rust panic inside the simulation raises `EnvPanicError` (a
-    `RuntimeError`) naming the environment; the environment has already been
-    reset, so `reset()` and carry on (`panic_count` counts them).
+    It also terminates, without a penalty, when a task with `success.hold_s`
+    above 0 has held its success condition that long: `stairs` ends 1 s after
+    the robot stands on the top step (within `success.max_deviation_m` of the
+    route), so it does not walk off the far end.
+
+    ### Success
+
+    Success describes the end of the episode, not one moment on the way
+    (`info["success"]` at the last step, `info["is_success"]`):
+
+    - `straight`: at the end, at least `success.distance_m` (1.08 m) along the
+      route, within `max_deviation_m` (0.06 m) of it and within
+      `heading_tolerance_rad` (10 deg) of the heading;
+    - `turn`: at the end, within 10 deg of the target heading (90 deg left) and
+      within 0.06 m of the start;
+    - `stairs`: standing on the top, within 0.2 m of the route, for 1 s;
+    - `course`: at the end, standing on the top of the stairs, within 0.2 m of
+      the route.
 
     ### Truncation
 
@@ -346,6 +380,22 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
     number; when you shorten or lengthen `duration_s` through `gymnasium.make`,
     pass `max_episode_steps` too (the shorter of the two ends the episode).
 
+    A physics fault truncates the episode too (the simulator failed, not the
+    robot: no terminal state, no penalty, no success), with
+    `info["physics_error"]` true: a non-finite state, or a finite one no motion
+    of this robot reaches (each bound a few times its maxima: body faster than
+    5 m/s, turning faster than 30 rad/s, a joint faster than 30 rad/s, or 100 m
+    from the origin), or a step whose observation or reward is not finite. That
+    step returns the last sound observation, reward 0 (every `reward_<term>` 0)
+    and, in `info`, the last sound pose, foot forces and metrics; the next reset
+    rebuilds the world from its template.
+    `physics_error_count` counts the faults. Configurations known to blow up are
+    rejected when the env is made instead (links under 1 g or thinner than 1 mm, a
+    body under 10 g, a `dt_s` out of its range; docs/RELIABILITY.md lists what was
+    tried). A Rust panic inside the simulation raises `EnvPanicError` (a
+    `RuntimeError`) naming the environment; the environment has already been
+    reset, so `reset()` and carry on (`panic_count` counts them).
+
     ## Arguments
 
     ```python
@@ -353,7 +403,7 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
     import hexapod_gym  # registers the ids
 
     env = gym.make(
-        "hexapod_gym/Stairs-v0", step_rise_m=0.03, duration_s=10.0, max_episode_steps=250
+        "hexapod_gym/Stairs-v1", step_rise_m=0.03, duration_s=10.0, max_episode_steps=250
     )
     env = hexapod_gym.HexapodEnv(task="straight", **{"task.action.mode": "foot_residual"})
     ```
@@ -405,7 +455,7 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
     - `vertical_fov_rad`: vertical field of view, in [0.1, 3.0] (default 0.785).
 
     ```python
-    env = gym.make("hexapod_gym/Course-v0", render_mode="rgb_array", width=320, height=240,
+    env = gym.make("hexapod_gym/Course-v1", render_mode="rgb_array", width=320, height=240,
                    camera_config={"distance_m": 1.5, "azimuth_rad": 1.57})
     env = gym.wrappers.RecordVideo(env, "videos")  # needs the video extra (moviepy)
     ```
@@ -421,6 +471,18 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
 
     ## Version History
 
+    * v1: a learned policy can only do what the robot could, and episodes end
+      for the reasons they say. The servos follow the torque-speed line (v0
+      capped the torque only: joints reached 18.5 rad/s, three times the no-load
+      speed) and every leg link collides with the terrain (v0: the body and the
+      feet only). A physics fault is truncated, not terminated, and its bounds
+      are a few times the robot's maxima (v0: 100 m/s, 1000 rad/s, 10 km). A
+      fall costs the termination penalty (`reward_termination`; v0 had none, so
+      ending an episode could pay). Success is the episode's end state (v0:
+      latched the first time it held); stairs end 1 s after reaching the top.
+      Reset noise of 0.03 rad by default (v0: none, so every seed gave the same
+      episode). The observation and action spaces are unchanged; the v0 ids are
+      no longer registered (their physics is gone).
     * v0: initial version: four tasks of Table 2, three action modes, named
       observation layout and reward terms, Rust vector core.
       Rendering (same v0): `render_mode="rgb_array"` with `width`, `height` and

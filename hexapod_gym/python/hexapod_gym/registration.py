@@ -1,11 +1,11 @@
-"""Gymnasium ids of the tasks: `hexapod_gym/Straight-v0`, `Turn-v0`, `Stairs-v0`, `Course-v0`.
+"""Gymnasium ids of the tasks: `hexapod_gym/Straight-v1`, `Turn-v1`, `Stairs-v1`, `Course-v1`.
 
 ``import hexapod_gym`` registers them. Each id's ``max_episode_steps`` is the
 task's duration over the control period (600, 300, 1100, 2000 steps), and its
 ``vector_entry_point`` is :class:`hexapod_gym.HexapodVectorEnv`, so that
 
 ```python
-gymnasium.make_vec("hexapod_gym/Straight-v0", num_envs=64, vectorization_mode="vector_entry_point")
+gymnasium.make_vec("hexapod_gym/Straight-v1", num_envs=64, vectorization_mode="vector_entry_point")
 ```
 
 returns the native Rust vector environment instead of N Python copies.
@@ -20,7 +20,7 @@ from hexapod_gym._core import TASKS, Config
 __all__ = ["ENV_IDS", "register_envs"]
 
 #: Task name -> Gymnasium id.
-ENV_IDS: dict[str, str] = {task: f"hexapod_gym/{task.capitalize()}-v0" for task in TASKS}
+ENV_IDS: dict[str, str] = {task: f"hexapod_gym/{task.capitalize()}-v1" for task in TASKS}
 
 
 def register_envs() -> None:
