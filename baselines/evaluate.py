@@ -3,12 +3,19 @@
 For one task, runs the paper's analytic gait (zero residual) and, with
 ``--model``, a Stable-Baselines3 policy (with its ``VecNormalize`` statistics,
 if given) for ``--episodes`` episodes on seeds ``--seed``, ``--seed + 1``, ...
-Writes ``runs/<name>/evaluate.md`` (mean and spread of return, distance or yaw
-reached, success rate, episodes ended early by a fall, body contact or walking
-off the far end of the stairs' top, falls (ended early without success),
-energy per metre), ``evaluate.json`` (the physics step and every episode),
-``evaluate.png`` (a bar chart) and, with ``--video``, one MP4 per policy of its
-first episode.
+Writes ``runs/<name>/evaluate.md`` (per policy, mean and spread over the
+episodes of: return, distance, final heading, energy per metre, the fastest
+joint and the 99th percentile of joint speed, the shares of steps with fewer
+than 3 feet and with no foot on the ground; success rate, episodes ended
+early by a fall, body contact or (stairs) 1 s held on the top, falls: ended
+early without success), ``evaluate.json`` (the physics step and, per policy,
+those statistics and every episode), ``evaluate.png`` (a bar chart) and, with
+``--video``, one MP4 per policy of its first episode.
+
+Joint speeds are read from the raw (unnormalised) observation's
+``joint_velocities`` group, the ended episode's last step included; a foot is
+on the ground when its ``info["foot_forces"]`` exceeds 0.1 N, the threshold of
+the foot-contact observation.
 
 Usage::
 
@@ -44,12 +51,26 @@ matplotlib.use("Agg")  # headless: no display needed
 import matplotlib.pyplot as plt
 import numpy as np
 from stable_baselines3 import PPO
-from stable_baselines3.common.vec_env import VecEnv, VecNormalize
+from stable_baselines3.common.vec_env import VecNormalize
 
 from eval_gait import video_writer
 from hexapod_gym import Config
 from hexapod_gym.sb3 import HexapodVecEnv
 from train_ppo import load_config
+
+#: A foot bears weight when its normal force exceeds this, as in the foot-contact observation.
+FOOT_DOWN_N = 0.1
+
+#: Per-episode values whose mean and std each policy reports as ``<name>_mean``, ``<name>_std``.
+SPREAD = (
+    "distance_m",
+    "final_yaw_deg",
+    "energy_per_m_j",
+    "max_joint_speed_rad_s",
+    "p99_joint_speed_rad_s",
+    "few_feet_share",
+    "no_feet_share",
+)
 
 
 @dataclass
@@ -58,16 +79,29 @@ class Episode:
 
     ret: float
     distance_m: float
-    yaw_rad: float
+    final_yaw_deg: float  # the heading at the end, unwrapped (a full turn reads 360)
     success: bool
-    ended_early: bool  # terminated: a fall, body contact, or off the far end of the top
+    ended_early: bool  # terminated: a fall, body contact, or the stairs' success hold
     energy_j: float
     steps: int
+    max_joint_speed_rad_s: float  # the largest |joint velocity|, all joints and steps
+    p99_joint_speed_rad_s: float  # its 99th percentile over all joints and steps
+    few_feet_share: float  # share of steps with fewer than 3 feet on the ground
+    no_feet_share: float  # share of steps with no foot on the ground
 
     @property
     def fell(self) -> bool:
         """Ended early without reaching the goal: a fall or body contact on the way."""
         return self.ended_early and not self.success
+
+    @property
+    def energy_per_m_j(self) -> float:
+        """Energy per metre of distance along the route (J/m; the distance floored at 1 mm)."""
+        return self.energy_j / max(abs(self.distance_m), 1e-3)
+
+    def record(self) -> dict[str, Any]:
+        """The episode as a JSON-ready dict, energy per metre included."""
+        return asdict(self) | {"energy_per_m_j": self.energy_per_m_j}
 
 
 def physics_overrides(
@@ -113,34 +147,52 @@ def make_env(task: str, seed: int, render: bool, overrides: dict[str, Any]) -> H
     return env
 
 
-def run_episode(policy: PPO | None, env: VecEnv, video: Path | None, fps: int) -> Episode:
-    """One episode; `policy` None is the analytic gait (zero residual)."""
+def run_episode(
+    policy: PPO | None,
+    env: HexapodVecEnv,
+    norm: VecNormalize | None,
+    video: Path | None,
+    fps: int,
+) -> Episode:
+    """One episode; `policy` None is the analytic gait (zero residual).
+
+    `env` is stepped unwrapped, so its observations, rewards and terminal
+    observation are raw; the policy sees them normalised by `norm`'s
+    statistics, as through the ``VecNormalize`` it was trained with.
+    """
     obs = env.reset()
+    joints = env.obs_slices["joint_velocities"]
     writer = None if video is None else video_writer(video, fps)
-    ret, steps = 0.0, 0
+    ret, speeds, feet_down = 0.0, [], []
     while True:
         if writer is not None:
             writer.append_data(env.get_images()[0])
         if policy is None:
             action = np.zeros((1, *env.action_space.shape), dtype=np.float32)
         else:
-            action, _ = policy.predict(obs, deterministic=True)
+            seen = obs if norm is None else norm.normalize_obs(obs)
+            action, _ = policy.predict(seen, deterministic=True)
         obs, reward, done, infos = env.step(action)
-        steps += 1
-        raw = env.get_original_reward() if isinstance(env, VecNormalize) else reward
-        ret += float(raw[0])
+        info = infos[0]
+        ret += float(reward[0])
+        last_obs = info["terminal_observation"] if done[0] else obs[0]  # obs: the next episode's
+        speeds.append(np.abs(last_obs[joints]))
+        feet_down.append(int(np.count_nonzero(info["foot_forces"] > FOOT_DOWN_N)))
         if done[0]:
-            info = infos[0]
             if writer is not None:
                 writer.close()
             return Episode(
                 ret=ret,
                 distance_m=float(info["distance"]),
-                yaw_rad=float(info["yaw"]),
+                final_yaw_deg=float(np.degrees(info["yaw"])),
                 success=bool(info["success"]),
                 ended_early=not info.get("TimeLimit.truncated", False),
                 energy_j=float(info["energy"]),
-                steps=steps,
+                steps=len(feet_down),
+                max_joint_speed_rad_s=float(np.max(speeds)),
+                p99_joint_speed_rad_s=float(np.percentile(speeds, 99)),
+                few_feet_share=float(np.mean(np.less(feet_down, 3))),
+                no_feet_share=float(np.mean(np.equal(feet_down, 0))),
             )
 
 
@@ -148,46 +200,68 @@ def evaluate(name: str, args: argparse.Namespace, out: Path) -> list[Episode]:
     policy = None if name == "analytic gait" else PPO.load(args.model, device="cpu")
     episodes = []
     for k in range(args.episodes):
-        base = make_env(args.task, args.seed + k, args.video and k == 0, args.overrides)
-        env: VecEnv = base
+        env = make_env(args.task, args.seed + k, args.video and k == 0, args.overrides)
+        norm = None
         if policy is not None and args.vecnormalize is not None:
-            env = VecNormalize.load(str(args.vecnormalize), env)
-            env.training, env.norm_reward = False, False
+            norm = VecNormalize.load(str(args.vecnormalize), env)  # its statistics only
+            norm.training = False
         video = out / f"{name.replace(' ', '_')}.mp4" if args.video and k == 0 else None
-        episodes.append(run_episode(policy, env, video, round(1 / base.dt)))
+        episodes.append(run_episode(policy, env, norm, video, round(1 / env.dt)))
         env.close()
     return episodes
 
 
-def table(results: dict[str, list[Episode]]) -> str:
+def summarise(episodes: list[Episode]) -> dict[str, Any]:
+    """A policy's statistics over its episodes (``SPREAD`` as mean and std), and the episodes."""
+    summary: dict[str, Any] = {
+        "episodes": [e.record() for e in episodes],
+        "success_rate": float(np.mean([e.success for e in episodes])),
+        "return_mean": float(np.mean([e.ret for e in episodes])),
+        "return_std": float(np.std([e.ret for e in episodes])),
+        "ended_early": sum(e.ended_early for e in episodes),
+        "falls": sum(e.fell for e in episodes),
+        "max_joint_speed_rad_s": max(e.max_joint_speed_rad_s for e in episodes),
+    }
+    for key in SPREAD:
+        values = [getattr(e, key) for e in episodes]
+        summary |= {f"{key}_mean": float(np.mean(values)), f"{key}_std": float(np.std(values))}
+    return summary
+
+
+def stat(summary: dict[str, Any], key: str, scale: float = 1.0, unit: str = "") -> str:
+    """``summary``'s mean +/- std of ``key``, times ``scale``."""
+    mean, std = scale * summary[f"{key}_mean"], scale * summary[f"{key}_std"]
+    return f"{mean:.2f}{unit} +/- {std:.2f}{unit}"
+
+
+def table(summaries: dict[str, dict[str, Any]]) -> str:
+    """The report's table: one row per policy, mean +/- std over its episodes."""
     rows = [
-        "| Policy | Return | Distance / m | Yaw / deg | Success | Ended early | Falls "
-        "| Energy / (J/m) |",
-        "|---|---|---|---|---|---|---|---|",
+        "| Policy | Return | Distance / m | Final yaw / deg | Success | Ended early | Falls "
+        "| Energy / (J/m) | Max joint speed / (rad/s) | p99 joint speed / (rad/s) "
+        "| Steps < 3 feet down | Steps no foot down |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for name, eps in results.items():
-
-        def stat(xs: list[float]) -> str:
-            return f"{np.mean(xs):.2f} +/- {np.std(xs):.2f}"
-
-        per_metre = [e.energy_j / max(abs(e.distance_m), 1e-3) for e in eps]
+    for name, s in summaries.items():
         rows.append(
-            f"| {name} | {stat([e.ret for e in eps])} | {stat([e.distance_m for e in eps])} "
-            f"| {stat([float(np.degrees(e.yaw_rad)) for e in eps])} "
-            f"| {np.mean([e.success for e in eps]):.0%} | {sum(e.ended_early for e in eps)} "
-            f"| {sum(e.fell for e in eps)} "
-            f"| {stat(per_metre)} |"
+            f"| {name} | {stat(s, 'return')} | {stat(s, 'distance_m')} "
+            f"| {stat(s, 'final_yaw_deg')} "
+            f"| {s['success_rate']:.0%} | {s['ended_early']} | {s['falls']} "
+            f"| {stat(s, 'energy_per_m_j')} "
+            f"| {stat(s, 'max_joint_speed_rad_s')} (max {s['max_joint_speed_rad_s']:.2f}) "
+            f"| {stat(s, 'p99_joint_speed_rad_s')} "
+            f"| {stat(s, 'few_feet_share', 100, ' %')} | {stat(s, 'no_feet_share', 100, ' %')} |"
         )
     return "\n".join(rows)
 
 
-def bar_chart(results: dict[str, list[Episode]], path: Path) -> None:
+def bar_chart(summaries: dict[str, dict[str, Any]], path: Path) -> None:
     fig, (left, right) = plt.subplots(1, 2, figsize=(8, 3.2), dpi=110)
-    names = list(results)
-    returns = [[e.ret for e in results[n]] for n in names]
-    left.bar(names, [np.mean(r) for r in returns], yerr=[np.std(r) for r in returns], capsize=4)
+    names = list(summaries)
+    means, stds = ([summaries[n][f"return_{k}"] for n in names] for k in ("mean", "std"))
+    left.bar(names, means, yerr=stds, capsize=4)
     left.set_ylabel("episode return")
-    right.bar(names, [100 * np.mean([e.success for e in results[n]]) for n in names])
+    right.bar(names, [100 * summaries[n]["success_rate"] for n in names])
     right.set_ylabel("success / %")
     right.set_ylim(0, 100)
     fig.tight_layout()
@@ -223,8 +297,8 @@ def main() -> None:
     out = args.runs / args.name
     out.mkdir(parents=True, exist_ok=True)
     names = ["analytic gait"] + ([] if args.model is None else ["residual PPO"])
-    results = {name: evaluate(name, args, out) for name in names}
-    bar_chart(results, out / "evaluate.png")
+    summaries = {name: summarise(evaluate(name, args, out)) for name in names}
+    bar_chart(summaries, out / "evaluate.png")
     report = out / "evaluate.md"
     heading = f"# `{args.task}`: {args.episodes} held-out episodes from seed {args.seed}"
     step = (
@@ -232,17 +306,17 @@ def main() -> None:
         f"{physics['control_dt_s']:g} s control step, {physics['substeps']} solver substep(s), "
         f"{physics['max_episode_steps']} steps per episode."
     )
-    report.write_text(f"{heading}\n\n{step}\n\n{table(results)}\n\n![evaluate](evaluate.png)\n")
+    report.write_text(f"{heading}\n\n{step}\n\n{table(summaries)}\n\n![evaluate](evaluate.png)\n")
     summary = {
         "command": " ".join(["python", *sys.argv]),
         "task": args.task,
         "seed": args.seed,
         "physics": physics,
-        "episodes": {name: [asdict(e) for e in eps] for name, eps in results.items()},
+        "policies": summaries,
     }
     (out / "evaluate.json").write_text(json.dumps(summary, indent=2))
     print(step)
-    print(table(results))
+    print(table(summaries))
     print(f"report: {report}")
 
 

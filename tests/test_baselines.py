@@ -1,6 +1,7 @@
 """baselines/evaluate.py end to end: a tiny trained policy against the analytic gait."""
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -43,6 +44,34 @@ def test_evaluate_compares_a_saved_policy_with_the_gait_and_writes_videos(tmp_pa
     assert (out / "evaluate.png").stat().st_size > 1000
     for name in ("analytic_gait.mp4", "residual_PPO.mp4"):
         assert (out / name).stat().st_size > 1000, name
+    assert "| Max joint speed / (rad/s) | p99 joint speed / (rad/s) |" in report
+
+    # Per policy: the statistics a later step reads by name, and every episode.
+    policies = json.loads((out / "evaluate.json").read_text())["policies"]
+    assert list(policies) == ["analytic gait", "residual PPO"]
+    for name, policy in policies.items():
+        episodes = policy["episodes"]
+        assert len(episodes) == 2, name
+        assert 0.0 <= policy["success_rate"] <= 1.0, name
+        returns = [e["ret"] for e in episodes]
+        assert policy["return_mean"] == pytest.approx(sum(returns) / 2), name
+        assert policy["return_std"] == pytest.approx(abs(returns[0] - returns[1]) / 2), name
+        # Joint speeds of the raw observation: moving, and under the 30 rad/s fault bound.
+        fastest = policy["max_joint_speed_rad_s"]
+        assert math.isfinite(fastest) and 0.0 < fastest < 30.0, name
+        assert fastest == max(e["max_joint_speed_rad_s"] for e in episodes), name
+        for e in episodes:
+            assert 0.0 < e["p99_joint_speed_rad_s"] <= e["max_joint_speed_rad_s"], name
+            assert 0.0 <= e["no_feet_share"] <= e["few_feet_share"] <= 1.0, name
+            metres = max(abs(e["distance_m"]), 1e-3)
+            assert e["energy_per_m_j"] == pytest.approx(e["energy_j"] / metres), name
+            assert math.isfinite(e["final_yaw_deg"]), name
+        for key in ("final_yaw_deg", "energy_per_m_j", "few_feet_share", "no_feet_share"):
+            assert math.isfinite(policy[f"{key}_mean"]), (name, key)
+            assert policy[f"{key}_std"] >= 0.0, (name, key)
+    # The tripod gait keeps three feet down: within 10 deg of the heading, never airborne.
+    gait = policies["analytic gait"]
+    assert abs(gait["final_yaw_deg_mean"]) < 10.0 and gait["no_feet_share_mean"] == 0.0
 
 
 def test_evaluate_at_a_finer_physics_step_keeps_the_control_period_and_episodes(tmp_path):
@@ -74,7 +103,7 @@ def test_evaluate_at_a_finer_physics_step_keeps_the_control_period_and_episodes(
     }
     report = (out / "evaluate.md").read_text()
     assert "Physics step 0.01 s x 4 per 0.04 s control step, 2 solver substep(s)" in report
-    episodes = summary["episodes"]
+    episodes = {name: policy["episodes"] for name, policy in summary["policies"].items()}
     assert list(episodes) == ["analytic gait", "residual PPO"]
     for name, eps in episodes.items():
         assert len(eps) == 2, name

@@ -76,4 +76,10 @@ def test_an_unknown_id_raises_gymnasiums_error() -> None:
     with pytest.raises(gym.error.NameNotFound, match="Straight"):
         gym.make("hexapod_gym/Straigth-v1")
     with pytest.raises(gym.error.VersionNotFound):
-        gym.make("hexapod_gym/Straight-v1")
+        gym.make("hexapod_gym/Straight-v2")
+    # v0's physics is gone: Gymnasium warns, then points to the version that replaced it.
+    with (
+        pytest.warns(DeprecationWarning, match="v1"),
+        pytest.raises(gym.error.DeprecatedEnv, match="Straight-v1"),
+    ):
+        gym.make("hexapod_gym/Straight-v0")

@@ -239,7 +239,7 @@ def test_physics_values_that_blow_up_are_rejected_with_a_reason() -> None:
 # ---- physics faults and panics ----
 
 
-def test_a_physics_fault_ends_that_episode_resets_it_and_is_counted() -> None:
+def test_a_physics_fault_truncates_that_episode_resets_it_and_is_counted() -> None:
     env, twin = HexapodVectorEnv(3, seed=2, **NOISY), HexapodVectorEnv(3, seed=2, **NOISY)
     actions = random_actions(3, 3, seed=1)
     env.step(actions[0])
@@ -247,7 +247,9 @@ def test_a_physics_fault_ends_that_episode_resets_it_and_is_counted() -> None:
     env._live_core()._corrupt_state(1)
     obs, rewards, terminated, truncated, infos = env.step(actions[1])
     obs_twin, rewards_twin, *_ = twin.step(actions[1])
-    assert terminated.tolist() == [False, True, False]
+    # Truncated, not terminated: the simulator failed, not the robot.
+    assert truncated.tolist() == [False, True, False]
+    assert not terminated.any()
     assert infos["_final_info"].tolist() == [False, True, False]
     assert infos["final_info"]["physics_error"].tolist() == [False, True, False]
     assert rewards[1] == 0.0
@@ -263,7 +265,7 @@ def test_a_physics_fault_ends_that_episode_resets_it_and_is_counted() -> None:
     *_, sound = single.step(np.zeros(18, np.float32))
     single._live_core()._corrupt_state(0)
     obs, reward, terminated, truncated, info = single.step(np.zeros(18, np.float32))
-    assert terminated and not truncated and info["physics_error"] and reward == 0.0
+    assert truncated and not terminated and info["physics_error"] and reward == 0.0
     assert_finite(obs)
     # The info of the faulted step keeps the last sound pose and forces: no jump to 0.
     assert sound["z_position"] > 0.05
@@ -278,7 +280,8 @@ def test_a_physics_fault_ends_that_episode_resets_it_and_is_counted() -> None:
     venv._live_core()._corrupt_state(0)
     obs, rewards, dones, infos = venv.step(np.zeros((2, 18), np.float32))
     assert dones.tolist() == [True, False] and infos[0]["physics_error"]
-    assert infos[0]["TimeLimit.truncated"] is False
+    # SB3's convention for a truncation: PPO bootstraps from the terminal observation.
+    assert infos[0]["TimeLimit.truncated"] is True
     assert_finite(obs, infos[0]["terminal_observation"])
     assert venv.physics_error_count == 1
 

@@ -167,7 +167,8 @@ def test_consecutive_frames_of_a_walking_robot_differ() -> None:
 
 
 def test_rendering_is_deterministic_and_reuses_out() -> None:
-    core = VecCore(Config("course"), num_envs=2, num_threads=1, seed=0)
+    quiet = Config("course", {"joint_noise_rad": 0.0, "yaw_noise_rad": 0.0})
+    core = VecCore(quiet, num_envs=2, num_threads=1, seed=0)
     renderer = Renderer(core, SMALL)
     out = np.zeros((120, 160, 3), np.uint8)
     same = renderer.render(1, out)

@@ -77,8 +77,8 @@ def test_vec_normalize_and_vec_monitor_wrap_it() -> None:
 
 
 def test_terminal_observation_is_the_last_observation_of_the_episode() -> None:
-    venv = HexapodVecEnv(num_envs=2, seed=3, **SHORT, **NOISY)
-    single = HexapodEnv(**SHORT, **NOISY)
+    venv = HexapodVecEnv(num_envs=2, seed=3, **{**SHORT, **NOISY})
+    single = HexapodEnv(**{**SHORT, **NOISY})
     first = venv.reset()
     np.testing.assert_array_equal(first[0], single.reset(seed=3)[0])
     zeros = np.zeros((2, 18), np.float32)
@@ -109,9 +109,9 @@ def test_dones_are_not_time_limits_before_the_end() -> None:
 def test_trajectories_equal_n_separate_envs_and_the_gymnasium_vector_env() -> None:
     n, seed, steps = 3, 21, 2 * SHORT_STEPS + 1
     actions = random_actions(n, steps, seed=1)
-    sb3 = HexapodVecEnv(num_envs=n, seed=seed, **SHORT, **NOISY)
-    gym_venv = HexapodVectorEnv(num_envs=n, seed=seed, **SHORT, **NOISY)
-    singles = [HexapodEnv(**SHORT, **NOISY) for _ in range(n)]
+    sb3 = HexapodVecEnv(num_envs=n, seed=seed, **{**SHORT, **NOISY})
+    gym_venv = HexapodVectorEnv(num_envs=n, seed=seed, **{**SHORT, **NOISY})
+    singles = [HexapodEnv(**{**SHORT, **NOISY}) for _ in range(n)]
     obs = sb3.reset()
     np.testing.assert_array_equal(obs, gym_venv.reset()[0])
     np.testing.assert_array_equal(

@@ -89,9 +89,9 @@ def test_only_ended_environments_are_reset() -> None:
 def test_trajectories_equal_n_separate_envs_with_seed_plus_i(num_envs: int) -> None:
     seed, steps = 11, 2 * SHORT_STEPS + 2  # crosses two episode boundaries
     actions = random_actions(num_envs, steps)
-    venv = HexapodVectorEnv(num_envs=num_envs, seed=seed, **SHORT, **NOISY)
+    venv = HexapodVectorEnv(num_envs=num_envs, seed=seed, **{**SHORT, **NOISY})
     obs, _ = venv.reset(seed=seed)
-    singles = [HexapodEnv(**SHORT, **NOISY) for _ in range(num_envs)]
+    singles = [HexapodEnv(**{**SHORT, **NOISY}) for _ in range(num_envs)]
     firsts = [env.reset(seed=seed + i)[0] for i, env in enumerate(singles)]
     np.testing.assert_array_equal(obs, np.stack(firsts))
     for t in range(steps):
@@ -163,7 +163,7 @@ def test_make_vec_max_episode_steps_truncates_like_time_limit() -> None:
 
 
 def test_next_step_autoreset_equals_sync_vector_env_step_for_step() -> None:
-    kwargs = {**NOISY, **SHORT}
+    kwargs = {**SHORT, **NOISY}
     ours = gym.make_vec(
         "hexapod_gym/Straight-v1", num_envs=3, autoreset_mode=AutoresetMode.NEXT_STEP, **kwargs
     )

@@ -120,7 +120,7 @@ pub struct ServoConfig {
     pub stiffness_nm_per_rad: f64,
     /// Damping while the drive does not saturate, N m s/rad: the motor's back-EMF
     /// `b = torque_limit_nm / speed_limit_rad_s` plus the controller's derivative
-    /// gain; at least b and below 2 b (default `0.5`: b = 0.333 and 0.167).
+    /// gain, so physically at least b (default `0.5`: b = 0.333 and 0.167).
     pub damping_nms_per_rad: f64,
     /// Stall torque in N m: the torque at zero speed (default `2.0`, a 20 kg cm hobby servo).
     pub torque_limit_nm: f64,
@@ -411,19 +411,12 @@ impl RobotConfig {
         require_positive("servo.torque_limit_nm", s.torque_limit_nm, "N m")?;
         require_positive("servo.speed_limit_rad_s", s.speed_limit_rad_s, "rad/s")?;
         require_in_range("servo.overspeed_margin", s.overspeed_margin, 1e-3, 1.0)?;
-        // The back-EMF is the motor's; the controller's derivative gain is the
-        // rest, explicit in the step, so it must stay below b to be stable.
-        let back_emf = s.back_emf_nms_per_rad();
-        if !(s.damping_nms_per_rad >= back_emf && s.damping_nms_per_rad < 2.0 * back_emf) {
-            return Err(CoreError::config(
-                "servo.damping_nms_per_rad",
-                format!(
-                    "must be in [b, 2 b) with b = torque_limit_nm / speed_limit_rad_s = \
-                     {back_emf} N m s/rad, the motor's back-EMF (got {})",
-                    s.damping_nms_per_rad
-                ),
-            ));
-        }
+        require_in_range(
+            "servo.damping_nms_per_rad",
+            s.damping_nms_per_rad,
+            0.0,
+            f64::MAX,
+        )?;
         require_in_range("servo.armature_kgm2", s.armature_kgm2, 0.0, f64::MAX)
     }
 

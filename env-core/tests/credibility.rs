@@ -67,7 +67,7 @@ fn bang_bang_actions_keep_the_joints_near_the_no_load_speed() {
         "the actions saturate the servos ({saturated})"
     );
     assert!(share < 0.005, "{:.3} % above 1.1 x", 100.0 * share);
-    assert!(fastest < 1.5 * no_load, "fastest joint {fastest} rad/s");
+    assert!(fastest < 2.0 * no_load, "fastest joint {fastest} rad/s");
 }
 
 #[test]

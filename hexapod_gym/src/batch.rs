@@ -22,13 +22,14 @@ pub struct PyBatch {
     /// Rewards (sum of the terms), float32 [N].
     #[pyo3(get)]
     rewards: Py<PyArray1<f32>>,
-    /// A fall or a physics fault ended the episode, bool [N].
+    /// The episode reached a terminal state: a fall or body contact, or a held
+    /// success, bool [N].
     #[pyo3(get)]
     terminated: Py<PyArray1<bool>>,
-    /// The task's duration ended the episode, bool [N].
+    /// The episode was cut short: the task's duration, or a physics fault, bool [N].
     #[pyo3(get)]
     truncated: Py<PyArray1<bool>>,
-    /// A physics fault ended the episode (implies terminated), bool [N]: a
+    /// A physics fault ended the episode (implies truncated), bool [N]: a
     /// non-finite or unphysical state, or a non-finite observation or reward.
     #[pyo3(get)]
     physics_error: Py<PyArray1<bool>>,

@@ -125,14 +125,14 @@ class Batch:
         """Rewards [N]."""
     @property
     def terminated(self) -> NDArray[np.bool_]:
-        """A fall or a physics fault ended the episode [N]."""
+        """The episode reached a terminal state: a fall or body contact, or a held success [N]."""
     @property
     def truncated(self) -> NDArray[np.bool_]:
-        """The task's duration ended the episode [N]."""
+        """The episode was cut short: the task's duration, or a physics fault [N]."""
     @property
     def physics_error(self) -> NDArray[np.bool_]:
-        """A physics fault ended the episode (implies terminated) [N]: a non-finite or
-        unphysical state (e.g. the body faster than 100 m/s), or a non-finite
+        """A physics fault ended the episode (implies truncated) [N]: a non-finite or
+        unphysical state (e.g. the body faster than 5 m/s), or a non-finite
         observation or reward. That step reports the last sound observation, pose
         and foot forces, and reward 0."""
     @property

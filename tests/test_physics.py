@@ -1,0 +1,37 @@
+"""What a learned policy cannot exploit, through the Python face: the servos'
+torque-speed envelope (Rust: env-core/tests/credibility.rs)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hexapod_gym import Config, HexapodVectorEnv
+
+
+def test_bang_bang_actions_keep_the_joints_near_the_no_load_speed() -> None:
+    # Joint-absolute actions at the joints' limits, each sign drawn afresh every
+    # 3 steps, on Stairs-v1: in v0, 18.5 rad/s at most and 25 % of joint-steps
+    # above 1.1 x the 6 rad/s no-load speed.
+    overrides = {"task.action.mode": "joint_absolute"}
+    no_load = Config("stairs").to_dict()["robot"]["servo"]["speed_limit_rad_s"]
+    venv = HexapodVectorEnv(num_envs=4, task="stairs", seed=5, **overrides)
+    names = venv.obs_names
+    speed = [i for i, name in enumerate(names) if name.startswith("joint_velocity_")]
+    assert len(speed) == 18
+    venv.reset(seed=5)
+    rng = np.random.default_rng(0)
+    speeds = []
+    for step in range(1200):
+        if step % 3 == 0:
+            actions = rng.choice([-1.0, 1.0], size=(4, 18)).astype(np.float32)
+        obs, *_, infos = venv.step(actions)
+        # Each step's own state: where an episode ended, its last observation.
+        for i in np.flatnonzero(infos.get("_final_obs", np.zeros(4, bool))):
+            obs[i] = infos["final_obs"][i]
+        speeds.append(np.abs(obs[:, speed].astype(np.float64)))
+    speeds = np.concatenate(speeds)
+    # What remains above the line is the body's weight landing on a collapsing
+    # leg within one step (the next step's speed limiter brakes it).
+    share = float(np.mean(speeds > 1.1 * no_load))
+    assert share < 0.005, share
+    assert speeds.max() < 2.0 * no_load, speeds.max()
