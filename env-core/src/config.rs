@@ -77,8 +77,9 @@ pub struct LinkConfig {
     pub foot_radius_m: f64,
     /// Radius in m of the capsules with which coxa, femur and tibia collide with
     /// the terrain (and are drawn), in (0, foot_radius_m): thinner than the foot,
-    /// so that the tibia's capsule, which ends at the foot's centre, stays inside
-    /// the foot there and a standing foot touches first (default `0.006`).
+    /// so that a standing foot touches first. The tibia's capsule ends where the
+    /// foot's ball begins, `foot_radius_m + collision_radius_m` short of the
+    /// foot's centre (default `0.006`).
     pub collision_radius_m: f64,
 }
 

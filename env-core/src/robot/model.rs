@@ -750,7 +750,15 @@ fn insert_leg(
         let handle = world.multibody_joints.insert(parent, child, joint, true);
         let handle = handle.expect("a fresh link has no parent yet");
         handles.push((handle, parent, child, axes[j]));
-        insert_link_collider(world, config, child, tip);
+        // The tibia's capsule stops where the foot's ball takes over, so that a
+        // foot on the ground does not keep a (costly) contact pair for its shin.
+        let collider_end = if j == 2 {
+            let clear = config.links.foot_radius_m + config.links.collision_radius_m;
+            tip * (1.0 - clear / lengths[j]) as Real
+        } else {
+            tip
+        };
+        insert_link_collider(world, config, child, collider_end);
         parent = child;
         anchor_in_parent = tip;
         origin += tip;
@@ -770,8 +778,8 @@ fn capsule_mass(mass_kg: f64, tip: Vector, radius_m: f64) -> MassProperties {
 }
 
 /// The link's capsule from its frame's origin (its joint) to `tip`; massless
-/// (the link's mass is set apart). The tibia's ends at the foot's centre, inside
-/// the thicker foot. A link on the ground slides with the feet's friction model.
+/// (the link's mass is set apart). A link on the ground slides with the feet's
+/// friction model.
 fn insert_link_collider(
     world: &mut PhysicsWorld,
     config: &RobotConfig,

@@ -312,11 +312,11 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
     | `action` | -w x mean(a^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 |
     | `action_rate` | -w x mean((a - a')^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 |
     | `alive` | w x dt | 0 | 0 | 0 | 0 |
-    | `termination` | -w on the step of a fall or body contact | 60 | 30 | 110 | 200 |
+    | `termination` | -w on the step of a fall or body contact | 60 | 30 | 110 | 300 |
 
-    The termination penalty is 2.5 per second of the task: more than twice the
-    worst rest of an episode measured under flailing actions that fall and go on
-    (env-core/tests/credibility.rs), so that ending an episode early never pays.
+    The termination penalty is more than twice the worst rest of an episode
+    measured under flailing actions that fall and go on (8, 14, 41 and 116;
+    env-core/tests/credibility.rs), so that ending an episode early never pays.
 
     `info` also carries the body pose, `x_position`, `y_position`, `z_position`
     (m, world frame), `roll`, `pitch` and `yaw` (rad; yaw is the heading,
