@@ -15,12 +15,17 @@ from hexapod_gym.sb3 import HexapodVecEnv
 BASELINES = Path(__file__).resolve().parent.parent / "baselines"
 
 
-def test_evaluate_compares_a_saved_policy_with_the_gait_and_writes_videos(tmp_path):
+def save_tiny_model(folder: Path) -> None:
+    """A PPO policy of 128 steps on 1 s straight episodes, as model.zip and vecnormalize.pkl."""
     venv = VecNormalize(HexapodVecEnv(num_envs=2, task="straight", seed=0, duration_s=1.0))
     model = PPO("MlpPolicy", venv, n_steps=64, batch_size=64, n_epochs=1, device="cpu")
     model.learn(128)
-    model.save(tmp_path / "model.zip")
-    venv.save(tmp_path / "vecnormalize.pkl")
+    model.save(folder / "model.zip")
+    venv.save(folder / "vecnormalize.pkl")
+
+
+def test_evaluate_compares_a_saved_policy_with_the_gait_and_writes_videos(tmp_path):
+    save_tiny_model(tmp_path)
     command = [
         sys.executable,
         str(BASELINES / "evaluate.py"),
@@ -76,11 +81,7 @@ def test_evaluate_compares_a_saved_policy_with_the_gait_and_writes_videos(tmp_pa
 
 def test_evaluate_at_a_finer_physics_step_keeps_the_control_period_and_episodes(tmp_path):
     # Trained at the shipped 20 ms x 2 (25 Hz control), evaluated at 10 ms x 4 and 2 substeps.
-    venv = VecNormalize(HexapodVecEnv(num_envs=2, task="straight", seed=0, duration_s=1.0))
-    model = PPO("MlpPolicy", venv, n_steps=64, batch_size=64, n_epochs=1, device="cpu")
-    model.learn(128)
-    model.save(tmp_path / "model.zip")
-    venv.save(tmp_path / "vecnormalize.pkl")
+    save_tiny_model(tmp_path)
     command = [
         sys.executable,
         str(BASELINES / "evaluate.py"),
