@@ -545,26 +545,40 @@ impl Hexapod {
             let (q, w) = (angles[i / 3][i % 3], speeds[i / 3][i % 3]);
             gains.mode(self.setpoints[i], q, w)
         });
+        let setpoints = self.setpoints;
+        let laws: [(f64, f64); NUM_JOINTS] =
+            std::array::from_fn(|i| gains.law(modes[i], setpoints[i], angles[i / 3][i % 3]));
+        self.apply_drive_torques(&modes, &laws);
+        self.set_springs_and_damping(&modes, &laws);
+        self.laws = laws;
+        self.modes = modes;
+    }
+
+    /// The saturated and limiting servos' constant torques, as equal and
+    /// opposite torques on the two links each joint connects (tracking servos
+    /// act through their springs instead).
+    fn apply_drive_torques(&mut self, modes: &[ServoMode], laws: &[(f64, f64)]) {
         let bodies = &mut self.world.bodies;
         for joint in &self.joints {
             bodies[joint.parent].reset_torques(false);
             bodies[joint.child].reset_torques(false);
         }
-        let setpoints = self.setpoints;
-        let laws: [(f64, f64); NUM_JOINTS] =
-            std::array::from_fn(|i| gains.law(modes[i], setpoints[i], angles[i / 3][i % 3]));
-        for ((joint, mode), (constant, _)) in self.joints.iter().zip(&modes).zip(&laws) {
+        for ((joint, mode), (constant, _)) in self.joints.iter().zip(modes).zip(laws) {
             if *mode != ServoMode::Track {
                 let torque = bodies[joint.child].rotation() * joint.axis * *constant as Real;
                 bodies[joint.child].add_torque(torque, false);
                 bodies[joint.parent].add_torque(-torque, false);
             }
         }
-        let joints = self.joints;
+    }
+
+    /// Each joint's implicit spring (tracking only) and dof damping for its mode.
+    fn set_springs_and_damping(&mut self, modes: &[ServoMode], laws: &[(f64, f64)]) {
+        let (joints, setpoints, gains) = (self.joints, self.setpoints, self.gains);
         // rapier's implicit spring already damps by k times its substep.
         let spring_damping = gains.stiffness * gains.substep_s;
         let multibody = self.multibody_mut();
-        for (i, (joint, mode)) in joints.iter().zip(&modes).enumerate() {
+        for (i, (joint, mode)) in joints.iter().zip(modes).enumerate() {
             let (stiffness, damping) = match mode {
                 ServoMode::Track => (gains.stiffness, (laws[i].1 - spring_damping).max(0.0)),
                 _ => (0.0, laws[i].1),
@@ -574,13 +588,11 @@ impl Hexapod {
             link.joint
                 .set_spring(ANGULAR_X, stiffness as Real, setpoints[i] as Real);
         }
-        self.laws = laws;
-        self.modes = modes;
     }
 
-    /// The torque each servo applied in the step just taken: its drive (the
-    /// spring's at the step's start, or the saturated one) less its damping at
-    /// the speed the step ended with, as rapier's implicit step applies it.
+    /// The torque each servo applied in the step just taken: its law's constant
+    /// (the spring's at the step's start, or the saturated drive) less its
+    /// damping at rapier's free speed, as the implicit step applies it.
     fn record_applied_torques(&mut self, start_speeds: &LegAngles) {
         let speeds = self.free_speeds(start_speeds);
         self.torques = std::array::from_fn(|i| {
