@@ -282,8 +282,11 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
       the no-load speed (`speed_limit_rad_s`, 6 rad/s). Their controller is a PD
       law (`stiffness_nm_per_rad`, `damping_nms_per_rad`) whose drive saturates
       at the stall torque; beyond the no-load speed (a load can overhaul a
-      motor) it brakes, reaching the stall torque at 1.1 times that speed. The
-      torque in the energy term is the one the simulation applies.
+      motor) it brakes, reaching the stall torque at 1.1 times that speed. A
+      contact impulse within one step can still push a joint past it (under
+      bang-bang actions on `stairs`, 0.2 % of joint-steps above 1.1 times the
+      no-load speed, at most 1.5 times; v0: 25 % and 3.1 times). The torque in
+      the energy term is the one the simulation applies.
       `configs/robot.toml` gives the sources.
     - **Collisions**: the body (a box), every leg link (coxa, femur and tibia,
       capsules of radius `links.collision_radius_m`, 6 mm, drawn as rendered) and
