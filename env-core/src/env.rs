@@ -355,6 +355,10 @@ impl Env {
         self.tracker.update(&evidence, out.terms, out.metrics);
         self.previous_action = action;
         self.write_observation(&body, out.obs);
+        let fallen = self.has_fallen(&body, ground);
+        if fallen {
+            self.tracker.end_with_fall(out.terms, out.metrics);
+        }
         let reward: f32 = out.terms.iter().sum();
         let mut outputs = out
             .obs
@@ -365,11 +369,6 @@ impl Env {
             // Finite physics can still overflow f32 or a reward term: a fault too.
             return Ok(self.fault(out, action_clipped));
         }
-        let fallen = self.has_fallen(&body, ground);
-        if fallen {
-            self.tracker.end_with_fall(out.terms, out.metrics);
-        }
-        let reward: f32 = out.terms.iter().sum();
         self.remember_pose_and_forces(&body);
         out.pose.copy_from_slice(&self.last_pose);
         out.foot_forces.copy_from_slice(&self.last_foot_forces);

@@ -106,12 +106,14 @@ impl ServoGains {
     /// motor cannot run the joint away.
     fn mode(&self, setpoint: f64, q: f64, w: f64) -> ServoMode {
         let drive = self.stiffness * (setpoint - q) - (self.damping - self.back_emf) * w;
-        let full_reverse = -self.max_torque.copysign(w) - self.back_emf * w;
-        let limiter = self.brake * (self.max_speed.copysign(w) - w);
-        if w.abs() >= self.max_speed && drive * w > 0.0 && limiter.abs() < full_reverse.abs() {
-            ServoMode::SpeedLimit(self.max_speed.copysign(w))
-        } else if w.abs() >= self.max_speed && drive * w > 0.0 {
-            ServoMode::Saturated(-self.max_torque.copysign(w))
+        if w.abs() >= self.max_speed && drive * w > 0.0 {
+            let full_reverse = -self.max_torque.copysign(w) - self.back_emf * w;
+            let limiter = self.brake * (self.max_speed.copysign(w) - w);
+            if limiter.abs() < full_reverse.abs() {
+                ServoMode::SpeedLimit(self.max_speed.copysign(w))
+            } else {
+                ServoMode::Saturated(-self.max_torque.copysign(w))
+            }
         } else if drive.abs() <= self.max_torque {
             ServoMode::Track
         } else {
@@ -303,6 +305,7 @@ impl Hexapod {
         self.world.bodies[self.body].set_position(pose, true);
         self.multibody_mut().generalized_velocity_mut().fill(0.0);
         self.pose_legs(angles);
+        self.modes = [ServoMode::Track; NUM_JOINTS];
         self.laws = [(0.0, 0.0); NUM_JOINTS];
         self.torques = [0.0; NUM_JOINTS];
         self.steps = 0;
@@ -356,7 +359,7 @@ impl Hexapod {
             }
         }
         let start_speeds = self.joint_velocities();
-        self.drive_servos();
+        self.drive_servos(&start_speeds);
         self.world.step_with_events(&self.friction, &());
         self.record_applied_torques(&start_speeds);
         self.steps += 1;
@@ -537,9 +540,8 @@ impl Hexapod {
     /// v` at its own speed v, on the torque-speed line, and a joint the drive
     /// alone pushes approaches the no-load speed from below (an explicit
     /// back-EMF at 20 ms would overshoot it).
-    fn drive_servos(&mut self) {
+    fn drive_servos(&mut self, speeds: &LegAngles) {
         let angles = self.joint_angles();
-        let speeds = self.joint_velocities();
         let gains = self.gains;
         let modes: [ServoMode; NUM_JOINTS] = std::array::from_fn(|i| {
             let (q, w) = (angles[i / 3][i % 3], speeds[i / 3][i % 3]);
