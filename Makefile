@@ -1,6 +1,6 @@
 # hexapod-gym: every command sets itself up from a fresh clone (Rust toolchain and Python 3.11).
 .DEFAULT_GOAL := all
-.PHONY: all install build-dev train test test-rust test-python lint format bench bench-python walk
+.PHONY: all install build-dev train test test-rust test-python test-wheel wheel lint format bench bench-python walk
 
 CARGO ?= cargo
 PYTHON ?= python3.11
@@ -51,6 +51,8 @@ $(VENV_STAMP): pyproject.toml
 	touch $@
 
 $(EXT_STAMP): $(VENV_STAMP) $(RUST_SOURCES)
+	@# A module built before the stable ABI would shadow _core.abi3.so (CPython prefers its own tag).
+	rm -f hexapod_gym/python/hexapod_gym/_core.cpython-*.so
 	$(MATURIN) develop --release --skip-install
 	touch $@
 
@@ -64,8 +66,9 @@ build-dev: $(VENV_STAMP)
 	$(MATURIN) develop --release --skip-install
 	touch $(EXT_STAMP)
 
-# All tests: Rust (unit tests beside the equations, walking reproduction), then pytest.
-test: test-rust test-python
+# All tests: Rust (unit tests beside the equations, walking reproduction), pytest, then
+# the built wheel installed into a fresh venv per CPython (no Rust, no source tree).
+test: test-rust test-python test-wheel
 
 # Rust tests of the whole workspace.
 test-rust:
@@ -74,6 +77,25 @@ test-rust:
 # The Python package: Gymnasium/SB3 conformance, trajectories, bad input.
 test-python: $(EXT_STAMP)
 	$(VPY) -m pytest
+
+# The abi3 wheel (one for CPython >= 3.11; maturin checks its manylinux tag and fails
+# rather than vendor a library) and the sdist, into dist/.
+WHEEL_STAMP := dist/.built
+wheel: $(WHEEL_STAMP)
+
+$(WHEEL_STAMP): $(VENV_STAMP) $(RUST_SOURCES) $(shell find hexapod_gym/python -name '*.py*') pyproject.toml README.md
+	rm -rf dist
+	start=$$(date +%s.%N) && \
+	$(MATURIN) build --release --out dist --auditwheel check && \
+	$(MATURIN) sdist --out dist && \
+	echo "$$(date +%s.%N) - $$start" | bc > dist/.build_s
+	touch $@
+
+# The wheel as a user gets it: a fresh venv per CPython (3.11 and every newer one found),
+# `pip install dist/*.whl`, the smoke suite in tests/wheel/smoke.py; then the sdist
+# rebuilt into the same wheel. Summary: runs/wheel/report.md.
+test-wheel: $(WHEEL_STAMP)
+	$(VPY) tests/wheel/check.py --markdown runs/wheel/report.md
 
 # Formatting and lints must stay clean: rustfmt, clippy, ruff, mypy, and the stub against the module.
 lint: $(EXT_STAMP)

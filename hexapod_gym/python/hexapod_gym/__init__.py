@@ -15,6 +15,8 @@ types: :class:`ConfigError` and :class:`ActionError` are ``ValueError``,
 step, caught and named by the environment's index; that environment was reset.
 """
 
+from importlib.metadata import version as _installed_version
+
 from hexapod_gym._common import INFO_KEYS
 from hexapod_gym._core import (
     ACTION_DIM,
@@ -29,7 +31,6 @@ from hexapod_gym._core import (
     HexapodError,
     UnknownKeyError,
     VecCore,
-    __version__,
 )
 from hexapod_gym.env import HexapodEnv
 from hexapod_gym.registration import ENV_IDS, register_envs
@@ -55,5 +56,9 @@ __all__ = [
     "__version__",
     "register_envs",
 ]
+
+#: The installed distribution's version (the package metadata, which maturin takes from
+#: the crates' version; ``_core.__version__`` is the same number compiled in).
+__version__: str = _installed_version("hexapod_gym")
 
 register_envs()
