@@ -21,6 +21,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium.vector import AutoresetMode
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -37,6 +38,8 @@ from hexapod_gym import (
     UnknownKeyError,
     VecCore,
 )
+
+SAME_STEP = AutoresetMode.SAME_STEP
 
 sb3 = pytest.importorskip("hexapod_gym.sb3")
 
@@ -240,7 +243,8 @@ def test_physics_values_that_blow_up_are_rejected_with_a_reason() -> None:
 
 
 def test_a_physics_fault_truncates_that_episode_resets_it_and_is_counted() -> None:
-    env, twin = HexapodVectorEnv(3, seed=2, **NOISY), HexapodVectorEnv(3, seed=2, **NOISY)
+    # SAME_STEP: the faulted episode's last observation and info come in final_obs/final_info.
+    env, twin = (HexapodVectorEnv(3, seed=2, autoreset_mode=SAME_STEP, **NOISY) for _ in range(2))
     actions = random_actions(3, 3, seed=1)
     env.step(actions[0])
     twin.step(actions[0])
@@ -367,7 +371,7 @@ def test_trajectories_are_bit_identical_across_runs_and_thread_counts() -> None:
 
 
 def test_the_single_env_is_bit_identical_to_slot_i_of_the_vector_env() -> None:
-    vector = HexapodVectorEnv(3, seed=20, duration_s=0.4, **NOISY)
+    vector = HexapodVectorEnv(3, seed=20, duration_s=0.4, autoreset_mode=SAME_STEP, **NOISY)
     single = HexapodEnv(duration_s=0.4, **NOISY)
     obs_v, _ = vector.reset(seed=20)
     obs_s, _ = single.reset(seed=22)
@@ -540,7 +544,9 @@ def test_random_configs_and_actions_never_crash_or_go_non_finite(
     overrides = data.draw(st.dictionaries(keys, values, max_size=3))
     overrides["task.action_repeat"] = 2  # keep each step short
     try:
-        env = HexapodVectorEnv(2, task, seed=0, num_threads=num_threads, **overrides)
+        env = HexapodVectorEnv(
+            2, task, seed=0, num_threads=num_threads, autoreset_mode=SAME_STEP, **overrides
+        )
     except (HexapodError, TypeError, ValueError) as e:
         rejected = str(e)
     else:

@@ -7,6 +7,7 @@ import sys
 
 import numpy as np
 import pytest
+from gymnasium.vector import AutoresetMode
 
 from conftest import NOISY, SHORT, SHORT_STEPS, random_actions
 from hexapod_gym import INFO_KEYS, HexapodEnv, HexapodVectorEnv
@@ -110,7 +111,10 @@ def test_trajectories_equal_n_separate_envs_and_the_gymnasium_vector_env() -> No
     n, seed, steps = 3, 21, 2 * SHORT_STEPS + 1
     actions = random_actions(n, steps, seed=1)
     sb3 = HexapodVecEnv(num_envs=n, seed=seed, **{**SHORT, **NOISY})
-    gym_venv = HexapodVectorEnv(num_envs=n, seed=seed, **{**SHORT, **NOISY})
+    # SB3's convention is Gymnasium's SAME_STEP: the reset inside the ending step.
+    gym_venv = HexapodVectorEnv(
+        num_envs=n, seed=seed, autoreset_mode=AutoresetMode.SAME_STEP, **{**SHORT, **NOISY}
+    )
     singles = [HexapodEnv(**{**SHORT, **NOISY}) for _ in range(n)]
     obs = sb3.reset()
     np.testing.assert_array_equal(obs, gym_venv.reset()[0])

@@ -1,4 +1,4 @@
-"""HexapodVectorEnv: the vector API, SAME_STEP autoreset, infos, and equality with N HexapodEnv."""
+"""HexapodVectorEnv: the vector API, both autoreset modes, infos, and equality with N HexapodEnv."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ def test_make_vec_returns_the_native_vector_env() -> None:
     )
     assert isinstance(venv, HexapodVectorEnv)
     assert venv.num_envs == 64
-    assert venv.metadata["autoreset_mode"] is AutoresetMode.SAME_STEP
+    assert venv.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP, "Gymnasium's default"
     assert venv.single_action_space == gym.spaces.Box(-1.0, 1.0, (18,), np.float32)
     assert venv.action_space.shape == (64, 18)
     assert venv.single_observation_space.shape == (74,)
@@ -39,7 +39,7 @@ def test_make_vec_returns_the_native_vector_env() -> None:
 
 
 def test_same_step_autoreset_reports_final_obs_and_final_info() -> None:
-    venv = HexapodVectorEnv(num_envs=3, seed=0, **SHORT)
+    venv = HexapodVectorEnv(num_envs=3, seed=0, autoreset_mode=AutoresetMode.SAME_STEP, **SHORT)
     single = HexapodEnv(**SHORT)
     first, _ = venv.reset(seed=0)
     single.reset(seed=0)
@@ -89,7 +89,9 @@ def test_only_ended_environments_are_reset() -> None:
 def test_trajectories_equal_n_separate_envs_with_seed_plus_i(num_envs: int) -> None:
     seed, steps = 11, 2 * SHORT_STEPS + 2  # crosses two episode boundaries
     actions = random_actions(num_envs, steps)
-    venv = HexapodVectorEnv(num_envs=num_envs, seed=seed, **{**SHORT, **NOISY})
+    venv = HexapodVectorEnv(
+        num_envs=num_envs, seed=seed, autoreset_mode=AutoresetMode.SAME_STEP, **{**SHORT, **NOISY}
+    )
     obs, _ = venv.reset(seed=seed)
     singles = [HexapodEnv(**{**SHORT, **NOISY}) for _ in range(num_envs)]
     firsts = [env.reset(seed=seed + i)[0] for i, env in enumerate(singles)]
@@ -133,8 +135,11 @@ def test_per_environment_seeds_and_a_seed_list() -> None:
         venv.reset(seed=[1, 2])
 
 
-def test_record_episode_statistics_sees_same_step_episodes() -> None:
-    venv = RecordEpisodeStatistics(HexapodVectorEnv(num_envs=2, seed=0, **SHORT))
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_record_episode_statistics_sees_the_episodes(mode: AutoresetMode) -> None:
+    venv = RecordEpisodeStatistics(
+        HexapodVectorEnv(num_envs=2, seed=0, autoreset_mode=mode, **SHORT)
+    )
     venv.reset(seed=0)
     for _ in range(SHORT_STEPS):
         *_, infos = venv.step(np.zeros((2, 18), np.float32))
@@ -196,10 +201,10 @@ def test_next_step_autoreset_takes_gymnasiums_vector_observation_wrappers() -> N
     from gymnasium.wrappers.vector import NormalizeObservation
 
     with pytest.raises(ValueError, match="autoreset_mode"):
-        NormalizeObservation(HexapodVectorEnv(num_envs=2, seed=0, **SHORT))
-    venv = NormalizeObservation(
-        HexapodVectorEnv(num_envs=2, seed=0, autoreset_mode=AutoresetMode.NEXT_STEP, **SHORT)
-    )
+        NormalizeObservation(
+            HexapodVectorEnv(num_envs=2, seed=0, autoreset_mode=AutoresetMode.SAME_STEP, **SHORT)
+        )
+    venv = NormalizeObservation(HexapodVectorEnv(num_envs=2, seed=0, **SHORT))
     venv.reset(seed=0)
     for _ in range(SHORT_STEPS + 2):
         obs, *_ = venv.step(np.zeros((2, 18), np.float32))
@@ -208,3 +213,39 @@ def test_next_step_autoreset_takes_gymnasiums_vector_observation_wrappers() -> N
         HexapodVectorEnv(num_envs=2, autoreset_mode=AutoresetMode.DISABLED)
     with pytest.raises(ValueError, match="got 'next'"):
         HexapodVectorEnv(num_envs=2, autoreset_mode="next")
+
+
+def test_gymnasiums_vector_wrappers_on_the_default_make_vec_equal_sync_vector_env() -> None:
+    from gymnasium.wrappers.vector import ClipAction, NormalizeObservation
+
+    def wrapped(venv: gym.vector.VectorEnv) -> gym.vector.VectorEnv:
+        return NormalizeObservation(ClipAction(RecordEpisodeStatistics(venv)))
+
+    kwargs = {**SHORT, **NOISY}
+    ours = wrapped(
+        gym.make_vec(
+            "hexapod_gym/Stairs-v1", num_envs=3, vectorization_mode="vector_entry_point", **kwargs
+        )
+    )
+    sync = wrapped(
+        gym.make_vec("hexapod_gym/Stairs-v1", num_envs=3, vectorization_mode="sync", **kwargs)
+    )
+    assert isinstance(ours.unwrapped, HexapodVectorEnv)
+    np.testing.assert_array_equal(ours.reset(seed=8)[0], sync.reset(seed=8)[0])
+    # Actions beyond the Box, so that ClipAction has work to do.
+    actions = 2.0 * random_actions(3, 3 * SHORT_STEPS + 2, seed=9)
+    episodes = 0
+    for k, action in enumerate(actions):
+        step, sync_step = ours.step(action), sync.step(action)
+        for ours_part, sync_part in zip(step[:4], sync_step[:4], strict=True):
+            np.testing.assert_array_equal(ours_part, sync_part, err_msg=f"step {k}")
+        infos, sync_infos = step[4], sync_step[4]
+        assert ("episode" in infos) == ("episode" in sync_infos), k
+        if "episode" in infos:
+            np.testing.assert_array_equal(infos["_episode"], sync_infos["_episode"])
+            for stat in ("r", "l"):
+                np.testing.assert_array_equal(infos["episode"][stat], sync_infos["episode"][stat])
+            episodes += int(infos["_episode"].sum())
+        if "action_clipped" in infos:  # not on a restart step, which ignores its action
+            assert (infos["action_clipped"] == 0).all(), "ClipAction clipped before the env"
+    assert episodes == 9, "3 environments, 3 episodes each"

@@ -6,25 +6,28 @@ Each environment owns a rapier world; a rayon pool of ``num_threads`` threads
 steps them while the GIL is released, and results come back as numpy arrays
 with no per-environment Python objects.
 
-Autoreset is ``AutoresetMode.SAME_STEP`` by default: an environment whose
-episode ends is reset inside that same ``step``. The returned observation is
-then the new episode's first; the ended episode's last observation is in
-``infos["final_obs"]`` (an object array, ``None`` where nothing ended) and its
-step info in ``infos["final_info"]`` (a dict of arrays), each with a boolean
-``_final_obs`` / ``_final_info`` mask. At the top level of ``infos`` an ended
-environment has its new episode's start info (pose and metrics), as
-``SyncVectorEnv`` does in this mode: the reward terms, ``physics_error`` and
-``foot_forces`` of that step are in ``final_info`` and masked out at the top.
+Autoreset is ``AutoresetMode.NEXT_STEP`` by default, as for Gymnasium's own vector
+envs (its vector wrappers such as ``NormalizeObservation`` and
+``RecordEpisodeStatistics`` require it, and Ray RLlib's env runners assume it): the
+step that ends an episode returns its last observation and info as any other step,
+and that environment's next step ignores its action and starts the next episode
+instead (reward 0, neither terminated nor truncated, the start's info: pose and
+metrics).
 
-``autoreset_mode=AutoresetMode.NEXT_STEP`` (Gymnasium's default, which its
-vector observation wrappers such as ``NormalizeObservation`` require) is also
-supported: the step that ends an episode returns its last observation and info
-as any other step, and that environment's next step ignores its action and
-starts the next episode instead (reward 0, neither terminated nor truncated,
-the start's info: pose and metrics). Each environment's episodes are the same
-in both modes, one step apart, and equal ``SyncVectorEnv``'s in that mode.
-``gymnasium.make_vec(id, num_envs=N, autoreset_mode=AutoresetMode.NEXT_STEP)``
-passes it through.
+``autoreset_mode=AutoresetMode.SAME_STEP`` (this class's default before 0.2.0) is
+also supported: an environment whose episode ends is reset inside that same
+``step``. The returned observation is then the new episode's first; the ended
+episode's last observation is in ``infos["final_obs"]`` (an object array, ``None``
+where nothing ended) and its step info in ``infos["final_info"]`` (a dict of
+arrays), each with a boolean ``_final_obs`` / ``_final_info`` mask. At the top
+level of ``infos`` an ended environment has its new episode's start info (pose and
+metrics), as ``SyncVectorEnv`` does in this mode: the reward terms,
+``physics_error`` and ``foot_forces`` of that step are in ``final_info`` and masked
+out at the top. Each environment's episodes are the same in both modes, one step
+apart, and equal ``SyncVectorEnv``'s in that mode. ``gymnasium.make_vec(id,
+num_envs=N, vectorization_mode="vector_entry_point", autoreset_mode=...)`` passes the
+mode through. (The SB3 face, ``hexapod_gym.sb3.HexapodVecEnv``, keeps SB3's own
+convention: reset inside the step, the last observation in ``terminal_observation``.)
 
 Every info key ``k`` comes with a boolean mask ``infos["_k"]`` saying which
 environments have it. Keys and their meaning are those of
@@ -98,8 +101,8 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
         max_episode_steps: truncate episodes after at most this many steps
             (``make_vec`` passes the registered value); ``duration_s`` also applies
             and the shorter wins, as with ``gymnasium.make``'s ``TimeLimit``.
-        autoreset_mode: ``AutoresetMode.SAME_STEP`` (default) or ``NEXT_STEP`` (see
-            the module docs); ``DISABLED`` is not supported.
+        autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default, Gymnasium's) or
+            ``SAME_STEP`` (see the module docs); ``DISABLED`` is not supported.
         render_mode: ``None`` or ``"rgb_array"``: ``render()`` returns one frame per environment.
         width: image width in pixels.
         height: image height in pixels.
@@ -109,11 +112,11 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
     Raises:
         ConfigError: unknown task, a value of the wrong type or out of range (a ValueError).
         UnknownKeyError: an override key that is not a config key (a TypeError).
-        ValueError: an autoreset mode other than ``SAME_STEP`` and ``NEXT_STEP``.
+        ValueError: an autoreset mode other than ``NEXT_STEP`` and ``SAME_STEP``.
     """
 
     metadata: dict[str, Any] = {  # noqa: RUF012
-        "autoreset_mode": AutoresetMode.SAME_STEP,
+        "autoreset_mode": AutoresetMode.NEXT_STEP,
         "render_modes": list(RENDER_MODES),
         "render_fps": 25,
     }
@@ -126,7 +129,7 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
         num_threads: int = 0,
         seed: int | None = None,
         max_episode_steps: int | None = None,
-        autoreset_mode: AutoresetMode | str = AutoresetMode.SAME_STEP,
+        autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         render_mode: str | None = None,
         width: int = DEFAULT_WIDTH,
         height: int = DEFAULT_HEIGHT,
