@@ -1,24 +1,32 @@
 //! The library's multibody against the other joint models stock rapier3d
-//! offers (issue 14): 18 impulse joints with ForceBased position motors, and a
+//! offers (issue 14): 18 revolute impulse joints with ForceBased motors, and a
 //! hybrid of one multibody per leg tied to the body by an impulse joint.
-//! Fidelity on the paper's walks and cost per simulated second, one run,
-//! models interleaved.
+//! Fidelity on the paper's walks and cost per simulated second, models
+//! interleaved in one run.
 //!
 //! ```text
 //! cargo run --release -p env-core --example compare_joint_models -- screen [--repeats 3] [--models a,b,..]
 //! cargo run --release -p env-core --example compare_joint_models -- table  [--repeats 5] [--models a,b,..]
-//! cargo run --release -p env-core --example compare_joint_models -- cost MODEL SECONDS   # for callgrind
-//! cargo run --release -p env-core --example compare_joint_models -- list
+//! valgrind --tool=callgrind --callgrind-out-file=/dev/null \
+//!     target/release/examples/compare_joint_models cost MODEL SECONDS
 //! ```
+//! `screen` walks 24 s straight and stands 10 s; `table` adds the 12 s turn
+//! and a bang-bang test of the servo envelope and the leg colliders. The wall
+//! time is the median over `--repeats` straight walks of 8 s per model,
+//! interleaved; `cost` walks straight for SECONDS, and the instruction counts
+//! of two lengths differ by the cost of the seconds between them.
 //!
-//! A model is named `mb` (the library's multibody at the configured step) or
-//! `imp-DT-SUB[-w][-aN][-xN][-pN][-r]` / `hyb-DT-SUB[...]`: DT the physics step in
-//! ms, SUB rapier's substeps (`num_solver_iterations`), `w` joint warm-starting,
-//! `aN` the armature as N times the configured one (default 1), `xN` extra
-//! substeps on every robot body (`additional_solver_iterations`), `pN` PGS sweeps
-//! per substep (`num_internal_pgs_iterations`), `r` a rigid (non-soft) joint
-//! error correction kept at rapier's default. The candidates' builders live here,
-//! not in the library: none of them is adopted (docs/BENCHMARKS.md).
+//! A model is `mb` (the library's multibody at the configured step) or
+//! `imp-DT-SUB[-flags]` (all impulse joints) or `hyb-DT-SUB[-flags]` (the
+//! hybrid): DT the physics step in ms, SUB rapier's substeps
+//! (`num_solver_iterations`); flags: `w` joint warm-starting
+//! (`warmstart_joints`), `aN` the armature at N times the configured one, `i`
+//! that armature about every axis of the child link (else about the joint axis
+//! only), `xN` N extra substeps on every robot body
+//! (`additional_solver_iterations`), `pN` N PGS sweeps per substep
+//! (`num_internal_pgs_iterations`), `t` every servo a position motor (no
+//! torque-speed line), `c` no leg capsules. The builders live here, not in the
+//! library: no candidate met the bars (docs/BENCHMARKS.md).
 
 use std::time::Instant;
 
@@ -42,9 +50,6 @@ trait Robot {
     /// Whether any leg link's capsule (not a foot) touches the terrain.
     fn shin_contact(&self) -> bool;
     fn dt_s(&self) -> f64;
-    fn as_jointed(&self) -> Option<&Jointed> {
-        None
-    }
 }
 
 impl Robot for Hexapod {
@@ -57,6 +62,7 @@ impl Robot for Hexapod {
     fn joint_velocities(&self) -> LegAngles {
         Hexapod::joint_velocities(self)
     }
+
     fn foot_forces_n(&self) -> [f64; NUM_LEGS] {
         Hexapod::foot_forces_n(self)
     }
@@ -159,9 +165,7 @@ impl Model {
             Model::Multibody => {
                 Box::new(Hexapod::new(config, world, 0.0, initial).expect("valid config"))
             }
-            Model::Candidate(settings) => {
-                Box::new(Jointed::new(config, settings, world, initial))
-            }
+            Model::Candidate(settings) => Box::new(Jointed::new(config, settings, world, initial)),
         }
     }
 }
@@ -323,15 +327,21 @@ impl Jointed {
             max_step_rad: config.servo.speed_limit_rad_s * settings.dt_s,
             track_only: settings.track_only,
         };
-        for leg in 0..NUM_LEGS {
-            robot.insert_leg(config, settings, leg, initial[leg]);
+        for (leg, angles) in initial.iter().enumerate() {
+            robot.insert_leg(config, settings, leg, *angles);
         }
         robot
     }
 
     /// Coxa, femur and tibia of one leg placed at `angles`, each link's frame on
     /// its joint and with the body's axes at the zero pose.
-    fn insert_leg(&mut self, config: &RobotConfig, settings: &Settings, leg: usize, angles: [f64; 3]) {
+    fn insert_leg(
+        &mut self,
+        config: &RobotConfig,
+        settings: &Settings,
+        leg: usize,
+        angles: [f64; 3],
+    ) {
         let mount = &config.mounts[leg];
         let u = to_vector(mount.leg_axes(leg)[0]);
         let pitch = u.cross(Vector::Z);
@@ -371,9 +381,6 @@ impl Jointed {
                     mass.reconstruct_inertia_matrix() + rotor,
                 );
             }
-            if leg == 0 && std::env::var("DEBUG_MASS").is_ok() {
-                eprintln!("j{j} principal {:?} frame {:?} recon {:?} com {:?}", mass.principal_inertia(), mass.principal_inertia_local_frame, mass.reconstruct_inertia_matrix(), mass.local_com);
-            }
             let child = self.world.insert_body(
                 RigidBodyBuilder::dynamic()
                     .pose(Pose::from_parts(origin, rotation))
@@ -393,7 +400,10 @@ impl Jointed {
             let handle = if impulse {
                 JointHandle::Impulse(self.world.impulse_joints.insert(parent, child, joint, true))
             } else {
-                let h = self.world.multibody_joints.insert(parent, child, joint, true);
+                let h = self
+                    .world
+                    .multibody_joints
+                    .insert(parent, child, joint, true);
                 JointHandle::Multibody(h.expect("a fresh link"))
             };
             self.servos.push(Servo {
@@ -419,10 +429,10 @@ impl Jointed {
             .collision_groups(robot_groups())
             .active_hooks(ActiveHooks::MODIFY_SOLVER_CONTACTS);
             if !settings.no_capsules {
-                let c = self
-                    .world
-                    .colliders
-                    .insert_with_parent(capsule, child, &mut self.world.bodies);
+                let c =
+                    self.world
+                        .colliders
+                        .insert_with_parent(capsule, child, &mut self.world.bodies);
                 self.capsules.push(c);
             }
             parent = child;
@@ -491,7 +501,12 @@ impl Jointed {
     fn joint_mut(&mut self, handle: JointHandle) -> &mut GenericJoint {
         match handle {
             JointHandle::Impulse(h) => {
-                &mut self.world.impulse_joints.get_mut(h, false).expect("joint").data
+                &mut self
+                    .world
+                    .impulse_joints
+                    .get_mut(h, false)
+                    .expect("joint")
+                    .data
             }
             JointHandle::Multibody(h) => {
                 let (multibody, link) = self.world.multibody_joints.get_mut(h).expect("joint");
@@ -572,9 +587,6 @@ impl Robot for Jointed {
 
     fn dt_s(&self) -> f64 {
         self.world.integration_parameters.dt as f64
-    }
-    fn as_jointed(&self) -> Option<&Jointed> {
-        Some(self)
     }
 }
 
@@ -804,10 +816,6 @@ fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let config = RobotConfig::default();
     let what = args.first().map_or("screen", String::as_str);
-    if what == "debug" {
-        debug(&Model::parse(&args[1]), &config);
-        return;
-    }
     if what == "cost" {
         // One straight walk of the given length, for callgrind: the difference
         // between two lengths is the cost of the seconds between them.
@@ -849,7 +857,11 @@ fn main() {
         let wall = median(walls[i].clone());
         let ratio = reference_wall.map_or(f64::NAN, |r| wall / r);
         let sag = (stand.start_z_m - stand.end_z_m) * 1e3;
-        let finite = if straight.finite && stand.finite { "" } else { " (non-finite)" };
+        let finite = if straight.finite && stand.finite {
+            ""
+        } else {
+            " (non-finite)"
+        };
         if what == "screen" {
             println!(
                 "| {name}{finite} | {:.1} | {:.1} | {:.2} | {:.3} | {:.2} | {:.2} |",
@@ -882,39 +894,4 @@ fn main() {
             );
         }
     }
-}
-
-#[allow(dead_code)]
-fn debug(model: &Model, config: &RobotConfig) {
-    let mut config = config.clone();
-    config.physics.dt_s = model.dt_s(&config);
-    let stance = GaitSchedule::single(GaitKind::Stand, &config).initial_pose();
-    let mut robot = model.build(&config, &stance);
-    println!("start {:?}", robot.body_state().position_m);
-    if let Some(j) = robot.as_jointed() {
-        for sv in &j.servos[..3] {
-            let mp = j.world.bodies[sv.child].mass_properties().local_mprops;
-            println!("axis {:?} inertia {:?} matrix {:?} com {:?} m {}", sv.axis, mp.principal_inertia(), mp.reconstruct_inertia_matrix(), mp.local_com, mp.mass());
-        }
-    }
-    for k in 0..steps_of_debug() {
-        robot.step(&stance);
-        let s = robot.body_state();
-        println!("{k} z {:.4} rpy {:?} w {:?}", s.position_m[2], s.rpy_rad, robot.joint_velocities()[0]);
-        if let Some(j) = robot.as_jointed() {
-            for i in 0..3 {
-                let sv = j.servos[i];
-                let b = &j.world.bodies;
-                let JointHandle::Impulse(h) = sv.handle else { continue };
-                let data = j.world.impulse_joints.get(h).unwrap().data;
-                let rapier = data.as_revolute().unwrap().angle(&b[sv.parent].rotation(), &b[sv.child].rotation());
-                let env = Envelope::new(&config);
-                println!("   joint {i}: mine {:.4} rapier {:.4} set {:.4} mode {:?}", j.angle(&sv), rapier, j.setpoints[i], env.mode(j.setpoints[i], j.angle(&sv), j.speed(&sv)));
-            }
-        }
-    }
-}
-
-fn steps_of_debug() -> usize {
-    std::env::var("DEBUG_STEPS").ok().and_then(|s| s.parse().ok()).unwrap_or(15)
 }
