@@ -17,12 +17,14 @@
 //! of two lengths differ by the cost of the seconds between them.
 //!
 //! A model is `mb` (the library's multibody at the configured step) or
-//! `imp-DT-SUB[-flags]` (all impulse joints) or `hyb-DT-SUB[-flags]` (the
-//! hybrid): DT the physics step in ms, SUB rapier's substeps
-//! (`num_solver_iterations`); flags: `w` joint warm-starting
+//! `LAYOUT-DT-SUB[-flags]`: LAYOUT `imp` (all impulse joints), `hyb` (each leg
+//! a multibody rooted at its coxa, tied to the body by an impulse joint), `trk1`
+//! or `trk2` (one multibody of the body and its coxas, or coxas and femurs; the
+//! outer joints impulse joints); DT the physics step in ms, SUB rapier's
+//! substeps (`num_solver_iterations`); flags: `w` joint warm-starting
 //! (`warmstart_joints`), `aN` the armature at N times the configured one, `i`
-//! that armature about every axis of the child link (else about the joint axis
-//! only), `xN` N extra substeps on every robot body
+//! that armature about every axis of the child link (`iF`: a share F of it;
+//! else about the joint axis only), `xN` N extra substeps on every robot body
 //! (`additional_solver_iterations`), `pN` N PGS sweeps per substep
 //! (`num_internal_pgs_iterations`), `t` every servo a position motor (no
 //! torque-speed line), `c` no leg capsules. The builders live here, not in the
@@ -90,10 +92,31 @@ enum Model {
     Candidate(Settings),
 }
 
+/// Which servos are impulse joints; the others are multibody joints.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Layout {
+    /// Every servo (`imp`).
+    Impulse,
+    /// The body-coxa joints; each leg a multibody rooted at its coxa (`hyb`).
+    LegMultibodies,
+    /// The joints this many links or more from the body; the body and the
+    /// links nearer to it one multibody (`trk1`: body and coxas, `trk2`: and femurs).
+    Trunk(usize),
+}
+
+impl Layout {
+    fn impulse(self, joint: usize) -> bool {
+        match self {
+            Layout::Impulse => true,
+            Layout::LegMultibodies => joint == 0,
+            Layout::Trunk(depth) => joint >= depth,
+        }
+    }
+}
+
 #[derive(Clone, Debug, PartialEq)]
 struct Settings {
-    /// Every servo an impulse joint (false: only the body-coxa joints, each leg a multibody).
-    all_impulse: bool,
+    layout: Layout,
     dt_s: f64,
     substeps: usize,
     warmstart: bool,
@@ -104,8 +127,9 @@ struct Settings {
     track_only: bool,
     /// Leg links without their capsule colliders (feet only).
     no_capsules: bool,
-    /// The armature as inertia about every axis of the child link, not only the joint's.
-    isotropic_armature: bool,
+    /// The share of the armature put about every axis of the child link, the
+    /// rest about the joint axis only (see `insert_leg`).
+    isotropic_share: f64,
 }
 
 impl Model {
@@ -114,9 +138,11 @@ impl Model {
             return Model::Multibody;
         }
         let mut parts = name.split('-');
-        let all_impulse = match parts.next() {
-            Some("imp") => true,
-            Some("hyb") => false,
+        let layout = match parts.next() {
+            Some("imp") => Layout::Impulse,
+            Some("hyb") => Layout::LegMultibodies,
+            Some("trk1") => Layout::Trunk(1),
+            Some("trk2") => Layout::Trunk(2),
             _ => panic!("unknown model {name}"),
         };
         let number = |p: Option<&str>| -> f64 {
@@ -124,7 +150,7 @@ impl Model {
                 .unwrap_or_else(|| panic!("{name}: DT-SUB expected"))
         };
         let mut settings = Settings {
-            all_impulse,
+            layout,
             dt_s: number(parts.next()) * 1e-3,
             substeps: number(parts.next()) as usize,
             warmstart: false,
@@ -133,7 +159,7 @@ impl Model {
             pgs_iterations: 1,
             track_only: false,
             no_capsules: false,
-            isotropic_armature: false,
+            isotropic_share: 0.0,
         };
         for flag in parts {
             let value = || -> f64 { flag[1..].parse().expect("a number after the flag") };
@@ -141,7 +167,8 @@ impl Model {
                 "w" => settings.warmstart = true,
                 "t" => settings.track_only = true,
                 "c" => settings.no_capsules = true,
-                "i" => settings.isotropic_armature = true,
+                "i" if flag.len() == 1 => settings.isotropic_share = 1.0,
+                "i" => settings.isotropic_share = value(),
                 "a" => settings.armature_scale = value(),
                 "x" => settings.extra_iterations = value() as usize,
                 "p" => settings.pgs_iterations = value() as usize,
@@ -330,6 +357,10 @@ impl Jointed {
         for (leg, angles) in initial.iter().enumerate() {
             robot.insert_leg(config, settings, leg, *angles);
         }
+        robot.pose_multibodies(
+            initial,
+            config.servo.armature_kgm2 * settings.armature_scale,
+        );
         robot
     }
 
@@ -363,18 +394,19 @@ impl Jointed {
         for j in 0..3 {
             rotation *= Rotation::from_axis_angle(axes[j], angles[j] as Real);
             let tip = u * lengths[j] as Real;
-            let impulse = settings.all_impulse || j == 0;
+            let impulse = settings.layout.impulse(j);
             let mut mass = capsule_mass(masses[j], tip, config.links.radius_m);
             if impulse {
                 // No armature on an impulse joint: the rotor's reflected inertia
-                // about the joint axis goes on the child link instead (massless,
-                // so where it sits along the axis does not matter).
+                // goes on the child link instead (massless, so where it sits does
+                // not matter). About the joint axis alone it is the physical
+                // placement, but it makes the link's principal inertias differ
+                // by 1700:1 and the solver blows up; a share about every axis
+                // keeps it stable, at the price of resisting the body's rotation.
                 let n = axes[j];
-                let rotor = if settings.isotropic_armature {
-                    Matrix::IDENTITY
-                } else {
-                    Matrix::from_cols(n * n.x, n * n.y, n * n.z)
-                } * armature as Real;
+                let share = settings.isotropic_share as Real;
+                let on_axis = Matrix::from_cols(n * n.x, n * n.y, n * n.z);
+                let rotor = (on_axis * (1.0 - share) + Matrix::IDENTITY * share) * armature as Real;
                 mass = MassProperties::with_inertia_matrix(
                     mass.local_com,
                     mass.mass(),
@@ -450,38 +482,31 @@ impl Jointed {
             .colliders
             .insert_with_parent(foot, parent, &mut self.world.bodies);
         self.feet.push(foot);
-        if !settings.all_impulse {
-            self.pose_leg_multibody(leg, angles, armature);
-        }
     }
 
-    /// A leg multibody is inserted at zero joint coordinates: move its femur
-    /// and tibia coordinates to the pose, give its dofs the armature, and take
-    /// rapier's default damping off the free root (the coxa).
-    fn pose_leg_multibody(&mut self, leg: usize, angles: [f64; 3], armature: f64) {
-        let JointHandle::Multibody(h) = self.servos[3 * leg + 1].handle else {
-            unreachable!("the hybrid's femur joint is a multibody joint")
-        };
-        let links: Vec<usize> = (1..3)
-            .map(|j| {
-                let JointHandle::Multibody(hj) = self.servos[3 * leg + j].handle else {
-                    unreachable!()
-                };
-                self.world.multibody_joints.get(hj).expect("link").1
-            })
-            .collect();
-        let (multibody, _) = self.world.multibody_joints.get_mut(h).expect("leg");
-        multibody.damping_mut().rows_mut(0, 6).fill(0.0);
-        for (k, &link) in links.iter().enumerate() {
+    /// Multibody joints are inserted at zero coordinates: move each to its
+    /// angle in `initial`, give its dof the armature, and take rapier's default
+    /// damping off each multibody's free root (the body, or a hybrid's coxa).
+    fn pose_multibodies(&mut self, initial: &LegAngles, armature: f64) {
+        for (i, servo) in self.servos.iter().enumerate() {
+            let JointHandle::Multibody(h) = servo.handle else {
+                continue;
+            };
+            let (multibody, link) = self.world.multibody_joints.get_mut(h).expect("joint");
+            multibody.damping_mut().rows_mut(0, 6).fill(0.0);
             let dof = multibody.link(link).expect("link").assembly_id();
             multibody.armature_mut()[dof] = armature as Real;
-            let l = multibody.link_mut(link).expect("link");
-            let current = l.joint.coords()[3];
-            l.joint
-                .apply_displacement(&[angles[k + 1] as Real - current]);
+            let joint = &mut multibody.link_mut(link).expect("link").joint;
+            let current = joint.coords()[3];
+            joint.apply_displacement(&[initial[i / 3][i % 3] as Real - current]);
         }
-        multibody.forward_kinematics(&self.world.bodies, true);
-        multibody.update_rigid_bodies(&mut self.world.bodies, true);
+        for servo in &self.servos {
+            if let JointHandle::Multibody(h) = servo.handle {
+                let (multibody, _) = self.world.multibody_joints.get_mut(h).expect("joint");
+                multibody.forward_kinematics(&self.world.bodies, true);
+                multibody.update_rigid_bodies(&mut self.world.bodies, true);
+            }
+        }
     }
 
     fn angle(&self, servo: &Servo) -> f64 {
