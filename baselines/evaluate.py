@@ -43,7 +43,7 @@ import json
 import sys
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import matplotlib
 
@@ -57,6 +57,13 @@ from eval_gait import video_writer
 from hexapod_gym import Config
 from hexapod_gym.sb3 import HexapodVecEnv
 from train_ppo import load_config
+
+
+class Predictor(Protocol):
+    """What an evaluated policy offers: SB3's ``predict`` (an SB3 PPO, or an adapter)."""
+
+    def predict(self, observation: Any, deterministic: bool = ...) -> tuple[Any, Any]: ...
+
 
 #: A foot bears weight when its normal force exceeds this, as in the foot-contact observation.
 FOOT_DOWN_N = 0.1
@@ -148,7 +155,7 @@ def make_env(task: str, seed: int, render: bool, overrides: dict[str, Any]) -> H
 
 
 def run_episode(
-    policy: PPO | None,
+    policy: Predictor | None,
     env: HexapodVecEnv,
     norm: VecNormalize | None,
     video: Path | None,
@@ -196,13 +203,19 @@ def run_episode(
             )
 
 
-def evaluate(name: str, args: argparse.Namespace, out: Path) -> list[Episode]:
-    policy = None if name == "analytic gait" else PPO.load(args.model, device="cpu")
+def evaluate(
+    name: str, args: argparse.Namespace, out: Path, policy: Predictor | None = None
+) -> list[Episode]:
+    """``args.episodes`` held-out episodes of ``policy`` (None: the analytic gait).
+
+    An SB3 policy sees observations through ``args.vecnormalize``'s statistics if given;
+    any other ``policy`` (train_rllib.py's) normalises them itself.
+    """
     episodes = []
     for k in range(args.episodes):
         env = make_env(args.task, args.seed + k, args.video and k == 0, args.overrides)
         norm = None
-        if policy is not None and args.vecnormalize is not None:
+        if isinstance(policy, PPO) and args.vecnormalize is not None:
             norm = VecNormalize.load(str(args.vecnormalize), env)  # its statistics only
             norm.training = False
         video = out / f"{name.replace(' ', '_')}.mp4" if args.video and k == 0 else None
@@ -293,11 +306,20 @@ def main() -> None:
     if args.duration_s is not None:
         overrides = {**overrides, "duration_s": args.duration_s}
     args.overrides = physics_overrides(args.task, overrides, args.physics_dt, args.substeps)
-    physics = physics_of(Config(args.task, args.overrides or None))
     out = args.runs / args.name
     out.mkdir(parents=True, exist_ok=True)
-    names = ["analytic gait"] + ([] if args.model is None else ["residual PPO"])
-    summaries = {name: summarise(evaluate(name, args, out)) for name in names}
+    policies: dict[str, Predictor | None] = {"analytic gait": None}
+    if args.model is not None:
+        policies["residual PPO"] = PPO.load(args.model, device="cpu")
+    report_against_the_gait(policies, args, out)
+
+
+def report_against_the_gait(
+    policies: dict[str, Predictor | None], args: argparse.Namespace, out: Path
+) -> dict[str, dict[str, Any]]:
+    """Evaluates each policy on the held-out seeds; writes evaluate.md, .json and .png."""
+    physics = physics_of(Config(args.task, args.overrides or None))
+    summaries = {name: summarise(evaluate(name, args, out, p)) for name, p in policies.items()}
     bar_chart(summaries, out / "evaluate.png")
     report = out / "evaluate.md"
     heading = f"# `{args.task}`: {args.episodes} held-out episodes from seed {args.seed}"
@@ -318,6 +340,7 @@ def main() -> None:
     print(step)
     print(table(summaries))
     print(f"report: {report}")
+    return summaries
 
 
 if __name__ == "__main__":

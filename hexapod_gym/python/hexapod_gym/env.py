@@ -605,7 +605,8 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
             info["is_success"] = bool(episode_success(batch)[0])
         return batch.obs[0], float(batch.rewards[0]), terminated, truncated, info
 
-    def render(self) -> NDArray[np.uint8] | None:
+    # Gymnasium 1.2 types the frame as an unbound TypeVar (an override error), 1.4 does not.
+    def render(self) -> NDArray[np.uint8] | None:  # type: ignore[override, unused-ignore]
         """The current state as a uint8 ``[height, width, 3]`` RGB frame (None without a mode).
 
         A fresh array each call, drawn in Rust on the CPU (about 7 ms at 640 x 480).

@@ -270,7 +270,8 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
             infos,
         )
 
-    def render(self) -> tuple[NDArray[np.uint8], ...] | None:
+    # Gymnasium 1.2 types the frame as an unbound TypeVar (an override error), 1.4 does not.
+    def render(self) -> tuple[NDArray[np.uint8], ...] | None:  # type: ignore[override, unused-ignore]
         """One uint8 ``[height, width, 3]`` frame per environment, in order (None without a mode).
 
         Each environment is drawn in its current state (after a SAME_STEP
