@@ -129,6 +129,7 @@ def wheel_files(wheel: Path) -> set[str]:
 
 
 def summary(wheel: Path, outcomes: list[Outcome], sdist_ok: bool | None) -> str:
+    """The markdown summary: the wheel, each CPython's install time and result, the sdist."""
     size_mb = wheel.stat().st_size / 1e6
     build_s = REPO / "dist" / ".build_s"
     built_in = f", built in {float(build_s.read_text()):.0f} s" if build_s.exists() else ""
@@ -142,6 +143,10 @@ def summary(wheel: Path, outcomes: list[Outcome], sdist_ok: bool | None) -> str:
         f"| {o.python} | {o.install_s:.1f} | {'passed' if o.passed else 'FAILED'} |"
         for o in outcomes
     ]
+    tried = {o.python for o in outcomes}
+    missing = [f"python3.{m}" for m in MINORS if f"python3.{m}" not in tried]
+    if missing:
+        lines += ["", f"Not on this machine, so not tried: {', '.join(missing)}."]
     if sdist_ok is not None:
         lines += ["", f"sdist builds the same wheel: {'yes' if sdist_ok else 'NO'}"]
     return "\n".join(lines) + "\n"
