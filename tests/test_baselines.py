@@ -223,3 +223,43 @@ def test_bench_ppo_splits_ppo_time_into_environment_and_learner(tmp_path):
     assert 0 < float(ours[env_us]) < float(ours[us])
     assert 0 < float(rows["ratio ours / null"][0].rstrip("%")) < 100
     assert "stepped alone (no PPO)" in table.read_text()
+
+
+def test_ppo_vector_trains_saves_and_evaluates_against_the_gait(tmp_path):
+    import torch
+
+    command = [
+        sys.executable,
+        str(BASELINES / "ppo_vector.py"),
+        "--runs", str(tmp_path),
+        "--name", "tiny",
+        "--total-timesteps", "512",
+        "--num-envs", "2",
+        "--num-steps", "128",
+        "--eval-episodes", "2",
+        "--duration-s", "1",
+    ]  # fmt: skip
+    subprocess.run(command, check=True, capture_output=True, timeout=120)
+    out = tmp_path / "tiny"
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["global_step"] == 512
+    # 1 s episodes (25 steps, then a restart step) on 2 environments: about 9 in 256 steps each.
+    assert summary["episodes"] >= 10
+    assert math.isfinite(summary["final_mean_return"]) and summary["wall_s"] > 0
+    for name in ("policy", "gait"):
+        result = summary[name]
+        assert len(result["returns"]) == 2, name
+        assert all(math.isfinite(r) for r in result["returns"]), name
+        assert 0.0 < result["max_joint_speed_rad_s"] < 30.0, name
+        assert 0.0 <= result["no_feet_share"] <= result["few_feet_share"] <= 1.0, name
+    # The held-out seeds are evaluate.py's: the gait's episodes there, cut to 1 s.
+    assert summary["gait"]["return_std"] > 0 and summary["gait"]["ended_early"] == 0
+    assert list((out / "tb").glob("events.out.tfevents.*"))
+
+    # The saved agent and statistics reload; the actor maps a normalised observation.
+    saved = torch.load(out / "model.pt", weights_only=False)
+    stats = saved["obs_rms"]
+    assert stats["mean"].shape == stats["var"].shape == (74,) and stats["count"] > 500
+    actor_out = [v for k, v in saved["agent"].items() if k.startswith("actor_mean")][-1]
+    assert actor_out.shape == (18,)
+    assert all(torch.isfinite(v).all() for v in saved["agent"].values())
