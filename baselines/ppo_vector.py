@@ -56,13 +56,9 @@ import torch
 import tyro
 from torch import nn
 from torch.distributions.normal import Normal
+from torch.utils.tensorboard import SummaryWriter
 
 import hexapod_gym  # noqa: F401  (registers the hexapod_gym/* ids)
-
-try:
-    from torch.utils.tensorboard import SummaryWriter
-except ImportError:  # torch's writer needs the tensorboard package; tensorboardX writes the same
-    from tensorboardX import SummaryWriter
 
 ROOT = Path(__file__).resolve().parent.parent
 
