@@ -200,7 +200,8 @@ def test_next_step_autoreset_equals_sync_vector_env_step_for_step() -> None:
 def test_next_step_autoreset_takes_gymnasiums_vector_observation_wrappers() -> None:
     from gymnasium.wrappers.vector import NormalizeObservation
 
-    with pytest.raises(ValueError, match="autoreset_mode"):
+    # Gymnasium 1.4 raises ValueError naming autoreset_mode; 1.2 (ray's pin) asserts.
+    with pytest.raises((ValueError, AssertionError)):
         NormalizeObservation(
             HexapodVectorEnv(num_envs=2, seed=0, autoreset_mode=AutoresetMode.SAME_STEP, **SHORT)
         )
