@@ -8,7 +8,8 @@
 //! - [`gait`]: the straight (eq. 5-7) and turning (eq. 8) gaits as pure
 //!   functions of time, giving 18 joint targets;
 //! - [`gait::GaitSchedule`]: the walking plan of Table 2, gait after gait;
-//! - [`robot::model`]: the rapier3d multibody with 18 position servos;
+//! - [`config`]: [`RobotConfig`], every physical number, checked against the gaits;
+//! - [`model`]: the rapier3d multibody with 18 position servos;
 //! - [`terrain`]: flat road and pad, stairs, the paper's course;
 //! - [`walk`]: the paper's experiment, the analytic gait on flat ground;
 //! - [`task`]: routes, reward terms, metrics, success, the observation layout;
@@ -42,6 +43,7 @@ pub mod config;
 pub mod env;
 pub mod error;
 pub mod gait;
+pub mod model;
 mod overrides;
 pub mod render;
 pub mod robot;

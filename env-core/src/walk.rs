@@ -4,8 +4,8 @@
 use crate::config::RobotConfig;
 use crate::error::Result;
 use crate::gait::{GaitKind, GaitSchedule};
+use crate::model::{BodyState, Hexapod};
 use crate::robot::kinematics::wrap_angle;
-use crate::robot::model::{BodyState, Hexapod};
 use crate::terrain;
 
 /// Settling time in s excluded from the attitude ranges (the first touch-down).

@@ -81,6 +81,11 @@ fn bits(venv: &VecEnv) -> Vec<u32> {
 // ---- configuration files: every key of robot.toml and the task files ----
 
 fn repo_file(path: &str) -> String {
+    // A task file as merged on its base: every key of the task, complete.
+    if let Some(task) = path.strip_prefix("merged ") {
+        let task = TaskKind::from_name(task).unwrap();
+        return toml::to_string(&TaskConfig::builtin(task)).unwrap();
+    }
     let full = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("..")
         .join(path);
@@ -156,6 +161,7 @@ fn config_files() -> Vec<(String, Parser)> {
     let mut files: Vec<(String, Parser)> = vec![("configs/robot.toml".into(), parse_robot)];
     for task in TaskKind::ALL {
         files.push((format!("configs/tasks/{}.toml", task.name()), parse_task));
+        files.push((format!("merged {}", task.name()), parse_task));
     }
     files
 }
@@ -166,7 +172,13 @@ fn every_key_of_every_config_file_rejects_a_wrong_type_naming_the_key() {
         let base: Table = toml::from_str(&repo_file(&file)).unwrap();
         let mut paths = Vec::new();
         leaves(&base, "", &mut paths);
-        assert!(paths.len() > 10, "{file}: {paths:?}");
+        // A task file holds its differences from base.toml only; merged, every key.
+        let least = if file.starts_with("configs/tasks/") {
+            5
+        } else {
+            10
+        };
+        assert!(paths.len() > least, "{file}: {paths:?}");
         for path in paths {
             let mut table = base.clone();
             let (parent, leaf) = leaf_parent(&mut table, &path);

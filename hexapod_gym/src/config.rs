@@ -29,20 +29,23 @@ impl PyConfig {
     /// The shipped configuration of `task` with `overrides` applied and validated.
     ///
     /// Args:
-    ///     task: "straight", "turn", "stairs" or "course".
+    ///     task: "straight", "turn", "stairs" or "course", or the path of a task
+    ///         file ending in ".toml", read now (it may `extends` a shipped task;
+    ///         see configs/tasks/base.toml).
     ///     overrides: config key -> value; a key is a full dotted path
     ///         ("task.terrain.step_rise_m") or a field name that occurs once ("step_rise_m").
     ///
     /// Raises:
-    ///     ConfigError (ValueError): unknown task, wrong value type or value out of range.
+    ///     ConfigError (ValueError): unknown task, a bad key in the task file, wrong value
+    ///         type or value out of range.
+    ///     OSError: a task file that cannot be read.
     ///     UnknownKeyError (TypeError): a key that is not a config key (the message lists them).
     ///     TypeError: a value that is not a bool, int, float, str or list of them.
     #[new]
     #[pyo3(signature = (task = "straight", overrides = None))]
     fn new(task: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let kind = TaskKind::from_name(task).map_err(to_py_err)?;
         let base = PyConfig {
-            inner: EnvConfig::builtin(kind),
+            inner: EnvConfig::from_task(task).map_err(to_py_err)?,
         };
         match overrides {
             Some(overrides) => base.with_overrides(overrides),

@@ -2,8 +2,7 @@
 
 use std::str::FromStr;
 
-use crate::config::RobotConfig;
-use crate::gait::{is_tripod_a, nominal_stance, JointTargets, StraightGait, TurnGait};
+use crate::gait::{is_tripod_a, nominal_stance, GaitConfig, JointTargets, StraightGait, TurnGait};
 use crate::robot::kinematics::{JointAngles, LegLengths};
 use crate::robot::mount::{LegMount, NUM_LEGS};
 
@@ -45,6 +44,19 @@ impl FromStr for GaitKind {
     }
 }
 
+/// What a gait needs to know about the robot: its legs' lengths and mounts
+/// and the two gaits' parameters. [`RobotConfig`](crate::RobotConfig) is the
+/// one implementation; the trait lets the gaits sit below the config in the
+/// module graph (the config validates its numbers against the gaits).
+pub trait GaitGeometry {
+    /// Link lengths L1, L2, L3 of eq. (1)-(4).
+    fn leg_lengths(&self) -> &LegLengths;
+    /// The six leg mounts, legs 1..6.
+    fn leg_mounts(&self) -> &[LegMount; NUM_LEGS];
+    /// The straight and turning gaits' parameters.
+    fn gaits(&self) -> &GaitConfig;
+}
+
 /// One of the paper's gaits with everything it needs to give joint targets.
 #[derive(Clone, Debug, PartialEq)]
 pub struct AnalyticGait {
@@ -57,16 +69,18 @@ pub struct AnalyticGait {
 }
 
 impl AnalyticGait {
-    /// The `kind` gait with the parameters and geometry of `config`.
-    pub fn new(kind: GaitKind, config: &RobotConfig) -> Self {
-        let straight = config.gait.straight;
+    /// The `kind` gait with the parameters and geometry of `config`
+    /// (a [`RobotConfig`](crate::RobotConfig)).
+    pub fn new(kind: GaitKind, config: &impl GaitGeometry) -> Self {
+        let straight = config.gaits().straight;
+        let lengths = *config.leg_lengths();
         AnalyticGait {
             kind,
             straight,
-            turn: config.gait.turn,
-            lengths: config.leg,
-            mounts: config.mounts,
-            nominal: nominal_stance(&config.leg, straight.foot_nominal_m),
+            turn: config.gaits().turn,
+            lengths,
+            mounts: *config.leg_mounts(),
+            nominal: nominal_stance(&lengths, straight.foot_nominal_m),
         }
     }
 

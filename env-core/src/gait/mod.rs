@@ -11,13 +11,23 @@ mod schedule;
 mod straight;
 mod turn;
 
-pub use analytic::{AnalyticGait, GaitKind};
+pub use analytic::{AnalyticGait, GaitGeometry, GaitKind};
 pub use schedule::GaitSchedule;
 pub use straight::{FootPlan, StraightGait};
 pub use turn::TurnGait;
 
 use crate::robot::kinematics::{inverse_kinematics, JointAngles, LegLengths};
 use crate::robot::mount::NUM_LEGS;
+
+/// The paper's two gaits (`[gait]` of `configs/robot.toml`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaitConfig {
+    /// Compound-cycloid tripod gait, eq. (5)-(7).
+    pub straight: StraightGait,
+    /// Half-wave-sine turning gait, eq. (8).
+    pub turn: TurnGait,
+}
 
 /// `true` for tripod A (legs 1, 3, 5: indices 0, 2, 4), `false` for tripod B.
 pub fn is_tripod_a(leg: usize) -> bool {
@@ -93,7 +103,7 @@ mod tests {
 
     #[test]
     fn nominal_stance_is_the_ik_of_the_nominal_foot() {
-        let lengths = crate::config::DEFAULT_LEG;
+        let lengths = crate::RobotConfig::default().leg;
         let foot = [0.096, 0.0, -0.077];
         let stance = nominal_stance(&lengths, foot);
         let back = crate::robot::kinematics::forward_kinematics(&lengths, stance[3]);

@@ -8,9 +8,8 @@
 //! 3.2): "both sets of legs are in the supporting phase in the initial
 //! position", legs 1, 3, 5 swing first, then legs 2, 4, 6.
 
-use crate::config::RobotConfig;
-use crate::gait::{AnalyticGait, GaitKind};
-use crate::robot::model::LegAngles;
+use crate::gait::{AnalyticGait, GaitGeometry, GaitKind};
+use crate::robot::LegAngles;
 
 /// Two poses closer than this (rad, per joint) count as the same.
 const SAME_POSE_RAD: f64 = 1e-9;
@@ -30,7 +29,7 @@ struct Phase {
 
 impl GaitSchedule {
     /// The phases `(gait, duration in s)` in order; the last one runs on past its end.
-    pub fn new(phases: &[(GaitKind, f64)], config: &RobotConfig) -> Self {
+    pub fn new(phases: &[(GaitKind, f64)], config: &impl GaitGeometry) -> Self {
         assert!(
             !phases.is_empty(),
             "a schedule needs a phase (validated in TaskConfig)"
@@ -56,7 +55,7 @@ impl GaitSchedule {
     }
 
     /// One gait, for ever.
-    pub fn single(kind: GaitKind, config: &RobotConfig) -> Self {
+    pub fn single(kind: GaitKind, config: &impl GaitGeometry) -> Self {
         Self::new(&[(kind, f64::INFINITY)], config)
     }
 
@@ -125,8 +124,8 @@ fn smoothstep(x: f64) -> f64 {
 mod tests {
     use super::*;
 
-    fn config() -> RobotConfig {
-        RobotConfig::default()
+    fn config() -> crate::RobotConfig {
+        crate::RobotConfig::default()
     }
 
     #[test]

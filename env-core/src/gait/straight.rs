@@ -31,19 +31,6 @@ pub struct StraightGait {
     pub foot_nominal_m: [f64; 3],
 }
 
-impl Default for StraightGait {
-    /// The paper's values (section 3.1).
-    fn default() -> Self {
-        StraightGait {
-            stride_length_m: 0.095,
-            step_height_m: 0.025,
-            swing_time_s: 2.0,
-            stance_time_s: 2.0,
-            foot_nominal_m: [0.096, 0.0, -0.077],
-        }
-    }
-}
-
 /// Where one foot should be at one phase of the straight gait, eq. (6)-(7).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FootPlan {
@@ -166,13 +153,19 @@ mod tests {
     use super::*;
     use crate::error::CoreError;
     use crate::gait::nominal_stance;
-    use crate::robot::mount::default_mounts;
+    use std::sync::LazyLock;
 
     const DEG: f64 = PI / 180.0;
-    const LENGTHS: LegLengths = crate::config::DEFAULT_LEG;
+    /// The shipped robot (`configs/robot.toml`); tests may use any layer.
+    static ROBOT: LazyLock<crate::RobotConfig> = LazyLock::new(crate::RobotConfig::default);
+    static LENGTHS: LazyLock<LegLengths> = LazyLock::new(|| ROBOT.leg);
+
+    fn default_mounts() -> [LegMount; NUM_LEGS] {
+        ROBOT.mounts
+    }
 
     fn gait() -> StraightGait {
-        StraightGait::default()
+        ROBOT.gait.straight
     }
 
     fn assert_same_position(a: FootPlan, b: FootPlan, tol: f64) {
@@ -347,7 +340,7 @@ mod tests {
     #[test]
     fn default_gait_stays_reachable_and_inside_default_limits() {
         let g = gait();
-        let limits = crate::config::DEFAULT_JOINT_LIMITS;
+        let limits = ROBOT.joint_limits;
         for t in phases(&g, 200) {
             let targets = g.joint_targets(t, &LENGTHS, &default_mounts());
             assert_eq!(targets.clamped, [false; NUM_LEGS], "t {t}");

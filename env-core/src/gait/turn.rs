@@ -30,17 +30,6 @@ pub struct TurnGait {
     pub period_s: f64,
 }
 
-impl Default for TurnGait {
-    /// The paper's A and B (section 3.2) and a 24/7 s period.
-    fn default() -> Self {
-        TurnGait {
-            root_amplitude_rad: 5.0 * PI / 27.0,
-            hip_amplitude_rad: PI / 6.0,
-            period_s: 24.0 / 7.0,
-        }
-    }
-}
-
 impl TurnGait {
     /// Eq. (8): offsets `[alpha, beta, gamma]` in rad added to the nominal
     /// stance at time `tau` in s of the leg's own cycle, wrapped into
@@ -113,9 +102,16 @@ mod tests {
     use super::*;
     use crate::gait::nominal_stance;
     use crate::robot::kinematics::{forward_kinematics, LegLengths};
-    use crate::robot::mount::default_mounts;
+    use crate::robot::mount::LegMount;
+    use std::sync::LazyLock;
 
-    const LENGTHS: LegLengths = crate::config::DEFAULT_LEG;
+    /// The shipped robot (`configs/robot.toml`); tests may use any layer.
+    static ROBOT: LazyLock<crate::RobotConfig> = LazyLock::new(crate::RobotConfig::default);
+    static LENGTHS: LazyLock<LegLengths> = LazyLock::new(|| ROBOT.leg);
+
+    fn default_mounts() -> [LegMount; NUM_LEGS] {
+        ROBOT.mounts
+    }
     const FOOT: [f64; 3] = [0.096, 0.0, -0.077];
 
     /// `n` times evenly spread over one period.
@@ -125,7 +121,7 @@ mod tests {
 
     #[test]
     fn offsets_are_continuous() {
-        let g = TurnGait::default();
+        let g = ROBOT.gait.turn;
         let n = 100_000;
         let dt = g.period_s / n as f64;
         // |d/dt| <= omega A and 2 omega B; allow a margin.
@@ -151,7 +147,7 @@ mod tests {
 
     #[test]
     fn root_stays_within_a_with_the_side_sign_and_hip_lifts_only_in_swing() {
-        let g = TurnGait::default();
+        let g = ROBOT.gait.turn;
         let a = g.root_amplitude_rad;
         for t in times(&g, 1000) {
             let right = g.joint_offsets(t, true);
@@ -175,7 +171,7 @@ mod tests {
 
     #[test]
     fn tripod_a_starts_at_the_nominal_stance() {
-        let g = TurnGait::default();
+        let g = ROBOT.gait.turn;
         let nominal = nominal_stance(&LENGTHS, FOOT);
         let targets = g.joint_targets(0.0, &nominal);
         for leg in [0, 2, 4] {
@@ -204,7 +200,7 @@ mod tests {
 
     #[test]
     fn stance_feet_sweep_clockwise_so_the_body_turns_left() {
-        let g = TurnGait::default();
+        let g = ROBOT.gait.turn;
         let mut checked = 0;
         for leg in 0..NUM_LEGS {
             for t in times(&g, 40) {
@@ -227,7 +223,7 @@ mod tests {
 
     #[test]
     fn validation_names_the_field() {
-        let g = TurnGait::default();
+        let g = ROBOT.gait.turn;
         assert_eq!(g.validate("gait.turn"), Ok(()));
         let cases = [
             (

@@ -30,7 +30,7 @@
 //! ```
 //! use env_core::render::{CameraConfig, Renderer};
 //! use env_core::{gait::GaitKind, RobotConfig};
-//! use env_core::robot::model::Hexapod;
+//! use env_core::model::Hexapod;
 //! use env_core::terrain::{Terrain, TerrainConfig};
 //!
 //! let config = RobotConfig::default();
@@ -59,7 +59,7 @@ use camera::PixelRays;
 
 use crate::config::RobotConfig;
 use crate::error::{CoreError, Result};
-use crate::robot::model::Hexapod;
+use crate::model::Hexapod;
 use crate::terrain::Terrain;
 use raster::{clip_triangle, rasterize, ClipPlane, MAX_CLIP_PLANES};
 use scene::{Light, Rgb, RobotShape, Tri};

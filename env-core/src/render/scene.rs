@@ -5,7 +5,7 @@ use rapier3d::math::{Rotation, Vector};
 use rapier3d::prelude::PhysicsWorld;
 
 use crate::config::RobotConfig;
-use crate::robot::model::Hexapod;
+use crate::model::Hexapod;
 use crate::robot::mount::NUM_LEGS;
 use crate::terrain::Terrain;
 

@@ -159,7 +159,7 @@ pub(crate) fn wrap_angle(angle: f64) -> f64 {
 
 /// Joint ranges `[min, max]` in rad, the same for all six legs, in the leg frame.
 ///
-/// `configs/robot.toml` defaults ([`crate::config::DEFAULT_JOINT_LIMITS`]): alpha
+/// `configs/robot.toml` defaults (`[joint_limits]`): alpha
 /// `[-75, 75]` deg, beta `[-20, 80]` deg, gamma `[-135, -5]` deg (the paper gives
 /// none; these keep the knee-up branch and the foot off the root axis).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Deserialize, serde::Serialize)]
@@ -242,8 +242,12 @@ mod tests {
     use super::*;
 
     const DEG: f64 = std::f64::consts::PI / 180.0;
-    const LENGTHS: LegLengths = crate::config::DEFAULT_LEG;
-    const LIMITS: JointLimits = crate::config::DEFAULT_JOINT_LIMITS;
+    use std::sync::LazyLock;
+
+    /// The shipped robot's legs (`configs/robot.toml`); tests may use any layer.
+    static LENGTHS: LazyLock<LegLengths> = LazyLock::new(|| crate::RobotConfig::default().leg);
+    static LIMITS: LazyLock<JointLimits> =
+        LazyLock::new(|| crate::RobotConfig::default().joint_limits);
 
     /// `n + 1` evenly spaced values from `a` to `b`.
     fn grid(a: f64, b: f64, n: usize) -> impl Iterator<Item = f64> + Clone {
@@ -448,7 +452,7 @@ mod tests {
         assert_eq!(LENGTHS.validate("leg"), Ok(()));
         let bad = LegLengths {
             l2_m: -0.01,
-            ..LENGTHS
+            ..*LENGTHS
         };
         assert_eq!(
             bad.validate("leg"),
@@ -456,7 +460,7 @@ mod tests {
         );
         let nan = LegLengths {
             l3_m: f64::NAN,
-            ..LENGTHS
+            ..*LENGTHS
         };
         assert!(
             matches!(nan.validate("leg"), Err(CoreError::Config { field, .. }) if field == "leg.l3_m")
@@ -464,13 +468,13 @@ mod tests {
         assert_eq!(LIMITS.validate("joint_limits"), Ok(()));
         let reversed = JointLimits {
             beta_rad: [1.0, -1.0],
-            ..LIMITS
+            ..*LIMITS
         };
         assert!(matches!(reversed.validate("joint_limits"),
             Err(CoreError::Config { field, .. }) if field == "joint_limits.beta_rad"));
         let huge = JointLimits {
             gamma_rad: [-4.0, 0.0],
-            ..LIMITS
+            ..*LIMITS
         };
         assert!(
             matches!(huge.validate(""), Err(CoreError::Config { field, .. }) if field == "gamma_rad")

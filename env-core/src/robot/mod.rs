@@ -1,5 +1,8 @@
-//! The robot: leg kinematics (paper eq. 1-4), leg mounts, the rapier3d model.
+//! The robot as a mechanism: leg kinematics (paper eq. 1-4) and the six leg
+//! mounts. Pure geometry, no physics: the rapier3d model is [`crate::model`].
 
 pub mod kinematics;
-pub mod model;
 pub mod mount;
+
+/// Joint angles of the six legs, `[alpha, beta, gamma]` per leg, rad, legs 1..6.
+pub type LegAngles = [kinematics::JointAngles; mount::NUM_LEGS];

@@ -100,30 +100,15 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-/// The default mounts, legs 1..6 (the paper gives no numbers; chosen to fit its
-/// 420 x 380 x 160 mm envelope): root joints at (+-150, -+70, 0) mm for the
-/// corner legs with yaw +-30 deg (front +30, rear -30), (0, -+85, 0) mm with
-/// yaw 0 for the middle legs.
-pub fn default_mounts() -> [LegMount; NUM_LEGS] {
-    let yaw = 30f64.to_radians();
-    let mount = |x: f64, y: f64, yaw_rad: f64| LegMount {
-        position_m: [x, y, 0.0],
-        yaw_rad,
-    };
-    [
-        mount(0.150, -0.070, yaw),
-        mount(0.0, -0.085, 0.0),
-        mount(-0.150, -0.070, -yaw),
-        mount(-0.150, 0.070, -yaw),
-        mount(0.0, 0.085, 0.0),
-        mount(0.150, 0.070, yaw),
-    ]
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::robot::kinematics::{forward_kinematics, LegLengths};
+
+    /// The shipped mounts (`configs/robot.toml`; the paper gives no numbers).
+    fn default_mounts() -> [LegMount; NUM_LEGS] {
+        crate::RobotConfig::default().mounts
+    }
 
     fn close(a: [f64; 3], b: [f64; 3], tol: f64) -> bool {
         (0..3).all(|i| (a[i] - b[i]).abs() < tol)

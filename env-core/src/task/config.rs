@@ -242,28 +242,6 @@ impl RandomizationConfig {
 }
 
 impl TaskConfig {
-    /// The shipped configuration of `task` (`configs/tasks/<task>.toml`, compiled in).
-    pub fn builtin(task: TaskKind) -> Self {
-        let text = match task {
-            TaskKind::Straight => include_str!("../../../configs/tasks/straight.toml"),
-            TaskKind::Turn => include_str!("../../../configs/tasks/turn.toml"),
-            TaskKind::Stairs => include_str!("../../../configs/tasks/stairs.toml"),
-            TaskKind::Course => include_str!("../../../configs/tasks/course.toml"),
-        };
-        Self::from_toml_str(text, &format!("configs/tasks/{}.toml", task.name()))
-            .expect("shipped task configs are valid (tested)")
-    }
-
-    /// Parses and validates a TOML document; `source_name` prefixes every error.
-    pub fn from_toml_str(text: &str, source_name: &str) -> Result<Self> {
-        let config: TaskConfig = toml::from_str(text).map_err(|e| CoreError::Parse {
-            source_name: source_name.to_owned(),
-            message: e.to_string(),
-        })?;
-        config.validate().map_err(|e| e.in_file(source_name))?;
-        Ok(config)
-    }
-
     /// Number of control steps before truncation.
     pub fn max_episode_steps(&self, physics_dt_s: f64) -> usize {
         (self.duration_s / (physics_dt_s * self.action_repeat as f64)).round() as usize
@@ -430,63 +408,5 @@ impl TaskConfig {
             require_in_range(field, hi, lo, max)?;
         }
         Ok(())
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_shipped_task_loads() {
-        for task in TaskKind::ALL {
-            let config = TaskConfig::builtin(task);
-            assert_eq!(config.task, task);
-            assert!(
-                !config.randomization.is_active(),
-                "{task:?}: randomisation is off by default"
-            );
-        }
-    }
-
-    #[test]
-    fn durations_are_the_papers() {
-        let durations: Vec<f64> = TaskKind::ALL
-            .iter()
-            .map(|&t| TaskConfig::builtin(t).duration_s)
-            .collect();
-        assert_eq!(durations, [24.0, 12.0, 44.0, 80.0]);
-    }
-
-    #[test]
-    fn unknown_task_names_the_valid_ones() {
-        let err = TaskKind::from_name("jump").unwrap_err().to_string();
-        assert!(err.contains("straight, turn, stairs, course"), "{err}");
-    }
-
-    fn straight_text() -> &'static str {
-        include_str!("../../../configs/tasks/straight.toml")
-    }
-
-    #[test]
-    fn unknown_key_is_rejected() {
-        let text = straight_text().replace("[reward]", "[reward]\nspeed = 1.0");
-        let err = TaskConfig::from_toml_str(&text, "straight.toml").unwrap_err();
-        assert!(err.to_string().contains("speed"), "{err}");
-    }
-
-    #[test]
-    fn negative_weight_is_rejected() {
-        let text = straight_text().replacen("energy = ", "energy = -", 1);
-        let err = TaskConfig::from_toml_str(&text, "straight.toml").unwrap_err();
-        assert_eq!(err.field(), Some("reward.energy"), "{err}");
-    }
-
-    #[test]
-    fn reversed_randomisation_range_is_rejected() {
-        let text =
-            straight_text().replace("friction_scale = [1.0, 1.0]", "friction_scale = [1.2, 0.8]");
-        let err = TaskConfig::from_toml_str(&text, "straight.toml").unwrap_err();
-        assert_eq!(err.field(), Some("randomization.friction_scale"), "{err}");
     }
 }

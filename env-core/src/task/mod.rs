@@ -6,6 +6,7 @@
 //! ([`REWARD_TERMS`]) and metrics ([`METRICS`]) of every step.
 
 mod config;
+mod file;
 mod observation;
 mod route;
 
@@ -13,11 +14,12 @@ pub use config::{
     ActionConfig, ActionMode, ObservationConfig, PhaseConfig, RandomizationConfig, ResetConfig,
     RewardWeights, SuccessConfig, TaskConfig, TaskKind, TerminationConfig,
 };
+pub use file::builtin_text;
 pub use observation::{ObsGroup, ObsLayout};
 pub use route::{Route, RoutePosition};
 
+use crate::model::BodyState;
 use crate::robot::kinematics::wrap_angle;
-use crate::robot::model::BodyState;
 
 /// Reward terms, in the order of the per-term buffers; `info["reward_<term>"]`.
 pub const REWARD_TERMS: [&str; 10] = [

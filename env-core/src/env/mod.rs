@@ -4,20 +4,22 @@
 //! template robot standing on its terrain; a reset clones the template (then
 //! randomises, if the task asks), so a reset costs a copy, not a rebuild.
 
+mod buffers;
+mod observe;
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rand_distr::{Distribution, Normal};
 
 use crate::config::RobotConfig;
 use crate::error::{CoreError, Result};
 use crate::gait::GaitSchedule;
+use crate::model::{BodyState, Hexapod, LegAngles};
 use crate::robot::kinematics::{forward_kinematics, inverse_kinematics};
-use crate::robot::model::{BodyState, Hexapod, LegAngles};
 use crate::robot::mount::NUM_LEGS;
 use crate::task::{
     ActionMode, ObsLayout, StepEvidence, TaskConfig, TaskKind, TaskTracker, METRICS, REWARD_TERMS,
 };
-use crate::terrain::{ground_height_by_ray, Terrain};
+use crate::terrain::Terrain;
 
 /// Number of actions: one per joint.
 pub const ACTION_DIM: usize = 3 * NUM_LEGS;
@@ -62,6 +64,22 @@ impl EnvConfig {
         }
     }
 
+    /// The shipped robot with a task given by name (`"straight"`, ...: the
+    /// shipped config) or by a path ending in `.toml` (a task file read now,
+    /// see [`TaskConfig::from_file`]). A name that is neither is an error
+    /// listing the task names.
+    pub fn from_task(task: &str) -> Result<Self> {
+        let task = if task.ends_with(".toml") {
+            TaskConfig::from_file(task)?
+        } else {
+            TaskConfig::builtin(TaskKind::from_name(task)?)
+        };
+        Ok(EnvConfig {
+            robot: RobotConfig::default(),
+            task,
+        })
+    }
+
     /// The shipped task with no reset noise: the paper's experiment, whose
     /// every episode is the same (the default noise makes seeds matter).
     pub fn paper_reproduction(task: TaskKind) -> Self {
@@ -99,79 +117,7 @@ impl EnvConfig {
     }
 }
 
-/// What a step did, beyond the buffers it filled.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct StepOutcome {
-    /// Sum of the reward terms.
-    pub reward: f32,
-    /// The episode ended in a terminal state: a fall or body contact (with the
-    /// termination penalty), or a success held for `success.hold_s`.
-    pub terminated: bool,
-    /// The episode was cut short of a terminal state: the task's duration, or a
-    /// physics fault.
-    pub truncated: bool,
-    /// The physics state became non-finite or left the physical range (see
-    /// [`MAX_BODY_SPEED_M_S`] and the bounds below it), or the step produced a
-    /// non-finite observation or reward; the step's buffers hold the last
-    /// finite values.
-    pub physics_error: bool,
-    /// How many of the action's entries were outside [-1, 1] (and clipped).
-    pub action_clipped: u32,
-}
-
-/// Where one environment writes a step's results.
-pub struct StepBuffers<'a> {
-    /// Observation, `obs_layout().dim()` entries.
-    pub obs: &'a mut [f32],
-    /// Reward terms, [`REWARD_TERMS`] order.
-    pub terms: &'a mut [f32],
-    /// Metrics, [`METRICS`] order.
-    pub metrics: &'a mut [f32],
-    /// Body pose, [`POSE_DIM`] entries.
-    pub pose: &'a mut [f32],
-    /// Normal force of the terrain on each foot in N, legs 1..6.
-    pub foot_forces: &'a mut [f32],
-}
-
-/// Owned storage for one environment's step results, for tools and tests
-/// that step a single [`Env`] (the vector env has its own batch buffers).
-#[derive(Clone, Debug, PartialEq)]
-pub struct StepRecord {
-    /// Observation.
-    pub obs: Vec<f32>,
-    /// Reward terms, [`REWARD_TERMS`] order.
-    pub terms: [f32; NUM_TERMS],
-    /// Metrics, [`METRICS`] order.
-    pub metrics: [f32; NUM_METRICS],
-    /// Body pose: x, y, z (m), roll, pitch, yaw (rad).
-    pub pose: [f32; POSE_DIM],
-    /// Normal force on each foot, N.
-    pub foot_forces: [f32; NUM_LEGS],
-}
-
-impl StepRecord {
-    /// Zeroed storage for an environment with observations of `obs_dim` entries.
-    pub fn new(obs_dim: usize) -> Self {
-        StepRecord {
-            obs: vec![0.0; obs_dim],
-            terms: [0.0; NUM_TERMS],
-            metrics: [0.0; NUM_METRICS],
-            pose: [0.0; POSE_DIM],
-            foot_forces: [0.0; NUM_LEGS],
-        }
-    }
-
-    /// The buffers [`Env::step`] writes into.
-    pub fn buffers(&mut self) -> StepBuffers<'_> {
-        StepBuffers {
-            obs: &mut self.obs,
-            terms: &mut self.terms,
-            metrics: &mut self.metrics,
-            pose: &mut self.pose,
-            foot_forces: &mut self.foot_forces,
-        }
-    }
-}
+pub use buffers::{StepBuffers, StepOutcome, StepRecord};
 
 /// One hexapod doing one task.
 #[derive(Clone)]
@@ -539,95 +485,6 @@ impl Env {
             let ground = self.terrain.height_at(0.0, 0.0);
             self.hexapod.set_pose(&angles, yaw, ground);
         }
-    }
-
-    /// Writes the observation of the current state (layout of [`ObsLayout`]).
-    fn write_observation(&mut self, body: &BodyState, obs: &mut [f32]) {
-        let t = self.hexapod.time_s();
-        let phase = self.schedule.phase_at(t);
-        let gait = self.schedule.gait(phase);
-        let tau = self.schedule.time_in_phase(phase, t);
-        let cycle = gait
-            .period_s()
-            .map_or(0.0, |p| std::f64::consts::TAU * tau / p);
-        let command = [gait.forward_speed_m_s(), self.tracker.heading_error(phase)];
-        let o = &self.config.task.observation;
-        let rng = &mut self.rng;
-        let mut out = ObsWriter { obs, next: 0 };
-        out.push_all([cycle.sin(), cycle.cos()]);
-        let gravity = body.world_to_body([0.0, 0.0, -1.0]);
-        out.push_all(gravity.map(|g| g + gaussian(rng, o.gravity_noise)));
-        out.push_all(body.world_to_body(body.linvel_m_s));
-        let angvel = body.world_to_body(body.angvel_rad_s);
-        out.push_all(angvel.map(|w| w + gaussian(rng, o.angular_velocity_noise_rad_s)));
-        out.push(
-            body.position_m[2]
-                - self
-                    .terrain
-                    .height_at(body.position_m[0], body.position_m[1]),
-        );
-        let angles = self.hexapod.joint_angles();
-        out.push_all(
-            angles
-                .iter()
-                .flatten()
-                .map(|&q| q + gaussian(rng, o.joint_angle_noise_rad)),
-        );
-        let speeds = self.hexapod.joint_velocities();
-        out.push_all(
-            speeds
-                .iter()
-                .flatten()
-                .map(|&w| w + gaussian(rng, o.joint_velocity_noise_rad_s)),
-        );
-        out.push_all(self.previous_action.iter().map(|&a| a as f64));
-        let forces = self.hexapod.foot_forces_n();
-        out.push_all(forces.map(|f| if f > CONTACT_FORCE_N { 1.0 } else { 0.0 }));
-        out.push_all(command);
-        if o.route_offset {
-            out.push_all(self.tracker.route_offset_m(body));
-        }
-        if o.height_scan {
-            let [x, y, z] = body.position_m;
-            let (sin, cos) = body.rpy_rad[2].sin_cos();
-            for &ahead in &o.scan_forward_m {
-                for &left in &o.scan_lateral_m {
-                    let (px, py) = (x + cos * ahead - sin * left, y + sin * ahead + cos * left);
-                    let hit =
-                        ground_height_by_ray(self.hexapod.world(), px, py, z + SCAN_CLEARANCE_M);
-                    out.push(z - hit.unwrap_or_else(|| self.terrain.height_at(px, py)));
-                }
-            }
-        }
-        debug_assert_eq!(out.next, out.obs.len(), "observation matches its layout");
-    }
-}
-
-/// Fills an observation slice front to back.
-struct ObsWriter<'a> {
-    obs: &'a mut [f32],
-    next: usize,
-}
-
-impl ObsWriter<'_> {
-    fn push(&mut self, value: f64) {
-        self.obs[self.next] = value as f32;
-        self.next += 1;
-    }
-
-    fn push_all(&mut self, values: impl IntoIterator<Item = f64>) {
-        for value in values {
-            self.push(value);
-        }
-    }
-}
-
-/// A normal sample with standard deviation `std` (0 draws nothing).
-fn gaussian(rng: &mut ChaCha8Rng, std: f64) -> f64 {
-    if std > 0.0 {
-        Normal::new(0.0, std).map_or(0.0, |n| n.sample(rng))
-    } else {
-        0.0
     }
 }
 

@@ -1,0 +1,212 @@
+//! The servo law: a PD controller on a DC motor's torque-speed line, as
+//! rapier's implicit joint spring, a drive torque or a speed limiter.
+
+use rapier3d::prelude::*;
+
+use super::{Hexapod, ANGULAR_X, NUM_JOINTS, ROOT_DOFS};
+use crate::config::RobotConfig;
+use crate::robot::LegAngles;
+
+/// Where a joint lives in the multibody, and the two links it turns.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct ServoJoint {
+    pub(super) link: usize,
+    pub(super) dof: usize,
+    pub(super) parent: RigidBodyHandle,
+    pub(super) child: RigidBodyHandle,
+    /// The joint's axis in the child link's frame.
+    pub(super) axis: Vector,
+}
+
+/// The servo law of [`crate::config::ServoConfig`], scaled by the motor strength.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct ServoGains {
+    pub(super) stiffness: f64,
+    /// Damping while tracking (back-EMF and derivative gain), N m s/rad.
+    pub(super) damping: f64,
+    /// Stall torque, N m.
+    pub(super) max_torque: f64,
+    /// Slope of the torque-speed line, N m s/rad.
+    pub(super) back_emf: f64,
+    /// No-load speed, rad/s.
+    pub(super) max_speed: f64,
+    /// Slope of the speed limiter's braking line beyond the no-load speed, N m s/rad.
+    pub(super) brake: f64,
+    pub(super) max_step_rad: f64,
+    /// rapier's substep, s: its implicit spring damps by `stiffness * substep_s`.
+    pub(super) substep_s: f64,
+}
+
+impl ServoGains {
+    pub(super) fn new(config: &RobotConfig, strength: f64) -> Self {
+        let (servo, physics) = (&config.servo, &config.physics);
+        ServoGains {
+            stiffness: servo.stiffness_nm_per_rad * strength,
+            damping: servo.damping_nms_per_rad * strength,
+            max_torque: servo.torque_limit_nm * strength,
+            back_emf: servo.back_emf_nms_per_rad() * strength,
+            max_speed: servo.speed_limit_rad_s,
+            brake: servo.back_emf_nms_per_rad() * strength / servo.overspeed_margin,
+            max_step_rad: servo.speed_limit_rad_s * physics.dt_s,
+            substep_s: physics.dt_s / physics.substeps as f64,
+        }
+    }
+
+    /// What the servo does this step from angle `q` and speed `w`: the
+    /// controller's drive (its voltage, as a torque) is the PD law plus the
+    /// back-EMF it must overcome; within the stall torque it tracks, beyond
+    /// it the drive saturates.
+    ///
+    /// At or beyond the no-load speed, a drive that would keep the joint going
+    /// gives way to the speed limiter, which brakes along a line from zero at the
+    /// no-load speed to the stall torque at `1 + overspeed_margin` times it (or
+    /// at full reverse drive, if that brakes harder): a load that overhauls the
+    /// motor cannot run the joint away.
+    pub(super) fn mode(&self, setpoint: f64, q: f64, w: f64) -> ServoMode {
+        let drive = self.stiffness * (setpoint - q) - (self.damping - self.back_emf) * w;
+        if w.abs() >= self.max_speed && drive * w > 0.0 {
+            let full_reverse = -self.max_torque.copysign(w) - self.back_emf * w;
+            let limiter = self.brake * (self.max_speed.copysign(w) - w);
+            if limiter.abs() < full_reverse.abs() {
+                ServoMode::SpeedLimit(self.max_speed.copysign(w))
+            } else {
+                ServoMode::Saturated(-self.max_torque.copysign(w))
+            }
+        } else if drive.abs() <= self.max_torque {
+            ServoMode::Track
+        } else {
+            ServoMode::Saturated(self.max_torque.copysign(drive))
+        }
+    }
+
+    /// The constant part of a mode's torque (N m) and its damping (N m s/rad),
+    /// applied implicitly: torque = constant - damping * speed (tracking's
+    /// constant is the spring's at the step's start, `stiffness * (setpoint - q)`).
+    pub(super) fn law(&self, mode: ServoMode, setpoint: f64, q: f64) -> (f64, f64) {
+        match mode {
+            ServoMode::Track => (self.stiffness * (setpoint - q), self.damping),
+            ServoMode::Saturated(drive) => (drive, self.back_emf),
+            ServoMode::SpeedLimit(speed) => (self.brake * speed, self.brake),
+        }
+    }
+}
+
+/// How a servo acts during one physics step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum ServoMode {
+    /// The PD law, as rapier's implicit joint spring and the dof's damping.
+    Track,
+    /// A constant drive of this torque, N m, less the back-EMF (the dof's damping).
+    Saturated(f64),
+    /// The speed limiter toward this speed, rad/s: braking, implicit in the speed.
+    SpeedLimit(f64),
+}
+
+impl Hexapod {
+    /// Sets every servo for the coming step ([`ServoMode`], chosen from the
+    /// state at the step's start).
+    ///
+    /// Tracking, a servo is rapier's implicit joint spring at its set-point plus
+    /// the dof's damping (the PD law, stable with stiff gains on light links).
+    /// Saturated, it is a constant torque on the joint (equal and opposite
+    /// torques on the two links it connects) and the dof's damping is the
+    /// motor's back-EMF, implicit in rapier's solve: the step applies `drive - b
+    /// v` at its own speed v, on the torque-speed line, and a joint the drive
+    /// alone pushes approaches the no-load speed from below (an explicit
+    /// back-EMF at 20 ms would overshoot it).
+    pub(super) fn drive_servos(&mut self, speeds: &LegAngles) {
+        let angles = self.joint_angles();
+        let gains = self.gains;
+        let modes: [ServoMode; NUM_JOINTS] = std::array::from_fn(|i| {
+            let (q, w) = (angles[i / 3][i % 3], speeds[i / 3][i % 3]);
+            gains.mode(self.setpoints[i], q, w)
+        });
+        let setpoints = self.setpoints;
+        let laws: [(f64, f64); NUM_JOINTS] =
+            std::array::from_fn(|i| gains.law(modes[i], setpoints[i], angles[i / 3][i % 3]));
+        self.apply_drive_torques(&modes, &laws);
+        self.set_springs_and_damping(&modes, &laws);
+        self.laws = laws;
+        self.modes = modes;
+    }
+
+    /// The saturated and limiting servos' constant torques, as equal and
+    /// opposite torques on the two links each joint connects (tracking servos
+    /// act through their springs instead).
+    pub(super) fn apply_drive_torques(&mut self, modes: &[ServoMode], laws: &[(f64, f64)]) {
+        let bodies = &mut self.world.bodies;
+        for joint in &self.joints {
+            bodies[joint.parent].reset_torques(false);
+            bodies[joint.child].reset_torques(false);
+        }
+        for ((joint, mode), (constant, _)) in self.joints.iter().zip(modes).zip(laws) {
+            if *mode != ServoMode::Track {
+                let torque = bodies[joint.child].rotation() * joint.axis * *constant as Real;
+                bodies[joint.child].add_torque(torque, false);
+                bodies[joint.parent].add_torque(-torque, false);
+            }
+        }
+    }
+
+    /// Each joint's implicit spring (tracking only) and dof damping for its mode.
+    pub(super) fn set_springs_and_damping(&mut self, modes: &[ServoMode], laws: &[(f64, f64)]) {
+        let (joints, setpoints, gains) = (self.joints, self.setpoints, self.gains);
+        // rapier's implicit spring already damps by k times its substep.
+        let spring_damping = gains.stiffness * gains.substep_s;
+        let multibody = self.multibody_mut();
+        for (i, (joint, mode)) in joints.iter().zip(modes).enumerate() {
+            let (stiffness, damping) = match mode {
+                ServoMode::Track => (gains.stiffness, (laws[i].1 - spring_damping).max(0.0)),
+                _ => (0.0, laws[i].1),
+            };
+            multibody.damping_mut()[joint.dof] = damping as Real;
+            let link = multibody.link_mut(joint.link).expect("link exists");
+            link.joint
+                .set_spring(ANGULAR_X, stiffness as Real, setpoints[i] as Real);
+        }
+    }
+
+    /// The torque each servo applied in the step just taken: its law's constant
+    /// (the spring's at the step's start, or the saturated drive) less its
+    /// damping at rapier's free speed, as the implicit step applies it.
+    pub(super) fn record_applied_torques(&mut self, start_speeds: &LegAngles) {
+        let speeds = self.free_speeds(start_speeds);
+        self.torques = std::array::from_fn(|i| {
+            let (constant, damping) = self.laws[i];
+            constant - damping * speeds[i]
+        });
+    }
+
+    /// The joint speeds the servo's damping acted on in the step just taken:
+    /// rapier's free velocities, before contacts and joint limits (exact with one
+    /// substep; with several, the step's end speed stands in for them).
+    pub(super) fn free_speeds(&self, start_speeds: &LegAngles) -> [f64; NUM_JOINTS] {
+        let multibody = self.multibody();
+        let (accelerations, velocities) = (
+            multibody.generalized_acceleration(),
+            multibody.generalized_velocity(),
+        );
+        let one_substep = self.config.physics.substeps == 1;
+        std::array::from_fn(|i| {
+            let dof = self.joints[i].dof;
+            if one_substep {
+                start_speeds[i / 3][i % 3] + self.dt_s() * accelerations[dof] as f64
+            } else {
+                velocities[dof] as f64
+            }
+        })
+    }
+
+    /// Rotor inertia (armature) on every joint dof; no damping on the body's
+    /// free dofs (rapier's default would drag the body). The joints' damping is
+    /// set each step with their mode.
+    pub(super) fn set_dof_inertia_and_damping(&mut self) {
+        let armature = self.config.servo.armature_kgm2 as Real;
+        let joints = self.joints;
+        let multibody = self.multibody_mut();
+        multibody.damping_mut().rows_mut(0, ROOT_DOFS).fill(0.0);
+        for joint in joints {
+            multibody.armature_mut()[joint.dof] = armature;
+        }
+    }
+}
