@@ -8,7 +8,6 @@
 //! through `tolist()`) to arrays. Anything else is a `TypeError` naming the key.
 
 use env_core::env::EnvConfig;
-use env_core::task::TaskKind;
 use env_core::CoreError;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
