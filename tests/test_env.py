@@ -7,6 +7,7 @@ import itertools
 import pickle
 import re
 import warnings
+from pathlib import Path
 
 import gymnasium as gym
 import numpy as np
@@ -15,7 +16,17 @@ from gymnasium.utils.env_checker import check_env
 
 import hexapod_gym
 from conftest import DOCUMENTED_CHECK_ENV_WARNINGS, NOISY, SHORT, SHORT_STEPS
-from hexapod_gym import ENV_IDS, INFO_KEYS, METRICS, REWARD_TERMS, Config, HexapodEnv
+from hexapod_gym import (
+    ENV_IDS,
+    INFO_KEYS,
+    METRICS,
+    REWARD_TERMS,
+    Config,
+    HexapodEnv,
+    HexapodVectorEnv,
+)
+
+REPO = Path(__file__).resolve().parent.parent
 
 ANSI = re.compile(r"\x1b\[[0-9;]*m")
 
@@ -233,3 +244,37 @@ def test_doc_durations_match_the_registered_episode_lengths() -> None:
     steps = [Config(task).max_episode_steps for task in hexapod_gym.TASKS]
     assert steps == [600, 300, 1100, 2000]
     assert "(600, 300, 1100 and\n2000 steps of 0.04 s)" in section
+
+
+def test_a_task_file_of_ones_own_is_read_at_run_time_by_every_face(tmp_path) -> None:
+    from hexapod_gym.sb3 import HexapodVecEnv
+
+    shipped = (REPO / "configs" / "tasks" / "straight.toml").read_text()
+    # A copy of the shipped task with the progress weight raised tenfold (base.toml: 10).
+    mine = tmp_path / "my_straight.toml"
+    mine.write_text(shipped.replace("[reward]\n", "[reward]\nprogress = 100.0\n", 1))
+    zeros = np.zeros(18, np.float32)
+
+    def progress_rewards(task: str) -> list[float]:
+        single = HexapodEnv(task=task, **SHORT)
+        single.reset(seed=0)
+        vector = HexapodVectorEnv(1, task=task, seed=0, **SHORT)
+        vector.reset(seed=0)
+        sb3 = HexapodVecEnv(1, task=task, seed=0, **SHORT)
+        sb3.reset()
+        return [
+            single.step(zeros)[4]["reward_progress"],
+            float(vector.step(zeros[None])[4]["reward_progress"][0]),
+            sb3.step(zeros[None])[3][0]["reward_progress"],
+        ]
+
+    shipped_terms, my_terms = progress_rewards("straight"), progress_rewards(str(mine))
+    assert shipped_terms[0] > 0 and len(set(shipped_terms)) == 1, shipped_terms
+    np.testing.assert_allclose(my_terms, [10 * shipped_terms[0]] * 3, rtol=1e-5)
+    assert HexapodEnv(task=str(mine)).task == "straight"
+    with pytest.raises(hexapod_gym.ConfigReadError, match=r"no_such\.toml"):
+        HexapodEnv(task=str(tmp_path / "no_such.toml"))
+    typo = tmp_path / "typo.toml"
+    typo.write_text('extends = "straight"\n[reward]\nprogres = 1.0\n')
+    with pytest.raises(ValueError, match=r"typo\.toml.*progres"):
+        HexapodEnv(task=str(typo))

@@ -413,7 +413,7 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
 
     | Parameter | Type | Default | Description |
     |---|---|---|---|
-    | `task` | str | `"straight"` | `straight`, `turn`, `stairs` or `course` |
+    | `task` | str | `"straight"` | `straight`, `turn`, `stairs` or `course`, or a task file's path (`.toml`) |
     | `render_mode` | str or None | `None` | `"rgb_array"`: `render()` returns the current frame |
     | `width` | int | `640` | image width in pixels, in [1, 8192] |
     | `height` | int | `480` | image height in pixels, in [1, 8192] |
@@ -505,7 +505,8 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
       its last state, not the next start; that step's `info` has `is_success`.
 
     Args:
-        task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``.
+        task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``, or the path of a
+            task file (``.toml``, read at run time; see ``configs/tasks/base.toml``).
         render_mode: ``None`` (no rendering) or ``"rgb_array"`` (``render()`` returns frames).
         width: image width in pixels (``render_mode="rgb_array"``).
         height: image height in pixels (the height reward weight is ``task.reward.height``).

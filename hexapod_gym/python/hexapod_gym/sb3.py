@@ -98,7 +98,8 @@ class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
 
     Args:
         num_envs: number of environments (>= 1).
-        task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``.
+        task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``, or the path of a
+            task file (``.toml``, read at run time; see ``configs/tasks/base.toml``).
         num_threads: threads of the Rust pool; 0 (default) means one per core.
         seed: environment ``i`` is seeded with ``seed + i``; ``None`` draws a seed.
         max_episode_steps: truncate episodes after at most this many steps;
