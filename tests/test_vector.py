@@ -167,6 +167,16 @@ def test_make_vec_max_episode_steps_truncates_like_time_limit() -> None:
 # ---- NEXT_STEP autoreset ----
 
 
+def step_both_and_compare(
+    ours: gym.vector.VectorEnv, sync: gym.vector.VectorEnv, action: np.ndarray, k: int
+) -> tuple[dict, dict]:
+    """Steps both; asserts equal observations, rewards, terminations, truncations; the infos."""
+    step, sync_step = ours.step(action), sync.step(action)
+    for ours_part, sync_part in zip(step[:4], sync_step[:4], strict=True):
+        np.testing.assert_array_equal(ours_part, sync_part, err_msg=f"step {k}")
+    return step[4], sync_step[4]
+
+
 def test_next_step_autoreset_equals_sync_vector_env_step_for_step() -> None:
     kwargs = {**SHORT, **NOISY}
     ours = gym.make_vec(
@@ -183,10 +193,7 @@ def test_next_step_autoreset_equals_sync_vector_env_step_for_step() -> None:
     actions = random_actions(3, 2 * SHORT_STEPS + 3, seed=5)
     restarts = 0
     for k, action in enumerate(actions):
-        step, sync_step = ours.step(action), sync.step(action)
-        for ours_part, sync_part in zip(step[:4], sync_step[:4], strict=True):
-            np.testing.assert_array_equal(ours_part, sync_part, err_msg=f"step {k}")
-        infos, sync_infos = step[4], sync_step[4]
+        infos, sync_infos = step_both_and_compare(ours, sync, action, k)
         assert set(infos) == set(sync_infos), k
         keys = {"x_position", "distance", "reward_progress", "foot_forces", "is_success"}
         for key in keys & set(infos):
@@ -237,10 +244,7 @@ def test_gymnasiums_vector_wrappers_on_the_default_make_vec_equal_sync_vector_en
     actions = 2.0 * random_actions(3, 3 * SHORT_STEPS + 2, seed=9)
     episodes = 0
     for k, action in enumerate(actions):
-        step, sync_step = ours.step(action), sync.step(action)
-        for ours_part, sync_part in zip(step[:4], sync_step[:4], strict=True):
-            np.testing.assert_array_equal(ours_part, sync_part, err_msg=f"step {k}")
-        infos, sync_infos = step[4], sync_step[4]
+        infos, sync_infos = step_both_and_compare(ours, sync, action, k)
         assert ("episode" in infos) == ("episode" in sync_infos), k
         if "episode" in infos:
             np.testing.assert_array_equal(infos["_episode"], sync_infos["_episode"])
