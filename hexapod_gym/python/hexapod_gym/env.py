@@ -413,7 +413,7 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
 
     | Parameter | Type | Default | Description |
     |---|---|---|---|
-    | `task` | str | `"straight"` | `straight`, `turn`, `stairs` or `course`, or a task file's path (`.toml`) |
+    | `task` | str | `"straight"` | `straight`, `turn`, `stairs`, `course` or a `.toml` task file |
     | `render_mode` | str or None | `None` | `"rgb_array"`: `render()` returns the current frame |
     | `width` | int | `640` | image width in pixels, in [1, 8192] |
     | `height` | int | `480` | image height in pixels, in [1, 8192] |
