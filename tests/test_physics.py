@@ -8,7 +8,7 @@ import numpy as np
 from hexapod_gym import Config, HexapodVectorEnv
 
 
-def test_bang_bang_actions_keep_the_joints_near_the_no_load_speed() -> None:
+def test_bang_bang_actions_keep_the_joints_within_1_1_x_the_no_load_speed() -> None:
     # Joint-absolute actions at the joints' limits, each sign drawn afresh every
     # 3 steps, on Stairs-v1: in v0, 18.5 rad/s at most and 25 % of joint-steps
     # above 1.1 x the 6 rad/s no-load speed.
@@ -30,8 +30,7 @@ def test_bang_bang_actions_keep_the_joints_near_the_no_load_speed() -> None:
             obs[i] = infos["final_obs"][i]
         speeds.append(np.abs(obs[:, speed].astype(np.float64)))
     speeds = np.concatenate(speeds)
-    # What remains above the line is the body's weight landing on a collapsing
-    # leg within one step (the next step's speed limiter brakes it).
-    share = float(np.mean(speeds > 1.1 * no_load))
-    assert share < 0.005, share
-    assert speeds.max() < 2.0 * no_load, speeds.max()
+    # 4 x 1200 steps drive the joints to the cap (the float32 observation
+    # rounds it) and none past it.
+    assert speeds.max() <= 1.1 * no_load + 1e-4, speeds.max()
+    assert speeds.max() > no_load, speeds.max()

@@ -21,53 +21,91 @@ fn bang_bang(rng: &mut ChaCha8Rng, step: usize, action: &mut [f32; ACTION_DIM]) 
     }
 }
 
-/// Joint speeds of `steps` control steps of bang-bang actions on the stairs
-/// (every joint driven to one of its limits), over as many episodes as that takes.
-fn bang_bang_joint_speeds(steps: usize) -> (Vec<f64>, usize) {
+/// What `steps` control steps of bang-bang actions on the stairs (every joint
+/// driven to one of its limits) do to the joints, over as many episodes as that
+/// takes.
+struct BangBang {
+    /// Every joint's speed at every control step's end, rad/s.
+    speeds: Vec<f64>,
+    /// The largest angle a joint turned through in one control step, over the
+    /// control period, rad/s: what the positions did, not only the velocities.
+    fastest_turn: f64,
+    /// Servo-steps with the drive at its torque limit.
+    saturated: usize,
+}
+
+fn bang_bang_run(steps: usize) -> BangBang {
     let mut config = EnvConfig::builtin(TaskKind::Stairs);
     config.task.action.mode = ActionMode::JointAbsolute;
     let mut env = Env::new(config, 7).unwrap();
     let mut record = StepRecord::new(env.obs_layout().dim());
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let mut action = [0.0; ACTION_DIM];
-    let (mut speeds, mut saturated) = (vec![], 0);
+    let control_dt = env.config().control_dt_s();
+    let mut angles = env.hexapod().joint_angles();
+    let mut run = BangBang {
+        speeds: vec![],
+        fastest_turn: 0.0,
+        saturated: 0,
+    };
     for step in 0..steps {
         bang_bang(&mut rng, step, &mut action);
         let outcome = env.step(&action, record.buffers()).unwrap();
         let hexapod = env.hexapod();
-        speeds.extend(hexapod.joint_velocities().iter().flatten().map(|w| w.abs()));
-        saturated += hexapod.saturated_servos();
+        let speeds = hexapod.joint_velocities();
+        run.speeds.extend(speeds.iter().flatten().map(|w| w.abs()));
+        let now = hexapod.joint_angles();
+        for (a, b) in now.iter().flatten().zip(angles.iter().flatten()) {
+            run.fastest_turn = run.fastest_turn.max((a - b).abs() / control_dt);
+        }
+        angles = now;
+        run.saturated += hexapod.saturated_servos();
         assert!(!outcome.physics_error, "step {step}: {outcome:?}");
         if outcome.terminated || outcome.truncated {
             env.reset(None, &mut record.obs);
+            angles = env.hexapod().joint_angles();
         }
     }
-    (speeds, saturated)
+    run
 }
 
 #[test]
-fn bang_bang_actions_keep_the_joints_near_the_no_load_speed() {
+fn bang_bang_actions_keep_the_joints_within_1_1_x_the_no_load_speed() {
     // v0 (no torque-speed line): 18.5 rad/s at most, 25 % of joint-steps above
-    // 1.1 x the 6 rad/s no-load speed. Now the drive cannot push a joint past
-    // the line, and the speed limiter brakes an overhauled one; what remains is
-    // the body's weight landing on a collapsing leg within one step.
+    // 1.1 x the 6 rad/s no-load speed. The drive cannot push a joint past the
+    // line, the speed limiter brakes an overhauled one, and the gearbox's cap
+    // (1 + overspeed_margin = 1.1 x) stops what the contacts of a slammed leg add.
     let steps = 1200;
-    let (speeds, saturated) = bang_bang_joint_speeds(steps);
+    let run = bang_bang_run(steps);
     let no_load = RobotConfig::default().servo.speed_limit_rad_s;
-    let fastest = speeds.iter().copied().fold(0.0, f64::max);
-    let over = speeds.iter().filter(|&&w| w > 1.1 * no_load).count();
-    let share = over as f64 / speeds.len() as f64;
+    let fastest = run.speeds.iter().copied().fold(0.0, f64::max);
+    let over = run
+        .speeds
+        .iter()
+        .filter(|&&w| w > 1.1 * no_load + 1e-4)
+        .count();
     eprintln!(
-        "bang-bang, {steps} steps: fastest joint {fastest:.2} rad/s; {over} joint-steps \
-         ({:.2} %) above 1.1 x the no-load speed; {saturated} servo-steps saturated",
-        100.0 * share
+        "bang-bang, {steps} steps: fastest joint {fastest:.3} rad/s, {over} joint-steps \
+         above 1.1 x the no-load speed; fastest turn over a control step {:.2} rad/s; \
+         {} servo-steps saturated",
+        run.fastest_turn, run.saturated
     );
     assert!(
-        saturated > steps,
-        "the actions saturate the servos ({saturated})"
+        run.saturated > steps,
+        "the actions saturate the servos ({})",
+        run.saturated
     );
-    assert!(share < 0.005, "{:.3} % above 1.1 x", 100.0 * share);
-    assert!(fastest < 2.0 * no_load, "fastest joint {fastest} rad/s");
+    assert_eq!(over, 0, "fastest joint {fastest} rad/s");
+    assert!(fastest > no_load, "the cap was reached: {fastest}");
+    // The angles: rapier moves positions with its contacts' and joint limits'
+    // stabilising (bias) velocities as well, which the velocities then drop, so a
+    // joint can turn a little further in a step than its speed says (1.15 x at
+    // most, in 8 of 21,600 joint-steps when the cap landed).
+    assert!(
+        run.fastest_turn < 1.2 * no_load,
+        "fastest turn {} rad/s",
+        run.fastest_turn
+    );
 }
 
 #[test]

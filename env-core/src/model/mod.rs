@@ -192,6 +192,7 @@ impl Hexapod {
         self.drive_servos(&start_speeds);
         self.world.step_with_events(&self.friction, &());
         self.record_applied_torques(&start_speeds);
+        self.cap_joint_speeds();
         self.steps += 1;
         clamped
     }

@@ -32,6 +32,9 @@ pub(super) struct ServoGains {
     pub(super) max_speed: f64,
     /// Slope of the speed limiter's braking line beyond the no-load speed, N m s/rad.
     pub(super) brake: f64,
+    /// The gearbox's cap on the joint speed, `1 + overspeed_margin` times the no-load
+    /// speed, rad/s: where the limiter reaches the stall torque.
+    pub(super) speed_cap: f64,
     pub(super) max_step_rad: f64,
     /// rapier's substep, s: its implicit spring damps by `stiffness * substep_s`.
     pub(super) substep_s: f64,
@@ -47,6 +50,7 @@ impl ServoGains {
             back_emf: servo.back_emf_nms_per_rad() * strength,
             max_speed: servo.speed_limit_rad_s,
             brake: servo.back_emf_nms_per_rad() * strength / servo.overspeed_margin,
+            speed_cap: servo.speed_limit_rad_s * (1.0 + servo.overspeed_margin),
             max_step_rad: servo.speed_limit_rad_s * physics.dt_s,
             substep_s: physics.dt_s / physics.substeps as f64,
         }
@@ -103,6 +107,67 @@ pub(super) enum ServoMode {
 }
 
 impl Hexapod {
+    /// Brings every joint that the step's contacts drove past the speed cap back to it.
+    ///
+    /// The speed limiter brakes the free velocity, but rapier's contact impulses come
+    /// after it in the same step, and a leg slammed into the ground can be driven
+    /// past the cap (bang-bang actions on the stairs: 0.2 % of joint-steps, up to 1.4
+    /// times the no-load speed). A servo's gearbox does not spin that fast. Each such
+    /// joint gets an impulse along its dof through the multibody's (augmented)
+    /// mass matrix, `dv = M^-1 e_j lambda`, sized so that its speed ends at the cap:
+    /// an internal torque pair, so the body and the other links take the reaction
+    /// and momentum is kept, as PhysX's articulations cap a joint's speed
+    /// (`maxJointVelocity`). The step's positions are then moved by `dv` times the
+    /// (last) substep, as if the cap had been a constraint of the step's solve
+    /// (rapier integrates positions with the solved velocities), so that the angle
+    /// a joint turns through in a step keeps to the cap too. rapier derives the
+    /// links' velocities from these at the next step's start. Never active under
+    /// the paper's gait (1.5 rad/s at most): its trajectories are unchanged.
+    pub(super) fn cap_joint_speeds(&mut self) {
+        let cap = self.gains.speed_cap as Real;
+        let dofs: [usize; NUM_JOINTS] = std::array::from_fn(|i| self.joints[i].dof);
+        let substep = self.gains.substep_s as Real;
+        let world = &mut self.world;
+        let multibody = &mut world
+            .multibody_joints
+            .get_mut(self.multibody)
+            .expect("robot multibody")
+            .0;
+        let over = |m: &Multibody| {
+            dofs.iter()
+                .any(|&d| m.generalized_velocity()[d].abs() > cap)
+        };
+        if !over(multibody) {
+            return;
+        }
+        let solved = multibody.generalized_velocity().clone_owned();
+        // A correction moves the other dofs a little: a few sweeps settle them.
+        for _ in 0..4 {
+            for &dof in &dofs {
+                let speed = multibody.generalized_velocity()[dof];
+                if speed.abs() <= cap {
+                    continue;
+                }
+                let mut response = rapier3d::na::DVector::<Real>::zeros(multibody.ndofs());
+                response[dof] = 1.0;
+                if !multibody.inv_augmented_mass().solve_mut(&mut response) {
+                    return;
+                }
+                let impulse = (cap.copysign(speed) - speed) / response[dof];
+                multibody
+                    .generalized_velocity_mut()
+                    .axpy(impulse, &response, 1.0);
+            }
+            if !over(multibody) {
+                break;
+            }
+        }
+        let displacement = (multibody.generalized_velocity() - solved) * substep;
+        multibody.apply_displacements(displacement.as_slice());
+        multibody.forward_kinematics(&world.bodies, false);
+        multibody.update_rigid_bodies(&mut world.bodies, true);
+    }
+
     /// Sets every servo for the coming step ([`ServoMode`], chosen from the
     /// state at the step's start).
     ///

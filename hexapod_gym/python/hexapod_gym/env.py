@@ -282,11 +282,13 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
       the no-load speed (`speed_limit_rad_s`, 6 rad/s). Their controller is a PD
       law (`stiffness_nm_per_rad`, `damping_nms_per_rad`) whose drive saturates
       at the stall torque; beyond the no-load speed (a load can overhaul a
-      motor) it brakes, reaching the stall torque at 1.1 times that speed. A
-      contact impulse within one step can still push a joint past it (under
-      bang-bang actions on `stairs`, 0.2 % of joint-steps above 1.1 times the
-      no-load speed, at most 1.5 times; v0: 25 % and 3.1 times). The torque in
-      the energy term is the one the simulation applies.
+      motor) it brakes, reaching the stall torque at 1.1 times that speed, and
+      no joint turns faster than that (`servo.overspeed_margin`): what a contact
+      impulse adds beyond it within a step (a leg slammed into the ground) is
+      taken out along the joint, as a gearbox would, the body taking the
+      reaction. Under bang-bang actions on `stairs` no joint exceeds 1.1 times
+      the no-load speed (v0: 25 % of joint-steps did, at up to 3.1 times). The
+      torque in the energy term is the one the simulation applies.
       `configs/robot.toml` gives the sources.
     - **Collisions**: the body (a box), every leg link (coxa, femur and tibia,
       capsules of radius `links.collision_radius_m`, 6 mm, drawn as rendered) and
@@ -318,7 +320,7 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
     | `termination` | -w on the step of a fall or body contact | 60 | 30 | 110 | 300 |
 
     The termination penalty is more than twice the worst rest of an episode
-    measured under flailing actions that fall and go on (8, 14, 41 and 116;
+    measured under flailing actions that fall and go on (9, 10, 40 and 80;
     env-core/tests/credibility.rs), so that ending an episode early never pays.
 
     `info` also carries the body pose, `x_position`, `y_position`, `z_position`
