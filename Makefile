@@ -1,6 +1,6 @@
 # hexapod-gym: every command sets itself up from a fresh clone (Rust toolchain and Python 3.11).
 .DEFAULT_GOAL := all
-.PHONY: all install build-dev train test test-rust test-python test-wheel wheel lint format bench bench-python walk
+.PHONY: all install build-dev train train-stairs test test-rust test-python test-wheel wheel lint format bench bench-python walk
 
 CARGO ?= cargo
 PYTHON ?= python3.11
@@ -34,6 +34,20 @@ train: $(TRAIN_STAMP)
 		--model $(TRAIN_RUN)/best_model.zip --vecnormalize $(TRAIN_RUN)/best_vecnormalize.pkl
 	$(VPY) baselines/eval_gait.py --name eval_gait
 	@echo "reports: $(TRAIN_RUN)/evaluate.md (policy vs gait), runs/eval_gait/report.md (Table 2)"
+
+# Residual PPO on the hard stairs (configs/train/stairs_hard.toml: 8 rises of 28 mm, where
+# the gait climbs none), then its best evaluated policy and the gait on 100 held-out seeds:
+# runs/train_stairs/{train.json,curve.png,evaluate.md,evaluate.json}. SEED picks the
+# training seed (the held-out seeds stay 10000-10099).
+STAIRS_RUN := runs/train_stairs
+SEED ?= 0
+train-stairs: $(TRAIN_STAMP)
+	$(VPY) baselines/train_ppo.py --config configs/train/stairs_hard.toml --name train_stairs \
+		--seed $(SEED) --no-progress-bar
+	$(VPY) baselines/evaluate.py --config configs/train/stairs_hard.toml --name train_stairs \
+		--episodes 100 --video \
+		--model $(STAIRS_RUN)/best_model.zip --vecnormalize $(STAIRS_RUN)/best_vecnormalize.pkl
+	@echo "reports: $(STAIRS_RUN)/evaluate.md, $(STAIRS_RUN)/curve.png, $(STAIRS_RUN)/train.json"
 
 # The paper's straight (24 s) and turning (12 s) phases, printed once per simulated second.
 walk:

@@ -2,15 +2,19 @@
 
 For one task, runs the paper's analytic gait (zero residual) and, with
 ``--model``, a Stable-Baselines3 policy (with its ``VecNormalize`` statistics,
-if given) for ``--episodes`` episodes on seeds ``--seed``, ``--seed + 1``, ...
+if given; repeat both for several policies, such as one per training seed) for
+``--episodes`` episodes on seeds ``--seed``, ``--seed + 1``, ... (side by side
+in one vector env: episode ``k`` is the one a single environment on seed
+``--seed + k`` gives).
 Writes ``runs/<name>/evaluate.md`` (per policy, mean and spread over the
 episodes of: return, distance, final heading, energy per metre, the fastest
 joint and the 99th percentile of joint speed, the shares of steps with fewer
 than 3 feet and with no foot on the ground; success rate, episodes ended
 early by a fall, body contact or (stairs) 1 s held on the top, falls: ended
 early without success), ``evaluate.json`` (the physics step and, per policy,
-those statistics and every episode), ``evaluate.png`` (a bar chart) and, with
-``--video``, one MP4 per policy of its first episode.
+those statistics and every episode; with several models, ``over_models``: their
+success rates and mean returns, mean, spread, worst and each), ``evaluate.png``
+(a bar chart) and, with ``--video``, one MP4 per policy of its first episode.
 
 Joint speeds are read from the raw (unnormalised) observation's
 ``joint_velocities`` group, the ended episode's last step included; a foot is
@@ -24,6 +28,9 @@ Usage::
         --vecnormalize runs/x/vecnormalize.pkl --video
     python baselines/evaluate.py --config configs/train/stairs_hard.toml \\
         --model runs/stairs_hard/model.zip --vecnormalize runs/stairs_hard/vecnormalize.pkl
+    python baselines/evaluate.py --config configs/train/straight.toml \\
+        --model runs/s0/best_model.zip --vecnormalize runs/s0/best_vecnormalize.pkl \\
+        --model runs/s1/best_model.zip --vecnormalize runs/s1/best_vecnormalize.pkl
 
 ``--config`` evaluates on the task and the ``[env]`` overrides of a training
 config (baselines/train_ppo.py), i.e. on the episodes the policy was trained for.
@@ -142,9 +149,12 @@ def physics_of(config: Config) -> dict[str, Any]:
     }
 
 
-def make_env(task: str, seed: int, render: bool, overrides: dict[str, Any]) -> HexapodVecEnv:
+def make_env(
+    task: str, seed: int, num_envs: int, render: bool, overrides: dict[str, Any]
+) -> HexapodVecEnv:
+    """``num_envs`` environments, environment ``i`` seeded with ``seed + i``."""
     env = HexapodVecEnv(
-        num_envs=1,
+        num_envs=num_envs,
         task=task,
         seed=seed,
         render_mode="rgb_array" if render else None,
@@ -154,73 +164,101 @@ def make_env(task: str, seed: int, render: bool, overrides: dict[str, Any]) -> H
     return env
 
 
-def run_episode(
-    policy: Predictor | None,
-    env: HexapodVecEnv,
-    norm: VecNormalize | None,
-    video: Path | None,
-    fps: int,
-) -> Episode:
-    """One episode; `policy` None is the analytic gait (zero residual).
+class EpisodeTracker:
+    """One environment's first episode, step by step, until it ends."""
 
-    `env` is stepped unwrapped, so its observations, rewards and terminal
-    observation are raw; the policy sees them normalised by `norm`'s
-    statistics, as through the ``VecNormalize`` it was trained with.
-    """
-    obs = env.reset()
-    joints = env.obs_slices["joint_velocities"]
-    writer = None if video is None else video_writer(video, fps)
-    ret, speeds, feet_down = 0.0, [], []
-    while True:
-        if writer is not None:
-            writer.append_data(env.get_images()[0])
-        if policy is None:
-            action = np.zeros((1, *env.action_space.shape), dtype=np.float32)
-        else:
-            seen = obs if norm is None else norm.normalize_obs(obs)
-            action, _ = policy.predict(seen, deterministic=True)
-        obs, reward, done, infos = env.step(action)
-        info = infos[0]
-        ret += float(reward[0])
-        last_obs = info["terminal_observation"] if done[0] else obs[0]  # obs: the next episode's
-        speeds.append(np.abs(last_obs[joints]))
-        feet_down.append(int(np.count_nonzero(info["foot_forces"] > FOOT_DOWN_N)))
-        if done[0]:
-            if writer is not None:
-                writer.close()
-            return Episode(
-                ret=ret,
+    def __init__(self) -> None:
+        self.ret, self.speeds, self.feet_down = 0.0, [], []
+        self.done: Episode | None = None
+
+    def record(self, reward: float, obs: np.ndarray, info: dict[str, Any], done: bool) -> None:
+        if self.done is not None:
+            return
+        self.ret += reward
+        self.speeds.append(np.abs(obs))
+        self.feet_down.append(int(np.count_nonzero(info["foot_forces"] > FOOT_DOWN_N)))
+        if done:
+            self.done = Episode(
+                ret=self.ret,
                 distance_m=float(info["distance"]),
                 final_yaw_deg=float(np.degrees(info["yaw"])),
                 success=bool(info["success"]),
                 ended_early=not info.get("TimeLimit.truncated", False),
                 energy_j=float(info["energy"]),
-                steps=len(feet_down),
-                max_joint_speed_rad_s=float(np.max(speeds)),
-                p99_joint_speed_rad_s=float(np.percentile(speeds, 99)),
-                few_feet_share=float(np.mean(np.less(feet_down, 3))),
-                no_feet_share=float(np.mean(np.equal(feet_down, 0))),
+                steps=len(self.feet_down),
+                max_joint_speed_rad_s=float(np.max(self.speeds)),
+                p99_joint_speed_rad_s=float(np.percentile(self.speeds, 99)),
+                few_feet_share=float(np.mean(np.less(self.feet_down, 3))),
+                no_feet_share=float(np.mean(np.equal(self.feet_down, 0))),
             )
 
 
+def run_episodes(
+    policy: Predictor | None,
+    env: HexapodVecEnv,
+    norm: VecNormalize | None,
+    video: Path | None = None,
+) -> list[Episode]:
+    """Every environment's first episode, side by side; `policy` None is the analytic gait.
+
+    `env` is stepped unwrapped, so its observations, rewards and terminal
+    observation are raw; the policy sees them normalised by `norm`'s
+    statistics, as through the ``VecNormalize`` it was trained with. With
+    `video`, environment 0's frames are written there (``env`` must render).
+    """
+    obs = env.reset()
+    joints = env.obs_slices["joint_velocities"]
+    writer = None if video is None else video_writer(video, round(1 / env.dt))
+    trackers = [EpisodeTracker() for _ in range(env.num_envs)]
+    zeros = np.zeros((env.num_envs, *env.action_space.shape), dtype=np.float32)
+    while any(t.done is None for t in trackers):
+        if writer is not None and trackers[0].done is None:
+            writer.append_data(env.get_images()[0])
+        if policy is None:
+            action = zeros
+        else:
+            seen = obs if norm is None else norm.normalize_obs(obs)
+            action, _ = policy.predict(seen, deterministic=True)
+        obs, reward, done, infos = env.step(action)
+        for i, (tracker, info) in enumerate(zip(trackers, infos, strict=True)):
+            # Where an episode ended, obs is the next one's first: its own last is in info.
+            last_obs = info["terminal_observation"] if done[i] else obs[i]
+            tracker.record(float(reward[i]), last_obs[joints], info, bool(done[i]))
+    if writer is not None:
+        writer.close()
+    return [t.done for t in trackers if t.done is not None]
+
+
 def evaluate(
-    name: str, args: argparse.Namespace, out: Path, policy: Predictor | None = None
+    name: str,
+    args: argparse.Namespace,
+    out: Path,
+    policy: Predictor | None = None,
+    vecnormalize: Path | None = None,
 ) -> list[Episode]:
     """``args.episodes`` held-out episodes of ``policy`` (None: the analytic gait).
 
-    An SB3 policy sees observations through ``args.vecnormalize``'s statistics if given;
-    any other ``policy`` (train_rllib.py's) normalises them itself.
+    The episodes run side by side in one vector env (environment ``k`` on seed
+    ``args.seed + k``, the episode a one-environment run on that seed gives). An
+    SB3 policy sees observations through ``vecnormalize``'s statistics if given;
+    any other ``policy`` (train_rllib.py's) normalises them itself. With
+    ``args.video``, the first episode is run again alone and filmed.
     """
-    episodes = []
-    for k in range(args.episodes):
-        env = make_env(args.task, args.seed + k, args.video and k == 0, args.overrides)
-        norm = None
-        if isinstance(policy, PPO) and args.vecnormalize is not None:
-            norm = VecNormalize.load(str(args.vecnormalize), env)  # its statistics only
-            norm.training = False
-        video = out / f"{name.replace(' ', '_')}.mp4" if args.video and k == 0 else None
-        episodes.append(run_episode(policy, env, norm, video, round(1 / env.dt)))
-        env.close()
+
+    def normaliser(env: HexapodVecEnv) -> VecNormalize | None:
+        if not isinstance(policy, PPO) or vecnormalize is None:
+            return None
+        norm = VecNormalize.load(str(vecnormalize), env)  # its statistics only
+        norm.training = False
+        return norm
+
+    env = make_env(args.task, args.seed, args.episodes, False, args.overrides)
+    episodes = run_episodes(policy, env, normaliser(env))
+    env.close()
+    if args.video:
+        film = make_env(args.task, args.seed, 1, True, args.overrides)
+        run_episodes(policy, film, normaliser(film), out / f"{name.replace(' ', '_')}.mp4")
+        film.close()
     return episodes
 
 
@@ -282,12 +320,28 @@ def bar_chart(summaries: dict[str, dict[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
+def model_names(models: list[Path]) -> list[str]:
+    """The policies' names: "residual PPO" alone, or each with its run folder's name."""
+    if len(models) == 1:
+        return ["residual PPO"]
+    names = [f"residual PPO ({m.parent.name})" for m in models]
+    if len(set(names)) < len(names):
+        names = [f"residual PPO {k} ({m})" for k, m in enumerate(models)]
+    return names
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--task", default="straight", help="straight, turn, stairs or course")
     parser.add_argument("--config", type=Path, default=None, help="configs/train TOML: task, [env]")
-    parser.add_argument("--model", type=Path, default=None, help="an SB3 PPO .zip to evaluate")
-    parser.add_argument("--vecnormalize", type=Path, default=None, help="its VecNormalize .pkl")
+    parser.add_argument(
+        "--model", type=Path, action="append", default=[],
+        help="an SB3 PPO .zip to evaluate; repeat for several (training seeds)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--vecnormalize", type=Path, action="append", default=[],
+        help="its VecNormalize .pkl: none, or one per --model, in the same order",
+    )  # fmt: skip
     parser.add_argument("--episodes", type=int, default=20, help="held-out episodes per policy")
     parser.add_argument("--seed", type=int, default=10_000, help="first held-out seed")
     parser.add_argument("--name", default="evaluate", help="folder under --runs")
@@ -299,6 +353,11 @@ def main() -> None:
     )
     parser.add_argument("--substeps", type=int, default=None, help="rapier solver iterations")
     args = parser.parse_args()
+    if args.vecnormalize and len(args.vecnormalize) != len(args.model):
+        parser.error(
+            f"{len(args.vecnormalize)} --vecnormalize for {len(args.model)} --model: "
+            "give one per model, in the same order, or none"
+        )
     overrides: dict[str, Any] = {}
     if args.config is not None:
         config = load_config(args.config)
@@ -309,17 +368,59 @@ def main() -> None:
     out = args.runs / args.name
     out.mkdir(parents=True, exist_ok=True)
     policies: dict[str, Predictor | None] = {"analytic gait": None}
-    if args.model is not None:
-        policies["residual PPO"] = PPO.load(args.model, device="cpu")
-    report_against_the_gait(policies, args, out)
+    statistics: dict[str, Path] = {}
+    for k, (name, model) in enumerate(zip(model_names(args.model), args.model, strict=True)):
+        policies[name] = PPO.load(model, device="cpu")
+        if args.vecnormalize:
+            statistics[name] = args.vecnormalize[k]
+    report_against_the_gait(policies, args, out, statistics)
+
+
+def over_models(summaries: dict[str, dict[str, Any]]) -> dict[str, Any] | None:
+    """Mean and spread over the trained policies (training seeds), the gait left out."""
+    trained = {n: s for n, s in summaries.items() if n != "analytic gait"}
+    if len(trained) < 2:
+        return None
+    result: dict[str, Any] = {"policies": len(trained)}
+    for key in ("success_rate", "return_mean"):
+        values = [s[key] for s in trained.values()]
+        result |= {
+            f"{key}_mean": float(np.mean(values)),
+            f"{key}_std": float(np.std(values)),
+            f"{key}_min": float(np.min(values)),
+            f"{key}_each": values,
+        }
+    return result
+
+
+def over_models_line(over: dict[str, Any]) -> str:
+    """The report's sentence on the spread over training seeds."""
+    each = ", ".join(f"{v:.0%}" for v in over["success_rate_each"])
+    return (
+        f"Over the {over['policies']} trained policies: success "
+        f"{over['success_rate_mean']:.1%} +/- {over['success_rate_std']:.1%} (each: {each}; "
+        f"worst {over['success_rate_min']:.0%}), return {over['return_mean_mean']:.2f} "
+        f"+/- {over['return_mean_std']:.2f} (std of the policies' means)."
+    )
 
 
 def report_against_the_gait(
-    policies: dict[str, Predictor | None], args: argparse.Namespace, out: Path
+    policies: dict[str, Predictor | None],
+    args: argparse.Namespace,
+    out: Path,
+    statistics: dict[str, Path] | None = None,
 ) -> dict[str, dict[str, Any]]:
-    """Evaluates each policy on the held-out seeds; writes evaluate.md, .json and .png."""
+    """Evaluates each policy on the held-out seeds; writes evaluate.md, .json and .png.
+
+    ``statistics`` names each SB3 policy's VecNormalize file, if it has one.
+    """
+    statistics = statistics or {}
     physics = physics_of(Config(args.task, args.overrides or None))
-    summaries = {name: summarise(evaluate(name, args, out, p)) for name, p in policies.items()}
+    summaries = {
+        name: summarise(evaluate(name, args, out, p, statistics.get(name)))
+        for name, p in policies.items()
+    }
+    over = over_models(summaries)
     bar_chart(summaries, out / "evaluate.png")
     report = out / "evaluate.md"
     heading = f"# `{args.task}`: {args.episodes} held-out episodes from seed {args.seed}"
@@ -328,7 +429,10 @@ def report_against_the_gait(
         f"{physics['control_dt_s']:g} s control step, {physics['substeps']} solver substep(s), "
         f"{physics['max_episode_steps']} steps per episode."
     )
-    report.write_text(f"{heading}\n\n{step}\n\n{table(summaries)}\n\n![evaluate](evaluate.png)\n")
+    spread = "" if over is None else f"{over_models_line(over)}\n\n"
+    report.write_text(
+        f"{heading}\n\n{step}\n\n{table(summaries)}\n\n{spread}![evaluate](evaluate.png)\n"
+    )
     summary = {
         "command": " ".join(["python", *sys.argv]),
         "task": args.task,
@@ -336,9 +440,13 @@ def report_against_the_gait(
         "physics": physics,
         "policies": summaries,
     }
+    if over is not None:
+        summary["over_models"] = over
     (out / "evaluate.json").write_text(json.dumps(summary, indent=2))
     print(step)
     print(table(summaries))
+    if over is not None:
+        print(over_models_line(over))
     print(f"report: {report}")
     return summaries
 

@@ -13,7 +13,9 @@ and any option given on the command line wins over the file. A run writes, under
 - ``checkpoints/ppo_<steps>_steps.zip`` and ``ppo_vecnormalize_<steps>_steps.pkl``;
 - ``tb/``: TensorBoard logs (``rollout/``, ``train/``, ``time/fps`` and the
   evaluation's ``eval/return``, ``eval/success_rate``, ``eval/gait_return``...);
-- ``train.json``: the options, steps, wall time and final evaluation.
+- ``train.json``: the options, steps, wall time and every periodic evaluation;
+- ``curve.png``: the periodic evaluation's success rate and return against
+  training wall minutes, the gait's beside them.
 
 Usage::
 
@@ -227,6 +229,9 @@ class GaitComparison(BaseCallback):
         self.gait = first_episodes(eval_base, None, args.eval.seed)
         self.venv = VecNormalize(eval_base, training=False, norm_reward=False)
 
+    def _on_training_start(self) -> None:
+        self.start = time.perf_counter()  # wall minutes of learn(), as train.json's wall_s
+
     def _on_step(self) -> bool:
         if self.n_calls % self.every == 0:
             self.evaluate()
@@ -258,6 +263,27 @@ class GaitComparison(BaseCallback):
             self.model.save(self.out / "best_model.zip")
             train_norm.save(str(self.out / "best_vecnormalize.pkl"))
         return result
+
+
+def plot_curve(history: list[dict[str, float]], gait: dict[str, float], path: Path) -> None:
+    """The periodic evaluations' success rate and return against wall minutes."""
+    import matplotlib
+
+    matplotlib.use("Agg")  # headless
+    import matplotlib.pyplot as plt
+
+    minutes = [h["wall_s"] / 60 for h in history]
+    fig, (left, right) = plt.subplots(1, 2, figsize=(8, 3.2), dpi=110)
+    left.plot(minutes, [100 * h["success_rate"] for h in history], "o-", label="residual PPO")
+    left.axhline(100 * gait["success_rate"], color="grey", ls="--", label="analytic gait")
+    left.set(xlabel="training wall time / min", ylabel="success / %", ylim=(-2, 102))
+    left.legend(loc="lower right")
+    right.plot(minutes, [h["return"] for h in history], "o-")
+    right.axhline(gait["return"], color="grey", ls="--")
+    right.set(xlabel="training wall time / min", ylabel="episode return")
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
 
 
 def vecnormalize_beside(checkpoint: Path) -> Path:
@@ -339,6 +365,7 @@ def train(args: Args) -> dict[str, Any]:
         "history": comparison.history,
     }
     (out / "train.json").write_text(json.dumps(summary, indent=2))
+    plot_curve(comparison.history, comparison.gait, out / "curve.png")
     venv.close()
     comparison.venv.close()
     print(f"done: {model.num_timesteps:,} steps in {wall_s / 60:.1f} min: {out / 'model.zip'}")

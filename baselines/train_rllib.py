@@ -243,7 +243,7 @@ def main() -> None:
     (out / "train.json").write_text(json.dumps(record, indent=2))
     print(f"trained: {stats['env_steps']} env steps in {stats['wall_s']:.0f} s; {final}")
     # Held-out evaluation against the gait, as evaluate.py does it.
-    args.seed, args.video, args.vecnormalize = args.eval_seed, False, None
+    args.seed, args.video = args.eval_seed, False
     args.overrides = physics_overrides(args.task, args.overrides, None, None)
     policies = {"analytic gait": None, "residual PPO (RLlib)": CheckpointPolicy(final)}
     report_against_the_gait(policies, args, out)

@@ -117,6 +117,55 @@ def test_evaluate_at_a_finer_physics_step_keeps_the_control_period_and_episodes(
     assert "--physics-dt 0.015 does not divide the control period 0.04 s" in result.stderr
 
 
+def test_evaluate_reports_several_models_and_each_episode_is_its_seeds(tmp_path):
+    # Two policies (as two training seeds would give), three held-out episodes side by side.
+    for name in ("s0", "s1"):
+        (tmp_path / name).mkdir()
+        save_tiny_model(tmp_path / name)
+    command = [
+        sys.executable,
+        str(BASELINES / "evaluate.py"),
+        "--duration-s", "1",
+        "--runs", str(tmp_path),
+    ]  # fmt: skip
+    models = []
+    for name in ("s0", "s1"):
+        models += ["--model", str(tmp_path / name / "model.zip")]
+        models += ["--vecnormalize", str(tmp_path / name / "vecnormalize.pkl")]
+    run = [*command, *models, "--episodes", "3", "--name", "both"]
+    subprocess.run(run, check=True, capture_output=True, timeout=240)
+    summary = json.loads((tmp_path / "both" / "evaluate.json").read_text())
+    policies = summary["policies"]
+    assert list(policies) == ["analytic gait", "residual PPO (s0)", "residual PPO (s1)"]
+    for policy in policies.values():
+        assert {"success_rate", "return_mean", "return_std", "episodes"} <= set(policy)
+        assert len(policy["episodes"]) == 3
+    over = summary["over_models"]
+    each = [policies[n]["success_rate"] for n in ("residual PPO (s0)", "residual PPO (s1)")]
+    assert over["policies"] == 2 and over["success_rate_each"] == each
+    assert over["success_rate_min"] == min(each)
+    means = [policies[n]["return_mean"] for n in ("residual PPO (s0)", "residual PPO (s1)")]
+    assert over["return_mean_mean"] == pytest.approx(sum(means) / 2)
+    assert "Over the 2 trained policies" in (tmp_path / "both" / "evaluate.md").read_text()
+
+    # Episode 2 of the side-by-side run is the one a run of its own on seed 10002 gives.
+    alone = [*command, *models[:4], "--episodes", "1", "--seed", "10002", "--name", "alone"]
+    subprocess.run(alone, check=True, capture_output=True, timeout=240)
+    single = json.loads((tmp_path / "alone" / "evaluate.json").read_text())["policies"]
+    assert single["analytic gait"]["episodes"][0] == policies["analytic gait"]["episodes"][2]
+    # (The policy's batch of 3 and of 1 may round differently in torch's kernels.)
+    ret = policies["residual PPO (s0)"]["episodes"][2]["ret"]
+    assert single["residual PPO"]["episodes"][0]["ret"] == pytest.approx(ret, rel=1e-3)
+    # The three episodes differ (reset noise): seeds matter.
+    assert len({e["ret"] for e in policies["analytic gait"]["episodes"]}) == 3
+
+    # A --vecnormalize per --model, or none.
+    bad = [*command, *models[:4], "--model", str(tmp_path / "s1" / "model.zip")]
+    result = subprocess.run(bad, capture_output=True, text=True, timeout=240)
+    assert result.returncode != 0
+    assert "1 --vecnormalize for 2 --model" in result.stderr
+
+
 def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path):
     train = [
         sys.executable,
@@ -141,6 +190,7 @@ def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path):
     # Evaluated at 512 and 1024 steps during training, then once more after the last update,
     # beside the gait on the same seeds (configs/train/straight.toml: noise, randomisation).
     assert [h["timesteps"] for h in summary["history"]] == [512, 1024, 1024]
+    assert (out / "curve.png").stat().st_size > 1000  # success and return against wall minutes
     assert summary["gait"]["success_rate"] == 1.0
     assert 1.0 < summary["gait"]["distance_m"] < 1.3
     checkpoint = out / "checkpoints" / "ppo_512_steps.zip"
