@@ -33,7 +33,8 @@ Usage::
         --model runs/s1/best_model.zip --vecnormalize runs/s1/best_vecnormalize.pkl
 
 ``--config`` evaluates on the task and the ``[env]`` overrides of a training
-config (baselines/train_ppo.py), i.e. on the episodes the policy was trained for.
+config (baselines/train_ppo.py), i.e. on the episodes the policy was trained for,
+with its ``[eval.env]`` on top (the judged episodes of a curriculum).
 ``--physics-dt`` and ``--substeps`` evaluate it with another physics step or more
 solver iterations (rapier's ``num_solver_iterations``) than it was trained with, at
 the same control period: ``action_repeat`` is rescaled so that ``action_repeat x
@@ -362,6 +363,8 @@ def main() -> None:
     if args.config is not None:
         config = load_config(args.config)
         args.task, overrides = config.get("task", args.task), config.get("env", {})
+        if "eval" in config:  # [eval.env]: the episodes the policy is judged on
+            overrides = {**overrides, **config["eval"].env}
     if args.duration_s is not None:
         overrides = {**overrides, "duration_s": args.duration_s}
     args.overrides = physics_overrides(args.task, overrides, args.physics_dt, args.substeps)

@@ -25,9 +25,10 @@ Usage::
     python baselines/train_ppo.py --help                      # every option
 
 Rayon steps the worlds on ``num_threads`` threads and torch runs the MLP on
-``torch_threads``: on two cores, one torch thread and two rayon threads keep
-both cores busy without the two pools fighting (the rollout and the update
-alternate, they do not overlap).
+``torch_threads`` in the rollout: on two cores, one torch thread and two rayon
+threads keep both cores busy without the two pools fighting. The rollout and
+the update alternate, they do not overlap, so the gradient epochs can take
+``update_threads`` (both cores) while rayon's threads sleep.
 """
 
 from __future__ import annotations
@@ -81,6 +82,9 @@ class EvalArgs:
     seed: int = 1_000_000
     select: str = "return"
     """what makes best_model.zip: "return", or "success" (success rate, then return)."""
+    env: tyro.conf.Suppress[dict[str, Any]] = field(default_factory=dict)
+    """overrides on top of [env] for the evaluation only ([eval.env]): the episodes the
+    policy is judged on, when training draws from a wider range (a curriculum)."""
 
 
 @dataclass
@@ -105,6 +109,9 @@ class Args:
     num_threads: int = 2
     """rayon threads stepping the environments."""
     torch_threads: int = 1
+    """torch threads in the rollout (policy inference, beside rayon's threads)."""
+    update_threads: int | None = None
+    """torch threads in the gradient epochs, when rayon is idle (default: torch_threads)."""
     env: tyro.conf.Suppress[dict[str, Any]] = field(default_factory=dict)
     """task config overrides, dotted keys: the file's [env] table only."""
     ppo: PPOArgs = field(default_factory=PPOArgs)
@@ -173,10 +180,17 @@ def parse_args(argv: list[str]) -> Args:
     return args
 
 
-def make_venv(args: Args, num_envs: int, seed: int) -> HexapodVecEnv:
+def make_venv(args: Args, num_envs: int, seed: int, evaluation: bool = False) -> HexapodVecEnv:
+    """The training episodes ([env]), or with `evaluation` the judged ones ([env] + [eval.env])."""
+    overrides = eval_overrides(args) if evaluation else args.env
     return HexapodVecEnv(
-        num_envs=num_envs, task=args.task, seed=seed, num_threads=args.num_threads, **args.env
+        num_envs=num_envs, task=args.task, seed=seed, num_threads=args.num_threads, **overrides
     )
+
+
+def eval_overrides(args: Args) -> dict[str, Any]:
+    """The task overrides of the evaluation: [env], then [eval.env] on top."""
+    return {**args.env, **args.eval.env}
 
 
 def first_episodes(venv: Any, policy: PPO | None, seed: int) -> dict[str, float]:
@@ -225,7 +239,7 @@ class GaitComparison(BaseCallback):
         self.best: tuple[float, ...] = (-np.inf,)
         self.start = time.perf_counter()
         self.history: list[dict[str, float]] = []
-        eval_base = make_venv(args, args.eval.episodes, args.eval.seed)
+        eval_base = make_venv(args, args.eval.episodes, args.eval.seed, evaluation=True)
         self.gait = first_episodes(eval_base, None, args.eval.seed)
         self.venv = VecNormalize(eval_base, training=False, norm_reward=False)
 
@@ -286,6 +300,27 @@ def plot_curve(history: list[dict[str, float]], gait: dict[str, float], path: Pa
     plt.close(fig)
 
 
+class UpdateThreads(BaseCallback):
+    """torch on ``update`` threads for PPO's gradient epochs, ``rollout`` while it steps.
+
+    The rollout and the update alternate: while the update runs, rayon's threads
+    sleep, so the update can have both cores without the pools fighting.
+    """
+
+    def __init__(self, rollout: int, update: int) -> None:
+        super().__init__()
+        self.rollout, self.update = rollout, update
+
+    def _on_rollout_start(self) -> None:
+        torch.set_num_threads(self.rollout)
+
+    def _on_rollout_end(self) -> None:
+        torch.set_num_threads(self.update)
+
+    def _on_step(self) -> bool:
+        return True
+
+
 def vecnormalize_beside(checkpoint: Path) -> Path:
     """``ppo_vecnormalize_<steps>_steps.pkl`` for ``ppo_<steps>_steps.zip`` (CheckpointCallback)."""
     prefix, _, rest = checkpoint.stem.partition("_")
@@ -339,12 +374,13 @@ def train(args: Args) -> dict[str, Any]:
         name_prefix="ppo",
         save_vecnormalize=True,
     )
+    threads = UpdateThreads(args.torch_threads, args.update_threads or args.torch_threads)
     remaining = args.total_timesteps - model.num_timesteps
     print(f"run {out}: {args.task}, {remaining:,} steps to go, gait return {comparison.gait}")
     start = time.perf_counter()
     model.learn(
         remaining,
-        callback=CallbackList([checkpoints, comparison]),
+        callback=CallbackList([checkpoints, comparison, threads]),
         progress_bar=args.progress_bar,
         reset_num_timesteps=args.resume is None,
         tb_log_name="ppo",
@@ -359,7 +395,8 @@ def train(args: Args) -> dict[str, Any]:
         "timesteps": model.num_timesteps,
         "wall_s": wall_s,
         "fps": remaining / wall_s,
-        "torch_threads": torch.get_num_threads(),
+        "torch_threads": args.torch_threads,
+        "update_threads": threads.update,
         "final": final,
         "gait": comparison.gait,
         "history": comparison.history,

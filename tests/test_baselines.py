@@ -10,6 +10,7 @@ import pytest
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
+from hexapod_gym import Config
 from hexapod_gym.sb3 import HexapodVecEnv
 
 BASELINES = Path(__file__).resolve().parent.parent / "baselines"
@@ -242,6 +243,25 @@ def test_a_task_without_a_train_config_trains_on_the_built_in_defaults_and_says_
     assert straight.ppo != train_ppo.PPOArgs() and capsys.readouterr().err == ""
     with pytest.raises(SystemExit, match="no such file"):
         train_ppo.parse_args(["--config", "missing.toml"])
+
+
+def test_a_curriculum_trains_on_its_range_and_is_judged_on_eval_env(tmp_path, monkeypatch):
+    monkeypatch.syspath_prepend(str(BASELINES))
+    import train_ppo
+
+    config = tmp_path / "curriculum.toml"
+    config.write_text(
+        'task = "stairs"\n[env]\n"terrain.rise_range_m" = [0.02, 0.03]\n'
+        '"reward.lateral" = 2.0\n[eval.env]\n"terrain.rise_range_m" = [0.028, 0.028]\n'
+    )
+    args = train_ppo.parse_args(["--config", str(config)])
+    assert args.env["terrain.rise_range_m"] == [0.02, 0.03]
+    judged = train_ppo.eval_overrides(args)
+    assert judged == {"terrain.rise_range_m": [0.028, 0.028], "reward.lateral": 2.0}
+    # A range of one rise is a valid config: the judged episodes all have 28 mm steps.
+    stairs = Config("stairs", judged).to_dict()["task"]["terrain"]
+    assert stairs["rise_range_m"] == [0.028, 0.028]
+    train_ppo.make_venv(args, 1, 0, evaluation=True).close()
 
 
 def test_bench_ppo_splits_ppo_time_into_environment_and_learner(tmp_path):
