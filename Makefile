@@ -38,13 +38,14 @@ train: $(TRAIN_STAMP)
 # Residual PPO on the hard stairs (configs/train/stairs_hard.toml: 8 rises of 28 mm, where
 # the gait climbs none), then its best evaluated policy and the gait on 100 held-out seeds:
 # runs/train_stairs/{train.json,curve.png,evaluate.md,evaluate.json}. SEED picks the
-# training seed (the held-out seeds stay 10000-10099).
-STAIRS_RUN := runs/train_stairs
+# training seed (the held-out seeds stay 10000-10099), STAIRS_NAME the run's folder.
 SEED ?= 0
+STAIRS_NAME ?= train_stairs
+STAIRS_RUN := runs/$(STAIRS_NAME)
 train-stairs: $(TRAIN_STAMP)
-	$(VPY) baselines/train_ppo.py --config configs/train/stairs_hard.toml --name train_stairs \
+	$(VPY) baselines/train_ppo.py --config configs/train/stairs_hard.toml --name $(STAIRS_NAME) \
 		--seed $(SEED) --no-progress-bar
-	$(VPY) baselines/evaluate.py --config configs/train/stairs_hard.toml --name train_stairs \
+	$(VPY) baselines/evaluate.py --config configs/train/stairs_hard.toml --name $(STAIRS_NAME) \
 		--episodes 100 --video \
 		--model $(STAIRS_RUN)/best_model.zip --vecnormalize $(STAIRS_RUN)/best_vecnormalize.pkl
 	@echo "reports: $(STAIRS_RUN)/evaluate.md, $(STAIRS_RUN)/curve.png, $(STAIRS_RUN)/train.json"

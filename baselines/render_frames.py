@@ -6,10 +6,17 @@ For each task, runs the analytic gait (zero residual) through
 (left) and a frame mid-walk (right), at the time ``WALK_S`` gives for the task
 (12 s on the road, 6 s into the turn, 30 s and 60 s on the stairs).
 
+With ``--video``, it instead picks frames out of a recorded episode (an MP4 of
+``baselines/evaluate.py --video``) at the times ``--at`` gives and writes them
+side by side to ``--png``: how the figures of a trained policy in docs/RESULTS.md
+are made.
+
 Usage::
 
     python baselines/render_frames.py                 # docs/frames/*.png
     python baselines/render_frames.py --out /tmp/frames --task stairs
+    python baselines/render_frames.py --video runs/train_stairs/residual_PPO.mp4 \\
+        --at 0 2 4 6 --png docs/frames/stairs_v1_policy.png
 
 Needs imageio (the ``video`` extra) to write PNGs.
 """
@@ -48,13 +55,34 @@ def frames(task: str, walk_s: float, width: int, height: int) -> tuple[np.ndarra
     return start, walk
 
 
+def video_frames(video: Path, at_s: list[float], scale: int) -> np.ndarray:
+    """The video's frames at `at_s` seconds, shrunk `scale` times, side by side."""
+    reader = imageio.get_reader(video)
+    fps = reader.get_meta_data()["fps"]
+    picked = [reader.get_data(round(t * fps))[::scale, ::scale] for t in at_s]
+    reader.close()
+    gap = np.full((picked[0].shape[0], GAP_PX, 3), 255, dtype=np.uint8)
+    row = [part for frame in picked for part in (frame, gap)][:-1]
+    return np.concatenate(row, axis=1)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("docs/frames"), help="output folder")
     parser.add_argument("--task", choices=hexapod_gym.TASKS, help="one task only")
     parser.add_argument("--width", type=int, default=640, help="frame width in pixels")
     parser.add_argument("--height", type=int, default=480, help="frame height in pixels")
+    parser.add_argument("--video", type=Path, help="pick frames out of this MP4 instead")
+    parser.add_argument("--at", type=float, nargs="+", default=[0.0], help="seconds (--video)")
+    parser.add_argument("--scale", type=int, default=2, help="shrink factor (--video)")
+    parser.add_argument("--png", type=Path, help="where the --video frames go")
     args = parser.parse_args()
+    if args.video is not None:
+        if args.png is None:
+            parser.error("--video needs --png")
+        imageio.imwrite(args.png, video_frames(args.video, args.at, args.scale), optimize=True)
+        print(f"{args.png} ({args.png.stat().st_size // 1024} KB)")
+        return
     args.out.mkdir(parents=True, exist_ok=True)
     for task in [args.task] if args.task else hexapod_gym.TASKS:
         start, walk = frames(task, WALK_S[task], args.width, args.height)
