@@ -249,7 +249,10 @@ class GaitComparison(BaseCallback):
     def _on_step(self) -> bool:
         if self.n_calls % self.every == 0:
             self.evaluate()
-        return True
+        # Stop at the budget, not at the end of the rollout it falls in: a run of N steps
+        # is then the first N steps of any longer run of the same seed, and its policy
+        # the one a longer run saved at N (checkpoints/ppo_<N>_steps.zip).
+        return self.num_timesteps < self.args.total_timesteps
 
     def evaluate(self) -> dict[str, float]:
         train_norm = self.model.get_vec_normalize_env()

@@ -194,6 +194,11 @@ def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path):
     assert (out / "curve.png").stat().st_size > 1000  # success and return against wall minutes
     assert summary["gait"]["success_rate"] == 1.0
     assert 1.0 < summary["gait"]["distance_m"] < 1.3
+    # A budget inside a rollout stops there (not at the rollout's end, 1024).
+    cut = [*("cut" if a == "tiny" else a for a in train), "--total-timesteps", "640"]
+    subprocess.run(cut, check=True, capture_output=True)
+    history = json.loads((tmp_path / "cut" / "train.json").read_text())["history"]
+    assert [h["timesteps"] for h in history] == [512, 640]
     checkpoint = out / "checkpoints" / "ppo_512_steps.zip"
     assert (out / "checkpoints" / "ppo_vecnormalize_512_steps.pkl").exists()
 
