@@ -282,20 +282,24 @@ class GaitComparison(BaseCallback):
         return result
 
 
-def plot_curve(history: list[dict[str, float]], gait: dict[str, float], path: Path) -> None:
-    """The periodic evaluations' success rate and return against wall minutes."""
+def plot_curve(
+    histories: dict[str, list[dict[str, float]]], gait: dict[str, float], path: Path
+) -> None:
+    """The periodic evaluations' success rate and return against wall minutes, one
+    line per run (``histories``: label to train.json's ``history``), the gait's beside."""
     import matplotlib
 
     matplotlib.use("Agg")  # headless
     import matplotlib.pyplot as plt
 
-    minutes = [h["wall_s"] / 60 for h in history]
     fig, (left, right) = plt.subplots(1, 2, figsize=(8, 3.2), dpi=110)
-    left.plot(minutes, [100 * h["success_rate"] for h in history], "o-", label="residual PPO")
+    for label, history in histories.items():
+        minutes = [h["wall_s"] / 60 for h in history]
+        left.plot(minutes, [100 * h["success_rate"] for h in history], "o-", label=label)
+        right.plot(minutes, [h["return"] for h in history], "o-")
     left.axhline(100 * gait["success_rate"], color="grey", ls="--", label="analytic gait")
     left.set(xlabel="training wall time / min", ylabel="success / %", ylim=(-2, 102))
-    left.legend(loc="lower right")
-    right.plot(minutes, [h["return"] for h in history], "o-")
+    left.legend(loc="lower right", fontsize="small")
     right.axhline(gait["return"], color="grey", ls="--")
     right.set(xlabel="training wall time / min", ylabel="episode return")
     fig.tight_layout()
@@ -405,7 +409,7 @@ def train(args: Args) -> dict[str, Any]:
         "history": comparison.history,
     }
     (out / "train.json").write_text(json.dumps(summary, indent=2))
-    plot_curve(comparison.history, comparison.gait, out / "curve.png")
+    plot_curve({"residual PPO": comparison.history}, comparison.gait, out / "curve.png")
     venv.close()
     comparison.venv.close()
     print(f"done: {model.num_timesteps:,} steps in {wall_s / 60:.1f} min: {out / 'model.zip'}")

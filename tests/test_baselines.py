@@ -199,6 +199,10 @@ def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path):
     subprocess.run(cut, check=True, capture_output=True)
     history = json.loads((tmp_path / "cut" / "train.json").read_text())["history"]
     assert [h["timesteps"] for h in history] == [512, 640]
+    # Both runs' curves in one figure.
+    plot = [sys.executable, str(BASELINES / "plot_curves.py"), str(out), str(tmp_path / "cut")]
+    subprocess.run([*plot, "--out", str(tmp_path / "curves.png")], check=True, capture_output=True)
+    assert (tmp_path / "curves.png").stat().st_size > 1000
     checkpoint = out / "checkpoints" / "ppo_512_steps.zip"
     assert (out / "checkpoints" / "ppo_vecnormalize_512_steps.pkl").exists()
 

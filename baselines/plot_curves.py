@@ -1,0 +1,36 @@
+"""Several training runs' learning curves in one figure (their ``train.json``).
+
+Each run's periodic evaluation (success rate and return against training wall
+minutes, as its own ``curve.png``), one line per run, the analytic gait's
+figure (the first run's) beside them: how a recipe behaves over training seeds.
+
+Usage::
+
+    python baselines/plot_curves.py runs/train_stairs_s0 runs/train_stairs_s1 \\
+        runs/train_stairs_s2 --out docs/frames/stairs_v1_curves.png
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from train_ppo import plot_curve
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("runs", type=Path, nargs="+", help="run folders holding train.json")
+    parser.add_argument("--out", type=Path, required=True, help="the PNG to write")
+    args = parser.parse_args()
+    records = {run: json.loads((run / "train.json").read_text()) for run in args.runs}
+    histories = {
+        f"seed {r['args']['seed']} ({run.name})": r["history"] for run, r in records.items()
+    }
+    plot_curve(histories, next(iter(records.values()))["gait"], args.out)
+    print(args.out)
+
+
+if __name__ == "__main__":
+    main()
