@@ -254,3 +254,24 @@ def test_gymnasiums_vector_wrappers_on_the_default_make_vec_equal_sync_vector_en
         if "action_clipped" in infos:  # not on a restart step, which ignores its action
             assert (infos["action_clipped"] == 0).all(), "ClipAction clipped before the env"
     assert episodes == 9, "3 environments, 3 episodes each"
+
+
+def test_the_core_gives_one_info_as_columns_and_as_rows_alike() -> None:
+    # Every face's info comes from the core's one layout: the vector face's columns
+    # and the per-environment dicts of HexapodEnv and the SB3 face are the same values.
+    from hexapod_gym._core import START_INFO_KEYS, Config, VecCore
+
+    core = VecCore(Config("straight", NOISY), num_envs=3, num_threads=2, seed=4)
+    batch = core.step(random_actions(3, 1)[0])
+    columns, rows = batch.info(), batch.info_rows()
+    assert list(columns) == list(INFO_KEYS) and [list(r) for r in rows] == [list(INFO_KEYS)] * 3
+    for i, row in enumerate(rows):
+        for key in INFO_KEYS:
+            np.testing.assert_array_equal(columns[key][i], row[key], err_msg=key)
+        assert type(row["physics_error"]) is bool and type(row["action_clipped"]) is int
+    assert columns["x_position"].dtype == np.float32 and columns["foot_forces"].shape == (3, 6)
+    starts = core.start_info()
+    assert list(starts) == list(START_INFO_KEYS) == [k for k in INFO_KEYS if k in starts]
+    # Before any reset the current state is the step's: the start info reads it.
+    np.testing.assert_array_equal(starts["distance"], columns["distance"])
+    assert core.start_info_rows()[2]["yaw"] == pytest.approx(float(columns["yaw"][2]))

@@ -182,6 +182,88 @@ fn next_step_autoreset_gives_the_same_episodes_one_step_later() {
 }
 
 #[test]
+fn next_step_marks_the_step_that_starts_the_next_episode() {
+    let zeros = vec![0.0; 2 * ACTION_DIM];
+    let mut next = VecEnv::new(short_episodes(0.4), 2, 2, 0).unwrap(); // 10 control steps
+    next.set_autoreset_mode(AutoresetMode::NextStep);
+    let mut starts = Vec::new();
+    for k in 1..=22 {
+        next.step(&zeros).unwrap();
+        let b = next.buffers();
+        assert_eq!(
+            b.started[0], b.started[1],
+            "step {k}: both envs end together"
+        );
+        if b.started[0] {
+            starts.push(k);
+            // The rows are the new episode's start: no reward, its metrics.
+            assert_eq!(b.rewards, [0.0; 2]);
+            assert_eq!(b.metrics[..NUM_METRICS], *next.envs()[0].metrics());
+            assert_eq!(next.envs()[0].episode_steps(), 0);
+        }
+    }
+    assert_eq!(
+        starts,
+        [11, 22],
+        "episodes of 10 steps, each then restarted"
+    );
+    // SameStep restarts inside the ending step: no step is a start.
+    let mut same = VecEnv::new(short_episodes(0.4), 2, 2, 0).unwrap();
+    for _ in 0..22 {
+        same.step(&zeros).unwrap();
+        assert_eq!(same.buffers().started, [false; 2]);
+    }
+}
+
+#[test]
+fn reset_each_reseeds_each_environment_with_its_own_seed() {
+    let first_obs = |seed| {
+        VecEnv::new(noisy_straight(), 1, 1, seed)
+            .unwrap()
+            .buffers()
+            .obs
+            .clone()
+    };
+    let mut venv = VecEnv::new(noisy_straight(), 3, 2, 0).unwrap();
+    let dim = venv.obs_dim();
+    venv.step(&actions(3, 0)).unwrap();
+    assert!(
+        venv.reset_each(&[Some(40), None]).is_err(),
+        "two seeds for three envs"
+    );
+    assert!(
+        venv.envs().iter().all(|env| env.episode_steps() == 1),
+        "nothing was reset"
+    );
+    venv.reset_each(&[Some(40), None, Some(7)]).unwrap();
+    let obs = &venv.buffers().obs;
+    assert_eq!(obs[..dim], first_obs(40)[..]);
+    assert_eq!(obs[2 * dim..], first_obs(7)[..]);
+    // No seed: environment 1 draws its next start from its own stream (seed 1's).
+    assert_ne!(obs[dim..2 * dim], first_obs(1)[..]);
+    assert!(venv.envs().iter().all(|env| env.episode_steps() == 0));
+}
+
+#[test]
+fn the_first_reset_without_a_seed_keeps_the_episodes_construction_started() {
+    let mut venv = VecEnv::new(noisy_straight(), 2, 1, 5).unwrap();
+    let built = venv.buffers().obs.clone();
+    venv.reset(None).unwrap();
+    assert_eq!(
+        venv.buffers().obs,
+        built,
+        "construction was the first reset"
+    );
+    venv.reset(None).unwrap();
+    assert_ne!(venv.buffers().obs, built, "the second draws new starts");
+    // After a step too, a reset without a seed starts new episodes.
+    let mut stepped = VecEnv::new(noisy_straight(), 2, 1, 5).unwrap();
+    stepped.step(&actions(2, 0)).unwrap();
+    stepped.reset(None).unwrap();
+    assert_ne!(stepped.buffers().obs, built);
+}
+
+#[test]
 fn terminal_observation_matches_a_single_env_run() {
     // The terminal observation is what the episode's last step observed:
     // run one more env alone for the same steps and compare.

@@ -2,11 +2,19 @@
 //!
 //! Every array is a new copy of the core's buffers, so a caller may keep it
 //! across steps (Gymnasium requires that returned data is never reused).
-//! One step makes twelve small arrays and no per-environment Python objects.
+//! One step makes fifteen small arrays and no per-environment Python objects;
+//! the infos are built when a face asks for them ([`PyBatch::info`],
+//! [`PyBatch::info_rows`]).
 
+use std::sync::Arc;
+
+use env_core::task::METRICS;
 use env_core::vec_env::VecBuffers;
 use numpy::{Element, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+
+use crate::info::{InfoKind, InfoNames, InfoTables};
 
 /// The results of one `VecCore.step`, row `i` for environment `i`.
 ///
@@ -57,11 +65,47 @@ pub struct PyBatch {
     /// Length in steps of the episode that ended, uint32 [N] (valid where ended).
     #[pyo3(get)]
     episode_length: Py<PyArray1<u32>>,
+    /// NextStep autoreset: this step started the environment's next episode
+    /// instead of stepping it (the action was ignored; reward 0, the rows are
+    /// the new start), bool [N]. Always false with SameStep.
+    #[pyo3(get)]
+    started: Py<PyArray1<bool>>,
+    /// The `success` metric is set: where an episode ended, the episode
+    /// succeeded (`info["is_success"]`), bool [N].
+    #[pyo3(get)]
+    is_success: Py<PyArray1<bool>>,
+    /// The values the infos are made of, kept in Rust until asked for.
+    info: InfoData,
+    names: Arc<InfoNames>,
+}
+
+/// The per-step values an info reads (see [`InfoTables`]).
+struct InfoData {
+    pose: Vec<f32>,
+    metrics: Vec<f32>,
+    terms: Vec<f32>,
+    physics_error: Vec<bool>,
+    action_clipped: Vec<u32>,
+    foot_forces: Vec<f32>,
 }
 
 impl PyBatch {
     /// Copies the core's buffers for `num_envs` environments.
-    pub fn copy_from(py: Python<'_>, b: &VecBuffers, num_envs: usize) -> PyResult<Self> {
+    pub fn copy_from(
+        py: Python<'_>,
+        b: &VecBuffers,
+        num_envs: usize,
+        names: Arc<InfoNames>,
+    ) -> PyResult<Self> {
+        let success = METRICS
+            .iter()
+            .position(|&m| m == "success")
+            .expect("a metric");
+        let is_success: Vec<bool> = b
+            .metrics
+            .chunks(METRICS.len())
+            .map(|row| row[success] == 1.0)
+            .collect();
         Ok(PyBatch {
             obs: rows(py, &b.obs, num_envs)?,
             rewards: column(py, &b.rewards),
@@ -76,12 +120,49 @@ impl PyBatch {
             terminal_obs: rows(py, &b.terminal_obs, num_envs)?,
             episode_return: column(py, &b.episode_return),
             episode_length: column(py, &b.episode_length),
+            started: column(py, &b.started),
+            is_success: PyArray1::from_vec(py, is_success).unbind(),
+            info: InfoData {
+                pose: b.pose.clone(),
+                metrics: b.metrics.clone(),
+                terms: b.terms.clone(),
+                physics_error: b.physics_error.clone(),
+                action_clipped: b.action_clipped.clone(),
+                foot_forces: b.foot_forces.clone(),
+            },
+            names,
         })
+    }
+
+    fn tables(&self) -> InfoTables<'_> {
+        let d = &self.info;
+        InfoTables {
+            num_envs: d.physics_error.len(),
+            pose: &d.pose,
+            metrics: &d.metrics,
+            terms: &d.terms,
+            physics_error: &d.physics_error,
+            action_clipped: &d.action_clipped,
+            foot_forces: &d.foot_forces,
+        }
     }
 }
 
 #[pymethods]
 impl PyBatch {
+    /// The step's info as columns: `{key: array [N]}` (`foot_forces`: [N, 6]),
+    /// keys `INFO_KEYS` in order. Fresh arrays on every call.
+    fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        self.tables().columns(py, &self.names, InfoKind::Step)
+    }
+
+    /// The step's info as one dict per environment, keys `INFO_KEYS` in order:
+    /// floats, `physics_error` a bool, `action_clipped` an int, `foot_forces` a
+    /// float32 array of 6.
+    fn info_rows<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        self.tables().rows(py, &self.names, InfoKind::Step)
+    }
+
     fn __repr__(&self, py: Python<'_>) -> String {
         format!("Batch(num_envs={})", self.rewards.bind(py).shape()[0])
     }

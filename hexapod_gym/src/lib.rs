@@ -4,6 +4,7 @@
 //! - [`config`]: `Config`, a task's configuration with keyword overrides;
 //! - [`vec_core`]: `VecCore`, N environments stepped in parallel, GIL released;
 //! - [`batch`]: `Batch`, one step's results as fresh numpy arrays;
+//! - [`info`]: the core's info layout as dicts or numpy columns;
 //! - [`render`]: `Renderer`, RGB frames of one environment, GIL released;
 //! - [`error`]: `to_py_err`, core errors as `HexapodError` subclasses that are
 //!   also `ValueError`, `TypeError`, `OSError` or `RuntimeError`.
@@ -14,12 +15,15 @@
 mod batch;
 mod config;
 mod error;
+mod info;
 mod render;
 mod vec_core;
 
 use env_core::env::{ACTION_DIM, POSE_DIM};
 use env_core::task::{TaskKind, METRICS, REWARD_TERMS};
+use env_core::vec_env::info::{start_info_keys, step_info_keys, InfoKey};
 use pyo3::prelude::*;
+use pyo3::types::PyTuple;
 
 /// The extension module.
 #[pymodule]
@@ -42,6 +46,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("POSE_DIM", POSE_DIM)?;
     m.add("REWARD_TERMS", REWARD_TERMS.to_vec())?;
     m.add("METRICS", METRICS.to_vec())?;
+    let names = |keys: Vec<InfoKey>| PyTuple::new(py, keys.into_iter().map(|k| k.name));
+    m.add("INFO_KEYS", names(step_info_keys())?)?;
+    m.add("START_INFO_KEYS", names(start_info_keys())?)?;
     m.add("TASKS", TaskKind::ALL.map(TaskKind::name).to_vec())?;
     Ok(())
 }

@@ -16,11 +16,14 @@ use env_core::{CoreError, RobotConfig};
 use numpy::{PyArray2, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyAnyMethods;
+use pyo3::types::{PyAnyMethods, PyDict, PyList};
+
+use std::sync::Arc;
 
 use crate::batch::{column, rows, PyBatch};
 use crate::config::PyConfig;
 use crate::error::{action_error, to_py_err};
+use crate::info::{InfoKind, InfoNames, InfoTables};
 
 /// `num_envs` hexapods of one configuration, stepped in parallel.
 #[pyclass(module = "hexapod_gym._core", name = "VecCore")]
@@ -32,6 +35,7 @@ pub struct PyVecCore {
     actions: Vec<f32>,
     /// The process that made the pool (see the module docs on fork).
     pid: u32,
+    names: Arc<InfoNames>,
 }
 
 #[pymethods]
@@ -70,6 +74,7 @@ impl PyVecCore {
             inner,
             config: config.unbind(),
             pid: std::process::id(),
+            names: Arc::new(InfoNames::new(py)),
         })
     }
 
@@ -106,14 +111,41 @@ impl PyVecCore {
         self.config.clone_ref(py)
     }
 
-    /// Resets every environment (environment `i` reseeded with `seed + i` if
-    /// `seed` is given) and returns the first observations, float32 [N, obs_dim].
+    /// Resets every environment and returns the first observations, float32
+    /// [N, obs_dim]. `seed` is one seed (environment `i` reseeded with
+    /// `seed + i`), one seed or None per environment (each reseeded with its
+    /// own, None continuing its random stream), or None (no reseeding). The
+    /// first reset without a seed, before any step, keeps the episodes that
+    /// construction started (seeded with the constructor's `seed + i`).
+    ///
+    /// Raises:
+    ///     ValueError: a seed outside [0, 2**64), or a list of the wrong length.
     #[pyo3(signature = (seed = None))]
-    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<i128>) -> PyResult<Py<PyArray2<f32>>> {
+    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<Seeds>) -> PyResult<Py<PyArray2<f32>>> {
         self.check_process()?;
-        let seed = seed.map(to_seed).transpose()?;
         let inner = &mut self.inner;
-        py.detach(|| inner.reset(seed)).map_err(to_py_err)?;
+        match seed {
+            None => py.detach(|| inner.reset(None)),
+            Some(Seeds::One(seed)) => {
+                let seed = to_seed(seed)?;
+                py.detach(|| inner.reset(Some(seed)))
+            }
+            Some(Seeds::Each(seeds)) => {
+                if seeds.len() != inner.num_envs() {
+                    return Err(PyValueError::new_err(format!(
+                        "seed: expected {} seeds (one per environment), got {}",
+                        inner.num_envs(),
+                        seeds.len()
+                    )));
+                }
+                let seeds = seeds
+                    .into_iter()
+                    .map(|s| s.map(to_seed).transpose())
+                    .collect::<PyResult<Vec<_>>>()?;
+                py.detach(|| inner.reset_each(&seeds))
+            }
+        }
+        .map_err(to_py_err)?;
         self.observations(py)
     }
 
@@ -150,7 +182,8 @@ impl PyVecCore {
         self.copy_actions(actions)?;
         let (inner, actions) = (&mut self.inner, &self.actions);
         py.detach(|| inner.step(actions)).map_err(to_py_err)?;
-        PyBatch::copy_from(py, self.inner.buffers(), self.inner.num_envs())
+        let names = Arc::clone(&self.names);
+        PyBatch::copy_from(py, self.inner.buffers(), self.inner.num_envs(), names)
     }
 
     /// Every environment's current observation, float32 [N, obs_dim].
@@ -162,23 +195,29 @@ impl PyVecCore {
     /// world) and roll, pitch, yaw (rad). After an automatic reset this is the
     /// new episode's start (the `Batch` of that step has the ended one's).
     fn current_pose(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f32>>> {
-        let envs = self.inner.envs();
-        let mut pose = vec![0.0; envs.len() * env_core::env::POSE_DIM];
-        for (env, row) in envs.iter().zip(pose.chunks_mut(env_core::env::POSE_DIM)) {
-            env.write_pose(row);
-        }
-        rows(py, &pose, envs.len())
+        rows(py, &self.pose_now(), self.inner.num_envs())
     }
 
     /// Every environment's current metrics, float32 [N, len(METRICS)]. After
     /// an automatic reset these are the new episode's starting values.
     fn current_metrics(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f32>>> {
-        let envs = self.inner.envs();
-        let metrics: Vec<f32> = envs
-            .iter()
-            .flat_map(|e| e.metrics().iter().copied())
-            .collect();
-        rows(py, &metrics, envs.len())
+        rows(py, &self.metrics_now(), self.inner.num_envs())
+    }
+
+    /// Each environment's info of its current state as an episode's start
+    /// (pose and metrics, keys `START_INFO_KEYS`), as columns `{key: float32 [N]}`.
+    fn start_info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let (pose, metrics) = (self.pose_now(), self.metrics_now());
+        self.start_tables(&pose, &metrics)
+            .columns(py, &self.names, InfoKind::Start)
+    }
+
+    /// Each environment's info of its current state as an episode's start,
+    /// one dict per environment (keys `START_INFO_KEYS`, float values).
+    fn start_info_rows<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
+        let (pose, metrics) = (self.pose_now(), self.metrics_now());
+        self.start_tables(&pose, &metrics)
+            .rows(py, &self.names, InfoKind::Start)
     }
 
     /// Physics faults of each environment since the core was built, uint64 [N].
@@ -236,6 +275,34 @@ impl PyVecCore {
 }
 
 impl PyVecCore {
+    fn pose_now(&self) -> Vec<f32> {
+        let envs = self.inner.envs();
+        let mut pose = vec![0.0; envs.len() * env_core::env::POSE_DIM];
+        for (env, row) in envs.iter().zip(pose.chunks_mut(env_core::env::POSE_DIM)) {
+            env.write_pose(row);
+        }
+        pose
+    }
+
+    fn metrics_now(&self) -> Vec<f32> {
+        let envs = self.inner.envs();
+        envs.iter()
+            .flat_map(|e| e.metrics().iter().copied())
+            .collect()
+    }
+
+    fn start_tables<'a>(&self, pose: &'a [f32], metrics: &'a [f32]) -> InfoTables<'a> {
+        InfoTables {
+            num_envs: self.inner.num_envs(),
+            pose,
+            metrics,
+            terms: &[],
+            physics_error: &[],
+            action_clipped: &[],
+            foot_forces: &[],
+        }
+    }
+
     /// The environments (read-only: for the renderer).
     pub(crate) fn vec_env(&self) -> &VecEnv {
         &self.inner
@@ -334,6 +401,13 @@ fn parse_autoreset_mode(name: &str) -> PyResult<AutoresetMode> {
             format!("expected \"SameStep\" or \"NextStep\", got {name:?}"),
         ))),
     }
+}
+
+/// `reset`'s seed argument: one seed for all (`seed + i`), or one (or None) each.
+#[derive(FromPyObject)]
+enum Seeds {
+    One(i128),
+    Each(Vec<Option<i128>>),
 }
 
 fn to_seed(value: i128) -> PyResult<u64> {

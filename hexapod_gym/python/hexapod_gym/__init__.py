@@ -17,9 +17,9 @@ step, caught and named by the environment's index; that environment was reset.
 
 from importlib.metadata import version as _installed_version
 
-from hexapod_gym._common import INFO_KEYS
 from hexapod_gym._core import (
     ACTION_DIM,
+    INFO_KEYS,
     METRICS,
     REWARD_TERMS,
     TASKS,

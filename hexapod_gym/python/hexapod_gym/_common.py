@@ -1,45 +1,22 @@
-"""What the three faces share: config, spaces, action conversion, info keys and rows.
+"""What the three faces share: constructor arguments, config views, spaces, checks.
 
-Nothing here simulates anything: it turns Python arguments into a
-:class:`~hexapod_gym._core.Config`, actions into the float32 ``[N, 18]`` array the
-core takes, and the core's :class:`~hexapod_gym._core.Batch` into info entries.
+Nothing here simulates anything, and nothing here builds infos: the core's
+:class:`~hexapod_gym._core.Batch` and :class:`~hexapod_gym._core.VecCore` hand
+them out as dicts or columns, keys :data:`INFO_KEYS`, and seed each environment.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
 from gymnasium import spaces
+from gymnasium.utils import EzPickle
 from numpy.typing import NDArray
 
-from hexapod_gym._core import (
-    ACTION_DIM,
-    METRICS,
-    REWARD_TERMS,
-    ActionError,
-    Config,
-    Renderer,
-    VecCore,
-)
-
-#: Info keys of the body pose, in the order of ``Batch.pose`` (the core's yaw is
-#: replaced by the ``yaw`` metric: the same heading, unwrapped; see ``INFO_KEYS``).
-POSE_KEYS = ("x_position", "y_position", "z_position", "roll", "pitch")
-#: Info keys of the reward terms, in the order of ``Batch.terms``.
-TERM_KEYS = tuple(f"reward_{term}" for term in REWARD_TERMS)
-#: Info keys of the task metrics, in the order of ``Batch.metrics`` (``yaw`` included).
-METRIC_KEYS = tuple(METRICS)
-#: The float-valued info keys of a step, in order: pose, reward terms, metrics.
-STEP_FLOAT_KEYS = POSE_KEYS + TERM_KEYS + METRIC_KEYS
-#: The float-valued info keys of a reset: pose and metrics.
-RESET_FLOAT_KEYS = POSE_KEYS + METRIC_KEYS
-#: Every info key of a step: the float keys, then ``physics_error`` (bool),
-#: ``action_clipped`` (int: entries of the action outside [-1, 1], clipped) and
-#: ``foot_forces`` (float32 array of 6, N, legs 1-6).
-INFO_KEYS = (*STEP_FLOAT_KEYS, "physics_error", "action_clipped", "foot_forces")
-_SUCCESS = METRIC_KEYS.index("success")
+from hexapod_gym._core import ACTION_DIM, ActionError, Config, Renderer, VecCore
 
 #: The render modes of every face: frames as uint8 [height, width, 3] arrays. There
 #: is no "human" mode: drawing to a window needs a display, which the machines
@@ -53,10 +30,74 @@ DEFAULT_HEIGHT = 480
 _REAL_KINDS = "fiu"
 
 
-class ConfigViews:
-    """Read-only views of ``self._config``, the same on all three faces."""
+@dataclasses.dataclass(frozen=True)
+class FaceArgs:
+    """The constructor arguments of every face; each face takes those its API has.
+
+    Built from a face's ``__init__`` locals by :meth:`of_call`, which is also what
+    pickling replays: a face is rebuilt from the arguments it was made with (a
+    drawn seed included), at its first state.
+    """
+
+    task: str = "straight"
+    num_envs: int = 1
+    num_threads: int = 0
+    seed: int = 0  # a face given seed=None gets a drawn one (of_call)
+    max_episode_steps: int | None = None
+    autoreset_mode: Any = "SameStep"  # the core's name, or Gymnasium's AutoresetMode
+    render_mode: str | None = None
+    width: int = DEFAULT_WIDTH
+    height: int = DEFAULT_HEIGHT
+    camera_config: Mapping[str, Any] | None = None
+    overrides: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+    #: The names the face's signature has, in order (what pickling passes back).
+    given: tuple[str, ...] = ()
+
+    @classmethod
+    def of_call(cls, call: Mapping[str, Any], **fixed: Any) -> FaceArgs:
+        """The arguments of a face's ``__init__``, from its ``locals()``.
+
+        ``fixed`` gives those its API does not take; a ``seed=None`` is drawn here, once.
+        """
+        names = [f.name for f in dataclasses.fields(cls)]
+        given = tuple(name for name in call if name in names and name != "overrides")
+        values = {name: call[name] for name in given}
+        if "seed" in given and values["seed"] is None:
+            values["seed"] = fresh_seed()
+        return cls(**values, **fixed, overrides=dict(call.get("overrides") or {}), given=given)
+
+    def pickled(self) -> dict[str, Any]:
+        """The keyword arguments that rebuild the face: what it was given, then overrides."""
+        return {**{name: getattr(self, name) for name in self.given}, **self.overrides}
+
+
+class CoreFace:
+    """What the three faces share over one :class:`VecCore`.
+
+    Building it from :class:`FaceArgs`, read-only views of the config, fault counters.
+    """
 
     _config: Config
+    _core: VecCore | None  # None once the face is closed
+    _renderer: Renderer | None
+
+    def _open(self, args: FaceArgs, core_autoreset: str) -> None:
+        """Checks ``args``, builds the config, the core and the renderer."""
+        check_render_mode(args.render_mode)
+        config = make_config(args.task, args.overrides)
+        self._config = limit_episode_steps(config, args.max_episode_steps)
+        self._core = VecCore(
+            self._config, args.num_envs, args.num_threads, args.seed, core_autoreset
+        )
+        self._renderer = make_renderer(
+            self._core, args.render_mode, args.width, args.height, args.camera_config
+        )
+        EzPickle.__init__(self, **args.pickled())  # type: ignore[arg-type]
+        self.render_mode = args.render_mode
+
+    def _close_core(self) -> None:
+        self._core = None
+        self._renderer = None
 
     @property
     def task(self) -> str:
@@ -88,11 +129,10 @@ class ConfigViews:
         """The observation's groups as slices of the last axis: ``obs[..., s["joint_angles"]]``."""
         return obs_slices(self._config)
 
-
-class FaultCounts:
-    """Fault counters of ``self._live_core()``, the same on all three faces."""
-
-    _core: VecCore | None  # each face's core, None once the face is closed
+    @property
+    def num_threads(self) -> int:
+        """Threads of the Rust pool."""
+        return self._live_core().num_threads
 
     def _live_core(self) -> VecCore:
         if self._core is None:
@@ -183,15 +223,6 @@ def as_actions(actions: Any, shape: tuple[int, ...]) -> NDArray[np.float32]:
         return np.ascontiguousarray(array, dtype=np.float32)
 
 
-def episode_success(batch: Any) -> NDArray[np.bool_]:
-    """Each environment's success flag after a step (the metric is 0.0 or 1.0).
-
-    Every face reports it as ``info["is_success"]`` where an episode ends: the key
-    SB3's ``Monitor``, ``VecMonitor`` and ``EvalCallback`` read.
-    """
-    return batch.metrics[:, _SUCCESS] == 1.0
-
-
 def limit_episode_steps(config: Config, max_episode_steps: int | None) -> Config:
     """``config`` with its episodes cut to ``max_episode_steps`` if that is shorter.
 
@@ -205,57 +236,6 @@ def limit_episode_steps(config: Config, max_episode_steps: int | None) -> Config
     if max_episode_steps < 1:
         raise ValueError(f"max_episode_steps must be >= 1 (got {max_episode_steps})")
     return config.with_overrides({"task.duration_s": max_episode_steps * config.dt})
-
-
-def float_table(pose: NDArray[np.float32], *parts: NDArray[np.float32]) -> NDArray[np.float32]:
-    """Pose (without its yaw column) and ``parts`` side by side: one row per environment."""
-    return np.concatenate((pose[:, :5], *parts), axis=1)
-
-
-def step_infos(batch: Any) -> list[dict[str, Any]]:
-    """One info dict per environment for a step, keys :data:`INFO_KEYS`."""
-    table = float_table(batch.pose, batch.terms, batch.metrics).tolist()
-    errors = batch.physics_error.tolist()
-    clipped = batch.action_clipped.tolist()
-    forces = batch.foot_forces
-    infos = []
-    for i, row in enumerate(table):
-        info = dict(zip(STEP_FLOAT_KEYS, row, strict=True))
-        info["physics_error"] = errors[i]
-        info["action_clipped"] = clipped[i]
-        info["foot_forces"] = forces[i]
-        infos.append(info)
-    return infos
-
-
-def reset_infos(pose: NDArray[np.float32], metrics: NDArray[np.float32]) -> list[dict[str, Any]]:
-    """One info dict per environment at an episode's start: pose and metrics."""
-    return [
-        dict(zip(RESET_FLOAT_KEYS, row, strict=True)) for row in float_table(pose, metrics).tolist()
-    ]
-
-
-def reset_core(core: VecCore, seeds: Sequence[int | None] | int | None) -> NDArray[np.float32]:
-    """Resets every environment of ``core``; returns the first observations.
-
-    ``seeds`` is one seed (environment ``i`` gets ``seed + i``, as the core
-    does), ``None`` (no reseeding), or one seed or ``None`` per environment.
-    """
-    if seeds is None or isinstance(seeds, int | np.integer):
-        return core.reset(None if seeds is None else int(seeds))
-    given = [None if s is None else int(s) for s in seeds]
-    if len(given) != core.num_envs:
-        raise ValueError(f"seed: expected {core.num_envs} seeds, got {len(given)}")
-    first = given[0]
-    if first is not None and given == [first + i for i in range(len(given))]:
-        return core.reset(first)
-    # Environment i is reseeded with base + i: choose the base so that it gets s.
-    obs = core.reset_where([s is None for s in given], None)
-    for i, s in enumerate(given):
-        if s is not None:
-            mask = [j == i for j in range(core.num_envs)]
-            obs = core.reset_where(mask, (s - i) % 2**64)
-    return obs
 
 
 def fresh_seed() -> int:

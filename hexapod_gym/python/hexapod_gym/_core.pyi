@@ -9,9 +9,11 @@ from numpy.typing import NDArray
 
 __all__ = [
     "ACTION_DIM",
+    "INFO_KEYS",
     "METRICS",
     "POSE_DIM",
     "REWARD_TERMS",
+    "START_INFO_KEYS",
     "TASKS",
     "ActionError",
     "Batch",
@@ -36,6 +38,12 @@ POSE_DIM: Final[int]
 REWARD_TERMS: Final[list[str]]
 #: Task metrics, in the order of ``Batch.metrics``; ``info["<metric>"]``.
 METRICS: Final[list[str]]
+#: Every info key of a step, in order: the pose (x_position, y_position, z_position,
+#: roll, pitch; the yaw is the ``yaw`` metric), ``reward_<term>``, the metrics, then
+#: ``physics_error`` (bool), ``action_clipped`` (int) and ``foot_forces`` (array of 6, N).
+INFO_KEYS: Final[tuple[str, ...]]
+#: The info keys of an episode's start (a reset): the pose and the metrics.
+START_INFO_KEYS: Final[tuple[str, ...]]
 #: The task names, in the order of the paper's Table 2.
 TASKS: Final[list[str]]
 
@@ -159,6 +167,16 @@ class Batch:
     @property
     def episode_length(self) -> NDArray[np.uint32]:
         """Length in steps of the episode that ended [N] (valid where ended)."""
+    @property
+    def started(self) -> NDArray[np.bool_]:
+        """NextStep: this step started the next episode instead (action ignored) [N]."""
+    @property
+    def is_success(self) -> NDArray[np.bool_]:
+        """The success metric is set; where an episode ended, it succeeded [N]."""
+    def info(self) -> dict[str, NDArray[Any]]:
+        """The step's info as columns ``{key: [N] or [N, 6]}``, keys ``INFO_KEYS``."""
+    def info_rows(self) -> list[dict[str, Any]]:
+        """The step's info as one dict per environment, keys ``INFO_KEYS``."""
 
 @final
 class VecCore:
@@ -193,8 +211,13 @@ class VecCore:
     def obs_dim(self) -> int: ...
     @property
     def config(self) -> Config: ...
-    def reset(self, seed: int | None = None) -> NDArray[np.float32]:
-        """Resets every environment (``i`` reseeded with ``seed + i``); first observations."""
+    def reset(self, seed: int | Sequence[int | None] | None = None) -> NDArray[np.float32]:
+        """Resets every environment; first observations.
+
+        ``seed``: one (environment ``i`` reseeded with ``seed + i``), one or None per
+        environment, or None; the first reset without one, before any step, keeps
+        the episodes construction started.
+        """
     def reset_where(self, mask: Sequence[bool], seed: int | None = None) -> NDArray[np.float32]:
         """Resets where ``mask`` is true; every environment's current observation."""
     def step(self, actions: NDArray[np.float32]) -> Batch:
@@ -213,6 +236,10 @@ class VecCore:
         """Every environment's current pose [N, 6] (after an autoreset: the new start)."""
     def current_metrics(self) -> NDArray[np.float32]:
         """Every environment's current metrics [N, len(METRICS)]."""
+    def start_info(self) -> dict[str, NDArray[np.float32]]:
+        """The current states as episode starts' infos, columns ``{key: [N]}``."""
+    def start_info_rows(self) -> list[dict[str, float]]:
+        """The current states as episode starts' infos, one dict per environment."""
     def episode_steps(self) -> NDArray[np.uint32]:
         """Control steps taken in each environment's current episode [N]."""
     def physics_error_counts(self) -> NDArray[np.uint64]:

@@ -13,31 +13,14 @@ import numpy as np
 from gymnasium.utils import EzPickle
 from numpy.typing import NDArray
 
-from hexapod_gym._common import (
-    DEFAULT_HEIGHT,
-    DEFAULT_WIDTH,
-    RENDER_MODES,
-    ConfigViews,
-    FaultCounts,
-    action_space,
-    as_actions,
-    check_no_options,
-    check_render_mode,
-    check_seed,
-    episode_success,
-    make_config,
-    make_renderer,
-    observation_space,
-    render_fps,
-    reset_infos,
-    step_infos,
-)
-from hexapod_gym._core import ACTION_DIM, VecCore
+from hexapod_gym import _common
+from hexapod_gym._common import CoreFace, FaceArgs
+from hexapod_gym._core import ACTION_DIM
 
 __all__ = ["HexapodEnv"]
 
 
-class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
+class HexapodEnv(CoreFace, gym.Env, EzPickle):
     r"""The hexapod of Liu et al. (2020) doing one task of the paper's walking plan.
 
     ## Description
@@ -523,43 +506,32 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
         ValueError: an unsupported render mode.
     """
 
-    metadata: dict[str, Any] = {"render_modes": list(RENDER_MODES), "render_fps": 25}  # noqa: RUF012
+    metadata: dict[str, Any] = {  # noqa: RUF012
+        "render_modes": list(_common.RENDER_MODES),
+        "render_fps": 25,
+    }
 
     def __init__(
         self,
         task: str = "straight",
         *,
         render_mode: str | None = None,
-        width: int = DEFAULT_WIDTH,
-        height: int = DEFAULT_HEIGHT,
+        width: int = _common.DEFAULT_WIDTH,
+        height: int = _common.DEFAULT_HEIGHT,
         camera_config: dict[str, Any] | None = None,
         **overrides: Any,
     ):
-        EzPickle.__init__(
-            self,
-            task,
-            render_mode=render_mode,
-            width=width,
-            height=height,
-            camera_config=camera_config,
-            **overrides,
-        )
-        check_render_mode(render_mode)
-        self._config = make_config(task, overrides)
         # NextStep: an ended episode keeps its last state (render() shows the fall)
         # until reset(), which draws the next start as a SameStep autoreset would:
         # the random stream, so the episodes, match the vector envs'.
-        self._core: VecCore | None = VecCore(
-            self._config, num_envs=1, num_threads=1, seed=0, autoreset_mode="NextStep"
-        )
-        self._renderer = make_renderer(self._core, render_mode, width, height, camera_config)
-        self.render_mode = render_mode
-        self.action_space = action_space()
-        self.observation_space = observation_space(self._config)
+        args = FaceArgs.of_call(locals(), num_threads=1, seed=0)
+        self._open(args, core_autoreset="NextStep")
+        self.action_space = _common.action_space()
+        self.observation_space = _common.observation_space(self._config)
         self.metadata = {
             **type(self).metadata,
-            "render_modes": list(RENDER_MODES),
-            "render_fps": render_fps(self._config),
+            "render_modes": list(_common.RENDER_MODES),
+            "render_fps": _common.render_fps(self._config),
         }
         self._seeded = False
 
@@ -574,9 +546,9 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
             TypeError: ``seed`` is not None or an int.
             ValueError: ``seed`` is outside [0, 2**64), or an unknown option.
         """
-        check_seed(seed)
+        _common.check_seed(seed)
         super().reset(seed=seed)
-        check_no_options(options)
+        _common.check_no_options(options)
         core = self._live_core()
         if seed is not None:
             obs = core.reset(seed)
@@ -585,8 +557,7 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
         else:
             obs = core.reset(None)
         self._seeded = True
-        info = reset_infos(core.current_pose(), core.current_metrics())[0]
-        return obs[0], info
+        return obs[0], core.start_info_rows()[0]
 
     def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
         """Advances one control step (``dt`` s) with ``action`` (18 numbers in [-1, 1]).
@@ -599,13 +570,13 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
                 environment was reset to a new episode.
         """
         core = self._live_core()
-        actions = as_actions(action, (ACTION_DIM,)).reshape(1, ACTION_DIM)
+        actions = _common.as_actions(action, (ACTION_DIM,)).reshape(1, ACTION_DIM)
         batch = core.step(actions)
         terminated = bool(batch.terminated[0])
         truncated = bool(batch.truncated[0])
-        info = step_infos(batch)[0]
+        info = batch.info_rows()[0]
         if terminated or truncated:
-            info["is_success"] = bool(episode_success(batch)[0])
+            info["is_success"] = bool(batch.is_success[0])
         return batch.obs[0], float(batch.rewards[0]), terminated, truncated, info
 
     # Gymnasium 1.2 types the frame as an unbound TypeVar (an override error), 1.4 does not.
@@ -621,6 +592,5 @@ class HexapodEnv(ConfigViews, FaultCounts, gym.Env, EzPickle):
 
     def close(self) -> None:
         """Frees the simulation; closing twice is fine."""
-        self._core = None
-        self._renderer = None
+        self._close_core()
         super().close()

@@ -67,49 +67,23 @@ except ImportError as e:  # pragma: no cover - exercised only without SB3
         "hexapod_gym.sb3 needs Stable-Baselines3: pip install 'hexapod_gym[sb3]'"
     ) from e
 
-from hexapod_gym._common import (
-    DEFAULT_HEIGHT,
-    DEFAULT_WIDTH,
-    ConfigViews,
-    FaultCounts,
-    action_space,
-    as_actions,
-    check_no_options,
-    check_render_mode,
-    check_seed,
-    episode_success,
-    fresh_seed,
-    limit_episode_steps,
-    make_config,
-    make_renderer,
-    observation_space,
-    render_fps,
-    reset_core,
-    reset_infos,
-    step_infos,
-)
-from hexapod_gym._core import ACTION_DIM, VecCore
+from hexapod_gym import _common
+from hexapod_gym._common import CoreFace, FaceArgs
+from hexapod_gym._core import ACTION_DIM
 
 __all__ = ["HexapodVecEnv"]
 
 
-class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
+class HexapodVecEnv(CoreFace, VecEnv, EzPickle):
     """``num_envs`` hexapods doing one task, as an SB3 ``VecEnv`` (see the module docs).
 
     Args:
-        num_envs: number of environments (>= 1).
-        task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``, or the path of a
-            task file (``.toml``, read at run time; see ``configs/tasks/base.toml``).
-        num_threads: threads of the Rust pool; 0 (default) means one per core.
-        seed: environment ``i`` is seeded with ``seed + i``; ``None`` draws a seed.
-        max_episode_steps: truncate episodes after at most this many steps;
-            ``duration_s`` also applies and the shorter wins (as ``HexapodVectorEnv``).
+        num_envs, task, num_threads, seed, max_episode_steps, width, height, camera_config,
+        **overrides: as for :class:`~hexapod_gym.HexapodVectorEnv` (environment ``i`` is
+            seeded with ``seed + i``). There is no ``autoreset_mode``: SB3's convention
+            resets an ended environment inside the step (see the module docs).
         render_mode: ``None`` or ``"rgb_array"``: ``get_images()`` returns one frame per
             environment and ``render("rgb_array")`` tiles them.
-        width: image width in pixels.
-        height: image height in pixels.
-        camera_config: camera settings, as for :class:`~hexapod_gym.HexapodEnv`.
-        **overrides: config values by key, as for :class:`~hexapod_gym.HexapodEnv`.
 
     Raises:
         ConfigError: unknown task, a value of the wrong type or out of range (a ValueError).
@@ -125,47 +99,19 @@ class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
         seed: int | None = None,
         max_episode_steps: int | None = None,
         render_mode: str | None = None,
-        width: int = DEFAULT_WIDTH,
-        height: int = DEFAULT_HEIGHT,
+        width: int = _common.DEFAULT_WIDTH,
+        height: int = _common.DEFAULT_HEIGHT,
         camera_config: dict[str, Any] | None = None,
         **overrides: Any,
     ):
-        check_render_mode(render_mode)
-        config = limit_episode_steps(make_config(task, overrides), max_episode_steps)
-        if seed is None:
-            seed = fresh_seed()
-        EzPickle.__init__(
-            self,
-            num_envs,
-            task,
-            num_threads=num_threads,
-            seed=seed,
-            max_episode_steps=max_episode_steps,
-            render_mode=render_mode,
-            width=width,
-            height=height,
-            camera_config=camera_config,
-            **overrides,
-        )
-        self._config = config
-        self._core: VecCore | None = VecCore(config, num_envs, num_threads, seed)
-        self._renderer = make_renderer(self._core, render_mode, width, height, camera_config)
+        # Sets render_mode, which VecEnv.__init__ reads through get_attr("render_mode").
+        self._open(FaceArgs.of_call(locals()), core_autoreset="SameStep")
         self._action_shape = (num_envs, ACTION_DIM)
         self._actions: NDArray[np.float32] | None = None
-        # The core starts every episode at construction (seeded with seed + i):
-        # the first reset() without seed() reports those starts instead of drawing new ones.
-        self._at_start = True
-        # Read by VecEnv.__init__ through get_attr("render_mode").
-        self.render_mode: str | None = render_mode
-        super().__init__(num_envs, observation_space(config), action_space())
+        super().__init__(num_envs, _common.observation_space(self._config), _common.action_space())
         # VecVideoRecorder writes at this rate (30 fps without it: videos 20 % fast).
-        cast("dict[str, Any]", self.metadata)["render_fps"] = render_fps(config)
-        self.reset_infos = reset_infos(self._core.current_pose(), self._core.current_metrics())
-
-    @property
-    def num_threads(self) -> int:
-        """Threads of the Rust pool."""
-        return self._live_core().num_threads
+        cast("dict[str, Any]", self.metadata)["render_fps"] = _common.render_fps(self._config)
+        self.reset_infos = self._live_core().start_info_rows()
 
     def reset(self) -> NDArray[np.float32]:
         """Resets every environment (with the seeds of ``seed()``, if any); returns observations.
@@ -174,13 +120,13 @@ class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
         """
         core = self._live_core()
         for options in self._options:
-            check_no_options(options)
-        seeds = None if all(s is None for s in self._seeds) else self._seeds
-        obs = core.observations() if seeds is None and self._at_start else reset_core(core, seeds)
-        self._at_start = False
+            _common.check_no_options(options)
+        # Each environment's seed from seed() (None: its random stream goes on; the
+        # first reset keeps the episodes the constructor's seed started).
+        obs = core.reset(list(self._seeds))
         self._reset_seeds()
         self._reset_options()
-        self.reset_infos = reset_infos(core.current_pose(), core.current_metrics())
+        self.reset_infos = core.start_info_rows()
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
@@ -190,7 +136,7 @@ class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
             ActionError: wrong shape (a ValueError).
             TypeError: values that are not real numbers.
         """
-        self._actions = as_actions(actions, self._action_shape)
+        self._actions = _common.as_actions(actions, self._action_shape)
 
     def step_wait(self) -> VecEnvStepReturn:
         """Steps every environment; see the module docs for the done conventions.
@@ -204,26 +150,23 @@ class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
         if self._actions is None:
             raise RuntimeError("step_wait() called without step_async()")
         actions, self._actions = self._actions, None
-        self._at_start = False
         batch = core.step(actions)
         dones = batch.terminated | batch.truncated
-        infos = step_infos(batch)
+        infos = batch.info_rows()
         time_limits = (batch.truncated & ~batch.terminated).tolist()
         for info, time_limit in zip(infos, time_limits, strict=True):
             info["TimeLimit.truncated"] = time_limit
         if dones.any():
-            starts = reset_infos(core.current_pose(), core.current_metrics())
-            success = episode_success(batch)
+            starts = core.start_info_rows()
             for i in np.flatnonzero(dones).tolist():
                 infos[i]["terminal_observation"] = batch.terminal_obs[i]
-                infos[i]["is_success"] = bool(success[i])
+                infos[i]["is_success"] = bool(batch.is_success[i])
                 self.reset_infos[i] = starts[i]
         return batch.obs, batch.rewards, dones, infos
 
     def close(self) -> None:
         """Frees the simulations; closing twice is fine."""
-        self._core = None
-        self._renderer = None
+        self._close_core()
 
     def get_images(self) -> Sequence[np.ndarray | None]:
         """One uint8 ``[height, width, 3]`` frame per environment, in its current state.
@@ -286,5 +229,5 @@ class HexapodVecEnv(ConfigViews, FaultCounts, VecEnv, EzPickle):
             TypeError: ``seed`` is not None or an int.
             ValueError: ``seed`` is outside [0, 2**64).
         """
-        check_seed(seed)
+        _common.check_seed(seed)
         return super().seed(seed)

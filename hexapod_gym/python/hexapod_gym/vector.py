@@ -62,35 +62,14 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 from numpy.typing import NDArray
 
-from hexapod_gym._common import (
-    DEFAULT_HEIGHT,
-    DEFAULT_WIDTH,
-    METRIC_KEYS,
-    POSE_KEYS,
-    RENDER_MODES,
-    TERM_KEYS,
-    ConfigViews,
-    FaultCounts,
-    action_space,
-    as_actions,
-    check_no_options,
-    check_render_mode,
-    check_seed,
-    episode_success,
-    fresh_seed,
-    limit_episode_steps,
-    make_config,
-    make_renderer,
-    observation_space,
-    render_fps,
-    reset_core,
-)
-from hexapod_gym._core import ACTION_DIM, Batch, VecCore
+from hexapod_gym import _common
+from hexapod_gym._common import CoreFace, FaceArgs
+from hexapod_gym._core import ACTION_DIM, START_INFO_KEYS, Batch, VecCore
 
 __all__ = ["HexapodVectorEnv"]
 
 
-class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
+class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
     """``num_envs`` hexapods doing one task, stepped in parallel (see the module docs).
 
     Args:
@@ -118,7 +97,7 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
 
     metadata: dict[str, Any] = {  # noqa: RUF012
         "autoreset_mode": AutoresetMode.NEXT_STEP,
-        "render_modes": list(RENDER_MODES),
+        "render_modes": list(_common.RENDER_MODES),
         "render_fps": 25,
     }
 
@@ -132,57 +111,25 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
         max_episode_steps: int | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         render_mode: str | None = None,
-        width: int = DEFAULT_WIDTH,
-        height: int = DEFAULT_HEIGHT,
+        width: int = _common.DEFAULT_WIDTH,
+        height: int = _common.DEFAULT_HEIGHT,
         camera_config: dict[str, Any] | None = None,
         **overrides: Any,
     ):
-        check_render_mode(render_mode)
         mode = _autoreset_mode(autoreset_mode)
-        config = limit_episode_steps(make_config(task, overrides), max_episode_steps)
-        if seed is None:
-            seed = fresh_seed()
-        EzPickle.__init__(
-            self,
-            num_envs,
-            task,
-            num_threads=num_threads,
-            seed=seed,
-            max_episode_steps=max_episode_steps,
-            autoreset_mode=mode,
-            render_mode=render_mode,
-            width=width,
-            height=height,
-            camera_config=camera_config,
-            **overrides,
-        )
-        self._config = config
-        self._core: VecCore | None = VecCore(config, num_envs, num_threads, seed, mode.value)
-        self._renderer = make_renderer(self._core, render_mode, width, height, camera_config)
+        args = FaceArgs.of_call({**locals(), "autoreset_mode": mode})
+        self._open(args, core_autoreset=mode.value)
         self.num_envs = num_envs
-        self.render_mode = render_mode
-        self.single_action_space = action_space()
-        self.single_observation_space = observation_space(config)
+        self.single_action_space = _common.action_space()
+        self.single_observation_space = _common.observation_space(self._config)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.metadata = {
             **type(self).metadata,
             "autoreset_mode": mode,
-            "render_modes": list(RENDER_MODES),
-            "render_fps": render_fps(config),
+            "render_fps": _common.render_fps(self._config),
         }
         self._action_shape = (num_envs, ACTION_DIM)
-        # NEXT_STEP: the environments whose episode ended in the last step; their
-        # next step starts a new one (the core does that, this only shapes the infos).
-        self._restarting = np.zeros(num_envs, dtype=np.bool_)
-        # The core starts every episode at construction (seeded with seed + i):
-        # the first reset() without a seed reports those starts instead of drawing new ones.
-        self._at_start = True
-
-    @property
-    def num_threads(self) -> int:
-        """Threads of the Rust pool."""
-        return self._live_core().num_threads
 
     def reset(
         self,
@@ -194,19 +141,19 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
 
         Args:
             seed: one seed (environment ``i`` gets ``seed + i``), one per environment,
-                or ``None`` (continue each environment's random stream).
+                or ``None`` (continue each environment's random stream; the first
+                reset keeps the episodes the constructor's seed started).
             options: ``{"reset_mask": bool array [N]}`` resets only where the mask is
                 true (Gymnasium's convention); no other option is supported.
         """
         for s in seed if isinstance(seed, list) else [seed]:
-            check_seed(s)
+            _common.check_seed(s)
         super().reset(seed=seed[0] if isinstance(seed, list) else seed)
-        check_no_options(options, supported=("reset_mask",))
+        _common.check_no_options(options, supported=("reset_mask",))
         core = self._live_core()
         mask = (options or {}).get("reset_mask")
         if mask is None:
-            at_start = seed is None and self._at_start
-            obs = core.observations() if at_start else reset_core(core, seed)
+            obs = core.reset(seed)
         else:
             mask = np.asarray(mask)
             if mask.dtype != np.bool_ or mask.shape != (self.num_envs,):
@@ -217,12 +164,7 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
             if isinstance(seed, list):
                 raise ValueError("reset_mask takes one seed (environment i gets seed + i)")
             obs = core.reset_where(mask.tolist(), seed)
-        if mask is None:
-            self._restarting[:] = False
-        else:
-            self._restarting &= ~mask
-        self._at_start = False
-        return obs, self._start_infos(core.current_pose(), core.current_metrics())
+        return obs, _with_masks(core.start_info(), np.ones(self.num_envs, dtype=np.bool_))
 
     def step(
         self, actions: Any
@@ -238,31 +180,16 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
                 RuntimeError); it was reset, the others took the step.
         """
         core = self._live_core()
-        batch = core.step(as_actions(actions, self._action_shape))
-        self._at_start = False
+        batch = core.step(_common.as_actions(actions, self._action_shape))
         ended = batch.terminated | batch.truncated
-        columns = _step_columns(batch)
-        # An ended episode's info has is_success, as HexapodEnv's (SB3 reads it).
-        success = {"is_success": episode_success(batch)}
-        if self.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP:
-            # As SyncVectorEnv: a restarted environment's info is its reset's.
-            started, self._restarting = self._restarting, ended
-            infos = _infos_with_starts(columns, started, core)
-            if ended.any():
-                infos.update(_with_masks(success, ended))
-        elif not ended.any():
-            infos = _with_masks(columns, np.ones(self.num_envs, dtype=np.bool_))
+        if self.metadata["autoreset_mode"] == AutoresetMode.SAME_STEP:
+            infos = _same_step_infos(batch, ended, core)
         else:
-            # SAME_STEP, as SyncVectorEnv: the ended step's info goes to final_info;
-            # the top level has the new episode's start where an episode ended.
-            infos = _infos_with_starts(columns, ended, core)
-            final_obs = np.full(self.num_envs, None, dtype=object)
-            for i in np.flatnonzero(ended):
-                final_obs[i] = batch.terminal_obs[i]
-            infos["final_obs"] = final_obs
-            infos["_final_obs"] = ended.copy()
-            infos["final_info"] = _with_masks({**columns, **success}, ended)
-            infos["_final_info"] = ended.copy()
+            # The core wrote each restarted environment's start into its rows.
+            infos = _infos_with_starts(batch.info(), batch.started)
+            if ended.any():
+                # An ended episode's info has is_success, as HexapodEnv's (SB3 reads it).
+                infos.update(_with_masks({"is_success": batch.is_success}, ended))
         return (
             batch.obs,
             batch.rewards.astype(np.float64),
@@ -286,13 +213,7 @@ class HexapodVectorEnv(ConfigViews, FaultCounts, VectorEnv, EzPickle):
 
     def close_extras(self, **kwargs: Any) -> None:
         """Frees the simulations."""
-        self._core = None
-        self._renderer = None
-
-    def _start_infos(
-        self, pose: NDArray[np.float32], metrics: NDArray[np.float32]
-    ) -> dict[str, Any]:
-        return _with_masks(_start_columns(pose, metrics), np.ones(self.num_envs, dtype=np.bool_))
+        self._close_core()
 
 
 def _autoreset_mode(mode: AutoresetMode | str) -> AutoresetMode:
@@ -310,46 +231,47 @@ def _autoreset_mode(mode: AutoresetMode | str) -> AutoresetMode:
     return parsed
 
 
-def _infos_with_starts(
-    columns: dict[str, Any], started: NDArray[np.bool_], core: VecCore
-) -> dict[str, Any]:
-    """The step's info columns, with the start info (pose, metrics) where ``started``.
+def _same_step_infos(batch: Batch, ended: NDArray[np.bool_], core: VecCore) -> dict[str, Any]:
+    """The infos of a SAME_STEP step, as ``SyncVectorEnv``'s.
 
-    Where an episode started, only the keys of a reset's info are present, as in
-    ``SyncVectorEnv``; every other environment has the whole step info (a key no
-    environment has is left out, as there).
+    The ended step's info goes to ``final_info``; the top level has the new
+    episode's start where an episode ended.
     """
-    if not started.any():
-        return _with_masks(columns, np.ones(len(started), dtype=np.bool_))
-    start = _start_columns(core.current_pose(), core.current_metrics())
-    running = ~started
-    step_only = {key: column for key, column in columns.items() if key not in start}
-    infos = _with_masks(step_only, running) if running.any() else {}
-    infos.update(
-        _with_masks(
-            {key: _where(started, start[key], columns[key]) for key in start},
-            np.ones(len(started), dtype=np.bool_),
-        )
-    )
+    columns = batch.info()
+    if not ended.any():
+        return _with_masks(columns, np.ones(len(ended), dtype=np.bool_))
+    infos = _infos_with_starts(columns, ended, core.start_info())
+    final_obs = np.full(len(ended), None, dtype=object)
+    for i in np.flatnonzero(ended):
+        final_obs[i] = batch.terminal_obs[i]
+    infos.update(final_obs=final_obs, _final_obs=ended.copy())
+    infos["final_info"] = _with_masks({**columns, "is_success": batch.is_success}, ended)
+    infos["_final_info"] = ended.copy()
     return infos
 
 
-def _start_columns(pose: NDArray[np.float32], metrics: NDArray[np.float32]) -> dict[str, Any]:
-    """Info columns of an episode's start: pose (yaw from the metrics) and metrics."""
-    columns: dict[str, Any] = {key: pose[:, j] for j, key in enumerate(POSE_KEYS)}
-    columns.update({key: metrics[:, j] for j, key in enumerate(METRIC_KEYS)})
-    return columns
+def _infos_with_starts(
+    columns: dict[str, Any], started: NDArray[np.bool_], start: dict[str, Any] | None = None
+) -> dict[str, Any]:
+    """The step's info ``columns``, with an episode start's info where ``started``.
 
-
-def _step_columns(batch: Batch) -> dict[str, Any]:
-    """Info columns of a step: pose, terms, metrics, physics_error, action_clipped, foot_forces."""
-    columns: dict[str, Any] = {key: batch.pose[:, j] for j, key in enumerate(POSE_KEYS)}
-    columns.update({key: batch.terms[:, j] for j, key in enumerate(TERM_KEYS)})
-    columns.update({key: batch.metrics[:, j] for j, key in enumerate(METRIC_KEYS)})
-    columns["physics_error"] = batch.physics_error
-    columns["action_clipped"] = batch.action_clipped
-    columns["foot_forces"] = batch.foot_forces
-    return columns
+    Where an episode started, only the keys of a reset's info are present, as in
+    ``SyncVectorEnv``; every other environment has the whole step info (a key no
+    environment has is left out, as there). ``start`` holds the start's columns,
+    unless ``columns`` already has them in those rows (NEXT_STEP).
+    """
+    everywhere = np.ones(len(started), dtype=np.bool_)
+    if not started.any():
+        return _with_masks(columns, everywhere)
+    running = ~started
+    step_only = {key: column for key, column in columns.items() if key not in START_INFO_KEYS}
+    infos = _with_masks(step_only, running) if running.any() else {}
+    at_start = {
+        key: columns[key] if start is None else _where(started, start[key], columns[key])
+        for key in START_INFO_KEYS
+    }
+    infos.update(_with_masks(at_start, everywhere))
+    return infos
 
 
 def _with_masks(columns: dict[str, Any], present: NDArray[np.bool_]) -> dict[str, Any]:

@@ -14,7 +14,14 @@
 //! keeps its last state, and its row of `obs` is its last observation; its next
 //! step ignores the action and resets it instead (reward 0, neither terminated
 //! nor truncated). Each environment draws the same random numbers in either
-//! mode, so the episodes are the same, one step apart.
+//! mode, so the episodes are the same, one step apart. `started` marks the
+//! environments whose row holds a new episode's start after such a step.
+//!
+//! Construction resets every environment (seeded with `seed + i`), so it is
+//! the first reset: a [`VecEnv::reset`] without a seed before any step keeps
+//! those episodes rather than drawing new ones, and what a face reports for its
+//! first `reset()` is the same whether it calls it or not. [`info`] names the
+//! entries of an environment's `info` and where their values are.
 //!
 //! Faults stay inside their environment. A physics fault (a non-finite or
 //! unphysical state) ends that episode with `physics_error` set and is
@@ -33,6 +40,8 @@ use crate::env::{
 };
 use crate::error::{CoreError, Result};
 use crate::robot::mount::NUM_LEGS;
+
+pub mod info;
 
 /// The batch buffers, row-major `[N, ...]`, overwritten by every step.
 #[derive(Clone, Debug, Default)]
@@ -64,6 +73,10 @@ pub struct VecBuffers {
     pub episode_return: Vec<f32>,
     /// Length in steps of the episode that ended `[N]` (valid where ended).
     pub episode_length: Vec<u32>,
+    /// [`AutoresetMode::NextStep`]: this step started the environment's next
+    /// episode instead of stepping it (its action was ignored); its rows hold
+    /// the new start `[N]`. Always false in `SameStep`.
+    pub started: Vec<bool>,
 }
 
 impl VecBuffers {
@@ -82,6 +95,7 @@ impl VecBuffers {
             terminal_obs: vec![0.0; num_envs * obs_dim],
             episode_return: vec![0.0; num_envs],
             episode_length: vec![0; num_envs],
+            started: vec![false; num_envs],
         }
     }
 }
@@ -104,6 +118,8 @@ pub struct VecEnv {
     autoreset_mode: AutoresetMode,
     /// [`AutoresetMode::NextStep`]: the episode ended, the next step resets.
     reset_pending: Vec<bool>,
+    /// No step or reset since construction: its seeded reset still stands.
+    fresh: bool,
     running_return: Vec<f32>,
     physics_errors: Vec<u64>,
     panics: Vec<u64>,
@@ -132,6 +148,7 @@ impl VecEnv {
             envs,
             autoreset_mode: AutoresetMode::default(),
             reset_pending: vec![false; num_envs],
+            fresh: true,
             running_return: vec![0.0; num_envs],
             physics_errors: vec![0; num_envs],
             panics: vec![0; num_envs],
@@ -140,6 +157,7 @@ impl VecEnv {
             buffers,
         };
         venv.reset(Some(seed))?;
+        venv.fresh = true;
         Ok(venv)
     }
 
@@ -191,10 +209,27 @@ impl VecEnv {
 
     /// Resets every environment (reseeding environment `i` with `seed + i`
     /// if `seed` is given): `obs`, `pose` and `metrics` then describe the
-    /// episodes' starts. Errors: a panic inside one environment ([`CoreError::Panic`]).
+    /// episodes' starts. The first reset without a seed, before any step,
+    /// keeps the episodes construction started (see the module docs).
+    /// Errors: a panic inside one environment ([`CoreError::Panic`]).
     pub fn reset(&mut self, seed: Option<u64>) -> Result<()> {
-        let mask = vec![true; self.envs.len()];
-        self.reset_where(&mask, seed)
+        if seed.is_none() && std::mem::take(&mut self.fresh) {
+            return Ok(());
+        }
+        self.reset_rows(|i| Some(seed.map(|s| s.wrapping_add(i as u64))))
+    }
+
+    /// Resets every environment, environment `i` reseeded with `seeds[i]` where
+    /// that is given and continuing its own random stream where it is `None`.
+    /// With no seed at all it is [`VecEnv::reset`]`(None)`.
+    /// Errors: a list of the wrong length (nothing is reset), a panic inside one
+    /// environment ([`CoreError::Panic`], the others are reset).
+    pub fn reset_each(&mut self, seeds: &[Option<u64>]) -> Result<()> {
+        self.check_len("seeds", seeds.len())?;
+        if seeds.iter().all(Option::is_none) {
+            return self.reset(None);
+        }
+        self.reset_rows(|i| Some(seeds[i]))
     }
 
     /// Resets the environments where `mask` is true (reseeding with `seed + i`);
@@ -202,13 +237,24 @@ impl VecEnv {
     /// Errors: a mask of the wrong length (nothing is reset), a panic inside
     /// one environment ([`CoreError::Panic`], the others are reset).
     pub fn reset_where(&mut self, mask: &[bool], seed: Option<u64>) -> Result<()> {
-        if mask.len() != self.envs.len() {
-            return Err(CoreError::Action(format!(
-                "reset mask: expected {} entries, got {}",
-                self.envs.len(),
-                mask.len()
-            )));
+        self.check_len("reset mask", mask.len())?;
+        self.reset_rows(|i| mask[i].then(|| seed.map(|s| s.wrapping_add(i as u64))))
+    }
+
+    fn check_len(&self, what: &str, len: usize) -> Result<()> {
+        if len == self.envs.len() {
+            return Ok(());
         }
+        Err(CoreError::Action(format!(
+            "{what}: expected {} entries, got {len}",
+            self.envs.len()
+        )))
+    }
+
+    /// Resets environment `i` where `reseed(i)` is `Some(seed)` (`seed` as for
+    /// `Env::reset`), leaving the others as they are.
+    fn reset_rows(&mut self, reseed: impl Fn(usize) -> Option<Option<u64>> + Sync) -> Result<()> {
+        self.fresh = false;
         let dim = self.obs_dim;
         let b = &mut self.buffers;
         let rows = (
@@ -218,14 +264,14 @@ impl VecEnv {
             b.foot_forces.par_chunks_mut(NUM_LEGS),
             b.metrics.par_chunks_mut(NUM_METRICS),
             self.running_return.par_iter_mut(),
-            mask.par_iter(),
+            self.reset_pending.par_iter_mut(),
         );
         let panicked = Mutex::new(Vec::new());
         self.pool.install(|| {
             rows.into_par_iter().enumerate().for_each(
-                |(i, (env, obs, pose, forces, metrics, running, &reset))| {
-                    if reset {
-                        let seed = seed.map(|s| s.wrapping_add(i as u64));
+                |(i, (env, obs, pose, forces, metrics, running, pending))| {
+                    if let Some(seed) = reseed(i) {
+                        *pending = false;
                         let result = catch_unwind(AssertUnwindSafe(|| env.reset(seed, obs)));
                         if let Err(payload) = result {
                             record_panic(&panicked, i, payload);
@@ -236,9 +282,6 @@ impl VecEnv {
                 },
             );
         });
-        for (pending, &reset) in self.reset_pending.iter_mut().zip(mask) {
-            *pending &= !reset;
-        }
         self.report_panics(panicked)
     }
 
@@ -251,6 +294,7 @@ impl VecEnv {
     /// [`CoreError::Panic`] naming the first environment that panicked.
     pub fn step(&mut self, actions: &[f32]) -> Result<()> {
         self.check_actions(actions)?;
+        self.fresh = false;
         let dim = self.obs_dim;
         let b = &mut self.buffers;
         let rows = (
@@ -279,6 +323,7 @@ impl VecEnv {
                 b.action_clipped.par_iter_mut(),
                 self.physics_errors.par_iter_mut(),
                 self.reset_pending.par_iter_mut(),
+                b.started.par_iter_mut(),
             ),
         );
         let next_step = self.autoreset_mode == AutoresetMode::NextStep;
@@ -298,13 +343,14 @@ impl VecEnv {
                         running,
                         flags,
                         episode,
-                        (clipped, fault_count, pending),
+                        (clipped, fault_count, pending, started),
                     ),
                 )| {
                     let (reward, terminated, truncated) = flags;
                     let (physics_error, episode_return, episode_length) = episode;
                     let stepped = catch_unwind(AssertUnwindSafe(|| {
-                        if std::mem::take(pending) {
+                        *started = std::mem::take(pending);
+                        if *started {
                             // NextStep: this step starts the next episode instead.
                             env.reset(None, obs);
                             terms.fill(0.0);
@@ -348,7 +394,7 @@ impl VecEnv {
                     }));
                     if let Err(payload) = stepped {
                         record_panic(&panicked, i, payload);
-                        *pending = false;
+                        (*pending, *started) = (false, false);
                         // The state is suspect: a new episode from the template replaces it.
                         let reset = catch_unwind(AssertUnwindSafe(|| env.reset(None, obs)));
                         if let Err(payload) = reset {
