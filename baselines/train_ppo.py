@@ -283,25 +283,33 @@ class GaitComparison(BaseCallback):
 
 
 def plot_curve(
-    histories: dict[str, list[dict[str, float]]], gait: dict[str, float], path: Path
+    histories: dict[str, list[dict[str, float]]],
+    gait: dict[str, float],
+    path: Path,
+    against: str = "wall",
 ) -> None:
-    """The periodic evaluations' success rate and return against wall minutes, one
-    line per run (``histories``: label to train.json's ``history``), the gait's beside."""
+    """The periodic evaluations' success rate and return, one line per run.
+
+    ``histories`` maps a label to train.json's ``history``; the gait's figure is
+    drawn beside. ``against``: ``"wall"`` (training wall minutes) or ``"steps"``
+    (env steps, which the machine's load does not stretch).
+    """
     import matplotlib
 
     matplotlib.use("Agg")  # headless
     import matplotlib.pyplot as plt
 
     fig, (left, right) = plt.subplots(1, 2, figsize=(8, 3.2), dpi=110)
+    xlabel = "training wall time / min" if against == "wall" else "env steps / million"
     for label, history in histories.items():
-        minutes = [h["wall_s"] / 60 for h in history]
-        left.plot(minutes, [100 * h["success_rate"] for h in history], "o-", label=label)
-        right.plot(minutes, [h["return"] for h in history], "o-")
+        x = [h["wall_s"] / 60 if against == "wall" else h["timesteps"] / 1e6 for h in history]
+        left.plot(x, [100 * h["success_rate"] for h in history], "o-", label=label)
+        right.plot(x, [h["return"] for h in history], "o-")
     left.axhline(100 * gait["success_rate"], color="grey", ls="--", label="analytic gait")
-    left.set(xlabel="training wall time / min", ylabel="success / %", ylim=(-2, 102))
+    left.set(xlabel=xlabel, ylabel="success / %", ylim=(-2, 102))
     left.legend(loc="lower right", fontsize="small")
     right.axhline(gait["return"], color="grey", ls="--")
-    right.set(xlabel="training wall time / min", ylabel="episode return")
+    right.set(xlabel=xlabel, ylabel="episode return")
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)

@@ -203,6 +203,10 @@ def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path):
     plot = [sys.executable, str(BASELINES / "plot_curves.py"), str(out), str(tmp_path / "cut")]
     subprocess.run([*plot, "--out", str(tmp_path / "curves.png")], check=True, capture_output=True)
     assert (tmp_path / "curves.png").stat().st_size > 1000
+    # ... and against env steps, up to a budget both reached.
+    by_steps = [*plot, "--against", "steps", "--until", "512", "--out", str(tmp_path / "s.png")]
+    subprocess.run(by_steps, check=True, capture_output=True)
+    assert (tmp_path / "s.png").stat().st_size > 1000
     checkpoint = out / "checkpoints" / "ppo_512_steps.zip"
     assert (out / "checkpoints" / "ppo_vecnormalize_512_steps.pkl").exists()
 

@@ -178,3 +178,13 @@ def test_the_package_imports_without_stable_baselines3() -> None:
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert "pip install 'hexapod_gym[sb3]'" in out.stdout, out.stderr
+
+
+def test_sb3_seeds_past_the_last_wrap_modulo_2_64_as_the_cores_own_do() -> None:
+    # SB3's seed(s) gives environment i the seed s + i, which may pass 2**64 - 1.
+    venv = HexapodVecEnv(num_envs=2, seed=0, **NOISY)
+    venv.seed(2**64 - 1)
+    obs = venv.reset()
+    for i, seed in enumerate((2**64 - 1, 0)):
+        single, _ = HexapodEnv(**NOISY).reset(seed=seed)
+        np.testing.assert_array_equal(obs[i], single)

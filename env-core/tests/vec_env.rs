@@ -242,6 +242,11 @@ fn reset_each_reseeds_each_environment_with_its_own_seed() {
     // No seed: environment 1 draws its next start from its own stream (seed 1's).
     assert_ne!(obs[dim..2 * dim], first_obs(1)[..]);
     assert!(venv.envs().iter().all(|env| env.episode_steps() == 0));
+    // A list of no seeds resets every environment, right after construction too.
+    let mut built = VecEnv::new(noisy_straight(), 2, 1, 0).unwrap();
+    let first = built.buffers().obs.clone();
+    built.reset_each(&[None, None]).unwrap();
+    assert_ne!(built.buffers().obs, first);
 }
 
 #[test]

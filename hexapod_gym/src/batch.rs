@@ -8,7 +8,7 @@
 
 use std::sync::Arc;
 
-use env_core::task::METRICS;
+use env_core::task::{METRICS, SUCCESS_METRIC};
 use env_core::vec_env::VecBuffers;
 use numpy::{Element, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
@@ -74,19 +74,8 @@ pub struct PyBatch {
     /// succeeded (`info["is_success"]`), bool [N].
     #[pyo3(get)]
     is_success: Py<PyArray1<bool>>,
-    /// The values the infos are made of, kept in Rust until asked for.
-    info: InfoData,
+    /// The info keys, the core's (the infos are made from the arrays above when asked for).
     names: Arc<InfoNames>,
-}
-
-/// The per-step values an info reads (see [`InfoTables`]).
-struct InfoData {
-    pose: Vec<f32>,
-    metrics: Vec<f32>,
-    terms: Vec<f32>,
-    physics_error: Vec<bool>,
-    action_clipped: Vec<u32>,
-    foot_forces: Vec<f32>,
 }
 
 impl PyBatch {
@@ -97,14 +86,10 @@ impl PyBatch {
         num_envs: usize,
         names: Arc<InfoNames>,
     ) -> PyResult<Self> {
-        let success = METRICS
-            .iter()
-            .position(|&m| m == "success")
-            .expect("a metric");
         let is_success: Vec<bool> = b
             .metrics
             .chunks(METRICS.len())
-            .map(|row| row[success] == 1.0)
+            .map(|row| row[SUCCESS_METRIC] == 1.0)
             .collect();
         Ok(PyBatch {
             obs: rows(py, &b.obs, num_envs)?,
@@ -122,29 +107,31 @@ impl PyBatch {
             episode_length: column(py, &b.episode_length),
             started: column(py, &b.started),
             is_success: PyArray1::from_vec(py, is_success).unbind(),
-            info: InfoData {
-                pose: b.pose.clone(),
-                metrics: b.metrics.clone(),
-                terms: b.terms.clone(),
-                physics_error: b.physics_error.clone(),
-                action_clipped: b.action_clipped.clone(),
-                foot_forces: b.foot_forces.clone(),
-            },
             names,
         })
     }
 
-    fn tables(&self) -> InfoTables<'_> {
-        let d = &self.info;
-        InfoTables {
-            num_envs: d.physics_error.len(),
-            pose: &d.pose,
-            metrics: &d.metrics,
-            terms: &d.terms,
-            physics_error: &d.physics_error,
-            action_clipped: &d.action_clipped,
-            foot_forces: &d.foot_forces,
-        }
+    /// `make` applied to this batch's arrays, read in place.
+    fn with_tables<'py, R>(
+        &self,
+        py: Python<'py>,
+        make: impl FnOnce(&InfoTables<'_>) -> PyResult<R>,
+    ) -> PyResult<R> {
+        let pose = self.pose.bind(py).try_readonly()?;
+        let metrics = self.metrics.bind(py).try_readonly()?;
+        let terms = self.terms.bind(py).try_readonly()?;
+        let physics_error = self.physics_error.bind(py).try_readonly()?;
+        let action_clipped = self.action_clipped.bind(py).try_readonly()?;
+        let foot_forces = self.foot_forces.bind(py).try_readonly()?;
+        make(&InfoTables {
+            num_envs: physics_error.len(),
+            pose: pose.as_slice()?,
+            metrics: metrics.as_slice()?,
+            terms: terms.as_slice()?,
+            physics_error: physics_error.as_slice()?,
+            action_clipped: action_clipped.as_slice()?,
+            foot_forces: foot_forces.as_slice()?,
+        })
     }
 }
 
@@ -153,14 +140,14 @@ impl PyBatch {
     /// The step's info as columns: `{key: array [N]}` (`foot_forces`: [N, 6]),
     /// keys `INFO_KEYS` in order. Fresh arrays on every call.
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        self.tables().columns(py, &self.names, InfoKind::Step)
+        self.with_tables(py, |t| t.columns(py, &self.names, InfoKind::Step))
     }
 
     /// The step's info as one dict per environment, keys `INFO_KEYS` in order:
     /// floats, `physics_error` a bool, `action_clipped` an int, `foot_forces` a
     /// float32 array of 6.
     fn info_rows<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
-        self.tables().rows(py, &self.names, InfoKind::Step)
+        self.with_tables(py, |t| t.rows(py, &self.names, InfoKind::Step))
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {

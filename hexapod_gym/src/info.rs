@@ -28,6 +28,13 @@ impl InfoNames {
             start: interned(env_core::vec_env::info::start_info_keys()),
         }
     }
+
+    fn of(&self, kind: InfoKind) -> &[(Py<PyString>, InfoSource)] {
+        match kind {
+            InfoKind::Step => &self.step,
+            InfoKind::Start => &self.start,
+        }
+    }
 }
 
 /// Which keys an info holds: a step's, or an episode start's (pose and metrics).
@@ -134,14 +141,5 @@ impl InfoTables<'_> {
             columns.set_item(name.bind(py), self.column(py, *source)?)?;
         }
         Ok(columns)
-    }
-}
-
-impl InfoNames {
-    fn of(&self, kind: InfoKind) -> &[(Py<PyString>, InfoSource)] {
-        match kind {
-            InfoKind::Step => &self.step,
-            InfoKind::Start => &self.start,
-        }
     }
 }

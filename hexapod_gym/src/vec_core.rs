@@ -1,9 +1,9 @@
 //! `VecCore`: the core's vector environment seen from Python.
 //!
-//! It converts and forwards, nothing more: actions come in as a C-contiguous
-//! float32 `[N, 18]` numpy array, results go out as fresh numpy arrays
-//! ([`PyBatch`]), and the GIL is released while the rayon pool steps the
-//! environments.
+//! It converts and forwards: actions come in as a C-contiguous float32
+//! `[N, 18]` numpy array, results go out as fresh numpy arrays ([`PyBatch`])
+//! and infos as the core lays them out ([`crate::info`]), and the GIL is
+//! released while the rayon pool steps the environments.
 //!
 //! Fork safety: the rayon pool's threads do not survive `fork()`, so a
 //! `VecCore` used in a forked child would wait forever for them. Every call
@@ -121,8 +121,13 @@ impl PyVecCore {
     /// Raises:
     ///     ValueError: a seed outside [0, 2**64), or a list of the wrong length.
     #[pyo3(signature = (seed = None))]
-    fn reset<'py>(&mut self, py: Python<'py>, seed: Option<Seeds>) -> PyResult<Py<PyArray2<f32>>> {
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        seed: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Py<PyArray2<f32>>> {
         self.check_process()?;
+        let seed = seed.map(Seeds::from_py).transpose()?;
         let inner = &mut self.inner;
         match seed {
             None => py.detach(|| inner.reset(None)),
@@ -404,10 +409,27 @@ fn parse_autoreset_mode(name: &str) -> PyResult<AutoresetMode> {
 }
 
 /// `reset`'s seed argument: one seed for all (`seed + i`), or one (or None) each.
-#[derive(FromPyObject)]
 enum Seeds {
     One(i128),
     Each(Vec<Option<i128>>),
+}
+
+impl Seeds {
+    fn from_py(value: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if let Ok(one) = value.extract::<i128>() {
+            return Ok(Seeds::One(one));
+        }
+        value
+            .extract::<Vec<Option<i128>>>()
+            .map(Seeds::Each)
+            .map_err(|_| {
+                PyTypeError::new_err(format!(
+                    "seed: expected None, an int, or a list of one int or None per environment, \
+                 got {}",
+                    type_name(value)
+                ))
+            })
+    }
 }
 
 fn to_seed(value: i128) -> PyResult<u64> {

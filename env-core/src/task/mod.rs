@@ -59,6 +59,9 @@ pub const METRICS: [&str; 7] = [
     "success",
 ];
 
+/// Index of `success` in [`METRICS`].
+pub const SUCCESS_METRIC: usize = 6;
+
 /// What one environment step did, as the task sees it.
 #[derive(Clone, Copy, Debug)]
 pub struct StepEvidence<'a> {

@@ -45,11 +45,6 @@ impl InfoKey {
             source,
         }
     }
-
-    /// True for the entries of every info, a step's or an episode start's.
-    pub fn at_start(&self) -> bool {
-        matches!(self.source, InfoSource::Pose(_) | InfoSource::Metric(_))
-    }
 }
 
 /// Every entry of a step's info, in order: the pose, the reward terms
@@ -94,14 +89,15 @@ fn metric_keys() -> impl Iterator<Item = InfoKey> {
 mod tests {
     use super::*;
     use crate::env::{NUM_METRICS, NUM_TERMS};
+    use crate::task::SUCCESS_METRIC;
 
     #[test]
     fn a_start_info_is_the_step_infos_pose_and_metrics() {
-        let step: Vec<_> = step_info_keys()
-            .into_iter()
-            .filter(InfoKey::at_start)
-            .collect();
+        let at_start =
+            |k: &InfoKey| matches!(k.source, InfoSource::Pose(_) | InfoSource::Metric(_));
+        let step: Vec<_> = step_info_keys().into_iter().filter(at_start).collect();
         assert_eq!(step, start_info_keys());
+        assert_eq!(METRICS[SUCCESS_METRIC], "success");
     }
 
     #[test]

@@ -18,9 +18,9 @@
 //! environments whose row holds a new episode's start after such a step.
 //!
 //! Construction resets every environment (seeded with `seed + i`), so it is
-//! the first reset: a [`VecEnv::reset`] without a seed before any step keeps
-//! those episodes rather than drawing new ones, and what a face reports for its
-//! first `reset()` is the same whether it calls it or not. [`info`] names the
+//! the first reset: a [`VecEnv::reset`] without a seed, before any step or
+//! other reset, keeps those episodes rather than drawing new ones, and what a
+//! face reports for its first `reset()` is the same whether it calls it or not. [`info`] names the
 //! entries of an environment's `info` and where their values are.
 //!
 //! Faults stay inside their environment. A physics fault (a non-finite or
@@ -75,7 +75,8 @@ pub struct VecBuffers {
     pub episode_length: Vec<u32>,
     /// [`AutoresetMode::NextStep`]: this step started the environment's next
     /// episode instead of stepping it (its action was ignored); its rows hold
-    /// the new start `[N]`. Always false in `SameStep`.
+    /// the new start `[N]`. False in `SameStep`, but for a restart left pending
+    /// when the mode was switched from `NextStep`.
     pub started: Vec<bool>,
 }
 
@@ -148,7 +149,7 @@ impl VecEnv {
             envs,
             autoreset_mode: AutoresetMode::default(),
             reset_pending: vec![false; num_envs],
-            fresh: true,
+            fresh: false, // set once construction's reset is done
             running_return: vec![0.0; num_envs],
             physics_errors: vec![0; num_envs],
             panics: vec![0; num_envs],
@@ -209,27 +210,25 @@ impl VecEnv {
 
     /// Resets every environment (reseeding environment `i` with `seed + i`
     /// if `seed` is given): `obs`, `pose` and `metrics` then describe the
-    /// episodes' starts. The first reset without a seed, before any step,
-    /// keeps the episodes construction started (see the module docs).
+    /// episodes' starts. The first reset without a seed, before any step or
+    /// other reset, keeps the episodes construction started (see the module docs).
     /// Errors: a panic inside one environment ([`CoreError::Panic`]).
     pub fn reset(&mut self, seed: Option<u64>) -> Result<()> {
         if seed.is_none() && std::mem::take(&mut self.fresh) {
             return Ok(());
         }
-        self.reset_rows(|i| Some(seed.map(|s| s.wrapping_add(i as u64))))
+        self.reset_rows(|i| Reseed::With(seed.map(|s| s.wrapping_add(i as u64))))
     }
 
     /// Resets every environment, environment `i` reseeded with `seeds[i]` where
-    /// that is given and continuing its own random stream where it is `None`.
-    /// With no seed at all it is [`VecEnv::reset`]`(None)`.
+    /// that is given and continuing its own random stream where it is `None`
+    /// (a list of `None` resets them all, after construction too: only
+    /// [`VecEnv::reset`]`(None)` keeps construction's episodes).
     /// Errors: a list of the wrong length (nothing is reset), a panic inside one
     /// environment ([`CoreError::Panic`], the others are reset).
     pub fn reset_each(&mut self, seeds: &[Option<u64>]) -> Result<()> {
         self.check_len("seeds", seeds.len())?;
-        if seeds.iter().all(Option::is_none) {
-            return self.reset(None);
-        }
-        self.reset_rows(|i| Some(seeds[i]))
+        self.reset_rows(|i| Reseed::With(seeds[i]))
     }
 
     /// Resets the environments where `mask` is true (reseeding with `seed + i`);
@@ -238,7 +237,10 @@ impl VecEnv {
     /// one environment ([`CoreError::Panic`], the others are reset).
     pub fn reset_where(&mut self, mask: &[bool], seed: Option<u64>) -> Result<()> {
         self.check_len("reset mask", mask.len())?;
-        self.reset_rows(|i| mask[i].then(|| seed.map(|s| s.wrapping_add(i as u64))))
+        self.reset_rows(|i| match mask[i] {
+            true => Reseed::With(seed.map(|s| s.wrapping_add(i as u64))),
+            false => Reseed::Keep,
+        })
     }
 
     fn check_len(&self, what: &str, len: usize) -> Result<()> {
@@ -251,9 +253,8 @@ impl VecEnv {
         )))
     }
 
-    /// Resets environment `i` where `reseed(i)` is `Some(seed)` (`seed` as for
-    /// `Env::reset`), leaving the others as they are.
-    fn reset_rows(&mut self, reseed: impl Fn(usize) -> Option<Option<u64>> + Sync) -> Result<()> {
+    /// Resets each environment `i` as `reseed(i)` says.
+    fn reset_rows(&mut self, reseed: impl Fn(usize) -> Reseed + Sync) -> Result<()> {
         self.fresh = false;
         let dim = self.obs_dim;
         let b = &mut self.buffers;
@@ -270,7 +271,7 @@ impl VecEnv {
         self.pool.install(|| {
             rows.into_par_iter().enumerate().for_each(
                 |(i, (env, obs, pose, forces, metrics, running, pending))| {
-                    if let Some(seed) = reseed(i) {
+                    if let Reseed::With(seed) = reseed(i) {
                         *pending = false;
                         let result = catch_unwind(AssertUnwindSafe(|| env.reset(seed, obs)));
                         if let Err(payload) = result {
@@ -431,12 +432,14 @@ impl VecEnv {
     /// Test hook: corrupts environment `i`'s physics state.
     #[doc(hidden)]
     pub fn corrupt_state_for_testing(&mut self, i: usize) {
+        self.fresh = false;
         self.envs[i].corrupt_state_for_testing();
     }
 
     /// Test hook: environment `i` panics at its next step.
     #[doc(hidden)]
     pub fn panic_at_next_step_for_testing(&mut self, i: usize) {
+        self.fresh = false;
         self.envs[i].panic_at_next_step_for_testing();
     }
 
@@ -459,6 +462,14 @@ impl VecEnv {
         }
         Ok(())
     }
+}
+
+/// What a reset does to one environment.
+enum Reseed {
+    /// Leaves it as it is.
+    Keep,
+    /// Starts a new episode, reseeded with the seed if one is given (as `Env::reset`).
+    With(Option<u64>),
 }
 
 /// Writes the metrics, pose and foot forces of `env`'s new episode's start into

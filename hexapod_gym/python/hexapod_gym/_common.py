@@ -44,7 +44,8 @@ class FaceArgs:
     num_threads: int = 0
     seed: int = 0  # a face given seed=None gets a drawn one (of_call)
     max_episode_steps: int | None = None
-    autoreset_mode: Any = "SameStep"  # the core's name, or Gymnasium's AutoresetMode
+    #: The core's "SameStep" or "NextStep", or Gymnasium's AutoresetMode of that value.
+    autoreset_mode: Any = "SameStep"
     render_mode: str | None = None
     width: int = DEFAULT_WIDTH
     height: int = DEFAULT_HEIGHT
@@ -59,8 +60,8 @@ class FaceArgs:
 
         ``fixed`` gives those its API does not take; a ``seed=None`` is drawn here, once.
         """
-        names = [f.name for f in dataclasses.fields(cls)]
-        given = tuple(name for name in call if name in names and name != "overrides")
+        names = [f.name for f in dataclasses.fields(cls) if f.name not in ("overrides", "given")]
+        given = tuple(name for name in call if name in names)
         values = {name: call[name] for name in given}
         if "seed" in given and values["seed"] is None:
             values["seed"] = fresh_seed()
@@ -81,14 +82,13 @@ class CoreFace:
     _core: VecCore | None  # None once the face is closed
     _renderer: Renderer | None
 
-    def _open(self, args: FaceArgs, core_autoreset: str) -> None:
+    def _open(self, args: FaceArgs) -> None:
         """Checks ``args``, builds the config, the core and the renderer."""
         check_render_mode(args.render_mode)
         config = make_config(args.task, args.overrides)
         self._config = limit_episode_steps(config, args.max_episode_steps)
-        self._core = VecCore(
-            self._config, args.num_envs, args.num_threads, args.seed, core_autoreset
-        )
+        mode = str(getattr(args.autoreset_mode, "value", args.autoreset_mode))
+        self._core = VecCore(self._config, args.num_envs, args.num_threads, args.seed, mode)
         self._renderer = make_renderer(
             self._core, args.render_mode, args.width, args.height, args.camera_config
         )

@@ -524,8 +524,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
         # NextStep: an ended episode keeps its last state (render() shows the fall)
         # until reset(), which draws the next start as a SameStep autoreset would:
         # the random stream, so the episodes, match the vector envs'.
-        args = FaceArgs.of_call(locals(), num_threads=1, seed=0)
-        self._open(args, core_autoreset="NextStep")
+        self._open(FaceArgs.of_call(locals(), num_threads=1, seed=0, autoreset_mode="NextStep"))
         self.action_space = _common.action_space()
         self.observation_space = _common.observation_space(self._config)
         self.metadata = {

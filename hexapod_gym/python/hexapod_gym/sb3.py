@@ -105,7 +105,7 @@ class HexapodVecEnv(CoreFace, VecEnv, EzPickle):
         **overrides: Any,
     ):
         # Sets render_mode, which VecEnv.__init__ reads through get_attr("render_mode").
-        self._open(FaceArgs.of_call(locals()), core_autoreset="SameStep")
+        self._open(FaceArgs.of_call(locals(), autoreset_mode="SameStep"))
         self._action_shape = (num_envs, ACTION_DIM)
         self._actions: NDArray[np.float32] | None = None
         super().__init__(num_envs, _common.observation_space(self._config), _common.action_space())
@@ -121,9 +121,11 @@ class HexapodVecEnv(CoreFace, VecEnv, EzPickle):
         core = self._live_core()
         for options in self._options:
             _common.check_no_options(options)
-        # Each environment's seed from seed() (None: its random stream goes on; the
-        # first reset keeps the episodes the constructor's seed started).
-        obs = core.reset(list(self._seeds))
+        # Each environment's seed from seed(), s + i, wrapped as the core wraps its own
+        # (None: its random stream goes on; with no seed at all, the first reset keeps
+        # the episodes the constructor's seed started).
+        seeds = [None if s is None else int(s) % 2**64 for s in self._seeds]
+        obs = core.reset(None if all(s is None for s in seeds) else seeds)
         self._reset_seeds()
         self._reset_options()
         self.reset_infos = core.start_info_rows()

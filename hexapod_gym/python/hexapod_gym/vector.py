@@ -54,6 +54,7 @@ already parallel, and a rayon pool does not survive ``fork()``.
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -116,9 +117,9 @@ class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
         camera_config: dict[str, Any] | None = None,
         **overrides: Any,
     ):
+        args = FaceArgs.of_call(locals())
         mode = _autoreset_mode(autoreset_mode)
-        args = FaceArgs.of_call({**locals(), "autoreset_mode": mode})
-        self._open(args, core_autoreset=mode.value)
+        self._open(dataclasses.replace(args, autoreset_mode=mode))
         self.num_envs = num_envs
         self.single_action_space = _common.action_space()
         self.single_observation_space = _common.observation_space(self._config)
