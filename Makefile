@@ -1,6 +1,9 @@
 # hexapod-gym: every command sets itself up from a fresh clone (Rust toolchain and Python 3.11).
 .DEFAULT_GOAL := all
-.PHONY: all install build-dev train train-stairs test test-rust test-python test-wheel wheel lint format bench bench-python walk
+# A pipe fails when any command in it does (the stub generator piped into ruff).
+SHELL := /bin/bash
+.SHELLFLAGS := -o pipefail -c
+.PHONY: all install build-dev train train-stairs test test-rust test-python test-wheel wheel lint stub format bench bench-python walk
 
 CARGO ?= cargo
 PYTHON ?= python3.11
@@ -112,12 +115,29 @@ $(WHEEL_STAMP): $(VENV_STAMP) $(RUST_SOURCES) $(shell find hexapod_gym/python -n
 test-wheel: $(WHEEL_STAMP)
 	$(VPY) tests/wheel/check.py --markdown runs/wheel/report.md
 
-# Formatting and lints must stay clean: rustfmt, clippy, ruff, mypy, and the stub against the module.
+# The extension module's stub, generated from the binding's #[gen_stub_*] attributes by
+# pyo3-stub-gen (hexapod_gym/src/bin/stub_gen.rs), then put in the repo's style by ruff's
+# fixes and formatter. The generator embeds Python, so it is built without
+# extension-module and finds libpython in the interpreter's LIBDIR.
+STUB := hexapod_gym/python/hexapod_gym/_core.pyi
+PY_LIBDIR = $(shell $(PYTHON) -c "import sysconfig; print(sysconfig.get_config_var('LIBDIR'))")
+STUB_TEXT = LD_LIBRARY_PATH=$(PY_LIBDIR) $(CARGO) run --quiet -p hexapod_gym --bin stub_gen \
+	--no-default-features --features stub-gen \
+	| $(VENV)/bin/ruff check --fix-only --quiet --stdin-filename $(STUB) - \
+	| $(VENV)/bin/ruff format --quiet --stdin-filename $(STUB) -
+stub: $(VENV_STAMP)
+	$(STUB_TEXT) > $(STUB).new && mv $(STUB).new $(STUB)
+
+# Formatting and lints must stay clean: rustfmt, clippy, ruff, mypy, the stub current
+# (what `make stub` would write) and true to the built module (stubtest).
 lint: $(EXT_STAMP)
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets -- -D warnings
+	$(CARGO) clippy -p hexapod_gym --bin stub_gen --no-default-features --features stub-gen \
+		-- -D warnings
 	$(VENV)/bin/ruff check .
 	$(VENV)/bin/ruff format --check .
+	$(STUB_TEXT) | diff -u $(STUB) - || { echo "$(STUB) is not current: make stub"; exit 1; }
 	$(VPY) -m mypy hexapod_gym/python/hexapod_gym
 	$(VPY) -m mypy.stubtest hexapod_gym._core
 

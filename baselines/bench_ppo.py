@@ -36,7 +36,7 @@ import torch
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor
 
 from hexapod_gym.sb3 import HexapodVecEnv
-from train_ppo import Args, make_venv, new_model, task_defaults
+from train_ppo import Args, UpdateThreads, make_venv, new_model, task_defaults
 
 
 class NullVecEnv(VecEnv):
@@ -105,11 +105,13 @@ def ppo_timing(venv: VecEnv, args: Args, rollouts: int) -> tuple[float, float]:
     and the environment's seconds per env step within them."""
     clock = StepClock(venv)
     model, _ = new_model(args, VecMonitor(clock))
+    # torch's threads as in training: torch_threads in the rollout, update_threads in the epochs.
+    threads = UpdateThreads(args.torch_threads, args.update_threads or args.torch_threads)
     per_rollout = args.ppo.n_steps * args.num_envs
-    model.learn(per_rollout)
+    model.learn(per_rollout, callback=threads)
     clock.seconds = 0.0
     start = time.perf_counter()
-    model.learn(rollouts * per_rollout, reset_num_timesteps=False)
+    model.learn(rollouts * per_rollout, reset_num_timesteps=False, callback=threads)
     steps = rollouts * per_rollout
     return steps / (time.perf_counter() - start), clock.seconds / steps
 
@@ -159,7 +161,8 @@ def main() -> None:
     rows = [
         f"PPO on `{args.task}`: {args.num_envs} envs x {args.ppo.n_steps} steps, "
         f"{args.ppo.n_epochs} epochs, batch {args.ppo.batch_size}, net {list(args.ppo.net_arch)}, "
-        f"torch threads {args.torch_threads}, rayon threads {args.num_threads}; "
+        f"torch threads {args.torch_threads} ({args.update_threads or args.torch_threads} in "
+        f"the updates), rayon threads {args.num_threads}; "
         f"median of {cli.repeats} x {cli.rollouts} rollouts.",
         "",
         "| VecEnv | PPO fps (median) | runs | us per env step | in step_wait (E) | rest (L) |",

@@ -87,7 +87,7 @@ def run_analytic_gait(
     frame after each step.
     """
     # The paper's experiment: no reset noise (the v1 tasks' default is 0.03 rad).
-    overrides: dict[str, float] = {"joint_noise_rad": 0.0, "yaw_noise_rad": 0.0}
+    overrides: dict[str, float] = {"reset_noise_scale": 0.0}
     if duration_s is not None:
         overrides["duration_s"] = duration_s
     render_mode = None if video is None else "rgb_array"

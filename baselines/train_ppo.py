@@ -113,7 +113,8 @@ class Args:
     update_threads: int | None = None
     """torch threads in the gradient epochs, when rayon is idle (default: torch_threads)."""
     env: tyro.conf.Suppress[dict[str, Any]] = field(default_factory=dict)
-    """task config overrides, dotted keys: the file's [env] table only."""
+    """the task's keyword arguments (knobs by name, other keys by full dotted path): the
+    file's [env] table only."""
     ppo: PPOArgs = field(default_factory=PPOArgs)
     eval: EvalArgs = field(default_factory=EvalArgs)
     checkpoint: CheckpointArgs = field(default_factory=CheckpointArgs)

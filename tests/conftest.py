@@ -8,11 +8,16 @@ import pytest
 import hexapod_gym
 
 #: Episodes of 5 control steps (0.2 s / 0.04 s) from the paper's start: no reset
-#: noise (the v1 default is 0.03 rad), so every episode starts the same.
-SHORT = {"duration_s": 0.2, "joint_noise_rad": 0.0, "yaw_noise_rad": 0.0}
+#: noise (the v1 default is 0.03 rad), so every episode starts the same. The noise
+#: keys are NOISY's, so that ``{**SHORT, **NOISY}`` is noisy.
+SHORT = {"duration_s": 0.2, "task.reset.joint_noise_rad": 0.0, "task.reset.yaw_noise_rad": 0.0}
 SHORT_STEPS = 5
 #: Start-state and observation noise: trajectories then depend on the seed.
-NOISY = {"joint_noise_rad": 0.02, "joint_angle_noise_rad": 0.01, "yaw_noise_rad": 0.05}
+NOISY = {
+    "task.reset.joint_noise_rad": 0.02,
+    "task.observation.joint_angle_noise_rad": 0.01,
+    "task.reset.yaw_noise_rad": 0.05,
+}
 
 #: The check_env warnings we intend (see HexapodEnv's "Observation Space"): the
 #: observation Box is unbounded, as Gymnasium's MuJoCo environments' are.

@@ -23,6 +23,7 @@ from hexapod_gym import (
 )
 
 N = 2
+RISE = "task.terrain.step_rise_m"
 
 
 def make_single() -> Any:
@@ -143,11 +144,22 @@ def test_config_errors_from_every_face(face: str) -> None:
         ValueError,
         match=r'task\.terrain\.step_rise_m: invalid type: string "high", expected f64 \(got',
     ):
-        make(task="stairs", step_rise_m="high")
+        make(task="stairs", **{RISE: "high"})
     with pytest.raises(ValueError, match=r"terrain\.step_rise_m: must be > 0 m"):
-        make(task="stairs", step_rise_m=-0.01)
-    with pytest.raises(TypeError, match=r'override "step_rise_m": expected a bool, int, float'):
-        make(task="stairs", step_rise_m=object())
+        make(task="stairs", **{RISE: -0.01})
+    with pytest.raises(TypeError, match=r'override "task.terrain.step_rise_m": expected a bool'):
+        make(task="stairs", **{RISE: object()})
+    # A bare field name is not a key: the error names the full path it could mean.
+    with pytest.raises(
+        TypeError,
+        match=r'"step_rise_m" is not a config key: keys are full dotted paths '
+        r'\("task\.terrain\.step_rise_m"\)',
+    ):
+        make(task="stairs", step_rise_m=0.03)
+    with pytest.raises(TypeError, match=r'"reward_weights\.energie" is not a config key \(task\.'):
+        make(reward_weights={"energie": 0.01})
+    with pytest.raises(ValueError, match=r'is set twice, by "reset_noise_scale" and "task\.reset'):
+        make(reset_noise_scale=0.0, **{"task.reset.yaw_noise_rad": 0.1})
     with pytest.raises(
         TypeError, match=r'"durationn_s" is not a config key \(did you mean "duration_s"\?\)'
     ):
@@ -159,7 +171,7 @@ def test_config_errors_from_every_face(face: str) -> None:
     with pytest.raises(ValueError, match="render_mode 'human' is not supported"):
         make(render_mode="human")
     # Still usable: the same face builds fine right after.
-    assert make(task="stairs", step_rise_m=0.01) is not None
+    assert make(task="stairs", **{RISE: 0.01}) is not None
 
 
 def test_bad_counts_and_seeds() -> None:

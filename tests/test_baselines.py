@@ -264,13 +264,13 @@ def test_a_curriculum_trains_on_its_range_and_is_judged_on_eval_env(tmp_path, mo
 
     config = tmp_path / "curriculum.toml"
     config.write_text(
-        'task = "stairs"\n[env]\n"terrain.rise_range_m" = [0.02, 0.03]\n'
-        '"reward.lateral" = 2.0\n[eval.env]\n"terrain.rise_range_m" = [0.028, 0.028]\n'
+        'task = "stairs"\n[env]\n"task.terrain.rise_range_m" = [0.02, 0.03]\n'
+        '"task.reward.lateral" = 2.0\n[eval.env]\n"task.terrain.rise_range_m" = [0.028, 0.028]\n'
     )
     args = train_ppo.parse_args(["--config", str(config)])
-    assert args.env["terrain.rise_range_m"] == [0.02, 0.03]
+    assert args.env["task.terrain.rise_range_m"] == [0.02, 0.03]
     judged = train_ppo.eval_overrides(args)
-    assert judged == {"terrain.rise_range_m": [0.028, 0.028], "reward.lateral": 2.0}
+    assert judged == {"task.terrain.rise_range_m": [0.028, 0.028], "task.reward.lateral": 2.0}
     # A range of one rise is a valid config: the judged episodes all have 28 mm steps.
     stairs = Config("stairs", judged).to_dict()["task"]["terrain"]
     assert stairs["rise_range_m"] == [0.028, 0.028]

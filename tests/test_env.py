@@ -25,6 +25,7 @@ from hexapod_gym import (
     HexapodEnv,
     HexapodVectorEnv,
 )
+from hexapod_gym._core import SHORTHANDS
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -70,12 +71,16 @@ def test_spaces_dt_and_names() -> None:
 
 def test_the_optional_groups_pass_both_checkers_and_see_the_road() -> None:
     sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
-    env = gym.make("hexapod_gym/Stairs-v1", route_offset=True, height_scan=True)
+    env = gym.make(
+        "hexapod_gym/Stairs-v1",
+        include_route_offset_in_observation=True,
+        include_height_scan_in_observation=True,
+    )
     u = env.unwrapped
     assert env.observation_space.shape == (88,)
     assert list(u.obs_slices)[-2:] == ["route_offset", "height_scan"]
     assert_only_documented_warnings(u)
-    sb3_checker.check_env(HexapodEnv(task="stairs", route_offset=True))
+    sb3_checker.check_env(HexapodEnv(task="stairs", include_route_offset_in_observation=True))
     # The stairs' road runs along +x through y = 0: the offset is the body's -y.
     obs, info = env.reset(seed=4)
     for _ in range(50):
@@ -143,7 +148,10 @@ def test_an_unseeded_first_reset_draws_a_seed() -> None:
 
 
 def test_overrides_reach_the_config() -> None:
-    env = HexapodEnv(task="stairs", step_rise_m=0.03, **{"robot.servo.stiffness_nm_per_rad": 25})
+    env = HexapodEnv(
+        task="stairs",
+        **{"task.terrain.step_rise_m": 0.03, "robot.servo.stiffness_nm_per_rad": 25},
+    )
     values = env.unwrapped.config.to_dict()
     assert values["task"]["terrain"]["step_rise_m"] == 0.03
     assert values["robot"]["servo"]["stiffness_nm_per_rad"] == 25.0
@@ -189,7 +197,10 @@ def test_doc_observation_table_matches_the_layout() -> None:
     groups = {name: (start, stop) for name, start, stop, _ in Config().obs_groups}
     for num, _, group, *_ in entries:
         assert groups[group][0] <= int(num) < groups[group][1]
-    scan = Config("straight", {"route_offset": True, "height_scan": True})
+    scan = Config(
+        "straight",
+        {"include_route_offset_in_observation": True, "include_height_scan_in_observation": True},
+    )
     assert [g[0] for g in scan.obs_groups[-2:]] == ["route_offset", "height_scan"]
     assert scan.obs_groups[-2][1:3] == (74, 76)
     assert {r[2] for r in rows if r[0] == "74.."} == {"route_offset", "height_scan"}
@@ -224,19 +235,60 @@ def test_doc_action_tables_cover_every_mode() -> None:
         assert row[3] == f"-1 = {low:.4f}" and row[4] == f"1 = {high:.4f}"
 
 
-def test_doc_arguments_table_matches_the_signature() -> None:
-    rows = table_rows(doc_section("Arguments"))[1:]
-    documented = [r[0].strip("`") for r in rows]
+def test_doc_arguments_tables_match_the_signature_and_the_shorthands() -> None:
+    rows = table_rows(doc_section("Arguments"))
+    split = next(i for i, row in enumerate(rows) if row[0] == "Keyword")
+    arguments, knobs = rows[1:split], rows[split + 1 :]
     params = inspect.signature(HexapodEnv.__init__).parameters
-    assert documented == [
+    names = [
         ("**" + p.name) if p.kind is p.VAR_KEYWORD else p.name
         for p in params.values()
         if p.name != "self"
     ]
-    for row in rows:
+    assert [row[0].strip("`") for row in arguments] == [n for n in names if n not in SHORTHANDS]
+    for row in arguments:
         name = row[0].strip("`")
         if not name.startswith("**"):
             assert row[2].strip("`") == repr(params[name].default).replace("'", '"')
+    # The knobs: the core's shorthands, in its order, each with the paths it sets.
+    assert [row[0].strip("`") for row in knobs] == list(SHORTHANDS)
+    for name, _, sets in knobs:
+        name = name.strip("`")
+        assert all(f"`{path}" in sets for path in SHORTHANDS[name]), (name, sets)
+
+
+@pytest.mark.parametrize("face", ["HexapodEnv", "HexapodVectorEnv", "HexapodVecEnv"])
+def test_every_face_takes_the_knobs_as_keywords_and_pickles_them(face: str) -> None:
+    make = {
+        "HexapodEnv": HexapodEnv,
+        "HexapodVectorEnv": lambda **kw: HexapodVectorEnv(2, seed=0, **kw),
+        "HexapodVecEnv": lambda **kw: pytest.importorskip("hexapod_gym.sb3").HexapodVecEnv(
+            2, seed=0, **kw
+        ),
+    }[face]
+    cls = HexapodEnv if face == "HexapodEnv" else type(make())
+    params = inspect.signature(cls.__init__).parameters
+    for name in SHORTHANDS:
+        assert params[name].kind is inspect.Parameter.KEYWORD_ONLY, name
+        assert params[name].default is None, name
+    env = make(
+        task="stairs",
+        duration_s=2.0,
+        action_mode="foot_residual",
+        reset_noise_scale=0.07,
+        reward_weights={"lateral": 2.5},
+        include_height_scan_in_observation=True,
+        include_route_offset_in_observation=True,
+        **{"task.terrain.step_rise_m": 0.025},
+    )
+    for copy in (env, pickle.loads(pickle.dumps(env))):
+        task = copy.config.to_dict()["task"]
+        assert copy.max_episode_steps == 50 and copy.config.action_mode == "foot_residual"
+        assert task["reset"] == {"joint_noise_rad": 0.07, "yaw_noise_rad": 0.07}
+        assert task["reward"]["lateral"] == 2.5 and task["reward"]["heading"] == 1.0
+        assert task["terrain"]["step_rise_m"] == 0.025
+        assert copy.config.obs_dim == 88  # 74 + route offset (2) + height scan (12)
+    env.close()
 
 
 def test_doc_durations_match_the_registered_episode_lengths() -> None:

@@ -43,7 +43,9 @@ def test_the_ids_are_exactly_the_four_tasks() -> None:
 
 
 def test_make_passes_overrides_and_time_limit_follows_max_episode_steps() -> None:
-    env = gym.make("hexapod_gym/Stairs-v1", step_rise_m=0.03, max_episode_steps=4)
+    env = gym.make(
+        "hexapod_gym/Stairs-v1", max_episode_steps=4, **{"task.terrain.step_rise_m": 0.03}
+    )
     assert env.unwrapped.config.to_dict()["task"]["terrain"]["step_rise_m"] == 0.03
     env.reset(seed=0)
     truncated = [env.step(np.zeros(18, np.float32))[3] for _ in range(4)]

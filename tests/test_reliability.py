@@ -219,20 +219,22 @@ def test_every_override_key_with_a_wrong_type_names_the_key(task: str) -> None:
 
 def test_physics_values_that_blow_up_are_rejected_with_a_reason() -> None:
     cases = {
-        "coxa_mass_kg": (1e-9, "must be >= 0.001 kg"),
+        "robot.links.coxa_mass_kg": (1e-9, "must be >= 0.001 kg"),
         "robot.body.mass_kg": (1e-12, "must be >= 0.01 kg"),
-        "radius_m": (1e-5, "too little inertia"),
-        "dt_s": (0.5, "physics.dt_s: must be in [0.0001, "),
-        "length_unit_m": (10.0, "must be in [0.001, 1]"),
-        "static_friction": (3.0, "must be in [0, 2]"),
-        "foot_nominal_m": ([0.3, 0.0, -0.077], "outside the leg's workspace"),
+        "robot.links.radius_m": (1e-5, "too little inertia"),
+        "robot.physics.dt_s": (0.5, "physics.dt_s: must be in [0.0001, "),
+        "robot.physics.length_unit_m": (10.0, "must be in [0.001, 1]"),
+        "robot.contact.static_friction": (3.0, "must be in [0, 2]"),
+        "robot.gait.straight.foot_nominal_m": ([0.3, 0.0, -0.077], "outside the leg's workspace"),
     }
     for key, (value, reason) in cases.items():
         with pytest.raises(ConfigError) as info:
             HexapodEnv(**{key: value})
         assert reason in str(info.value), (key, str(info.value))
     # Absurd but stable gains are accepted and run finite (implicit springs).
-    env = HexapodEnv(stiffness_nm_per_rad=1e9, torque_limit_nm=1e6)
+    env = HexapodEnv(
+        **{"robot.servo.stiffness_nm_per_rad": 1e9, "robot.servo.torque_limit_nm": 1e6}
+    )
     env.reset(seed=0)
     for a in random_actions(1, 20)[:, 0]:
         obs, reward, *_ = env.step(a)
@@ -336,7 +338,8 @@ import numpy as np
 from hexapod_gym import HexapodVectorEnv
 threads = int(sys.argv[1])
 env = HexapodVectorEnv(4, task="stairs", seed=11, num_threads=threads, duration_s=0.4,
-                       joint_noise_rad=0.02, joint_angle_noise_rad=0.01, yaw_noise_rad=0.05)
+                       **{"task.reset.joint_noise_rad": 0.02, "task.reset.yaw_noise_rad": 0.05,
+                          "task.observation.joint_angle_noise_rad": 0.01})
 rng = np.random.default_rng(0)
 h = hashlib.sha256(env.reset(seed=11)[0].tobytes())
 for _ in range(30):
@@ -475,7 +478,7 @@ def test_every_face_pickles_and_copies_by_its_arguments() -> None:
         HexapodEnv("turn", duration_s=1.0, **NOISY),
         HexapodVectorEnv(2, "turn", duration_s=1.0, **NOISY),
         sb3.HexapodVecEnv(2, "turn", duration_s=1.0, **NOISY),
-        gym.make("hexapod_gym/Stairs-v1", step_rise_m=0.01),
+        gym.make("hexapod_gym/Stairs-v1", **{"task.terrain.step_rise_m": 0.01}),
     ]
     for env in faces:
         clones = [pickle.loads(pickle.dumps(env)), copy.deepcopy(env)]
@@ -504,7 +507,7 @@ def test_the_rust_objects_refuse_to_be_pickled_with_a_clear_message() -> None:
     renderer = HexapodEnv(render_mode="rgb_array", width=32, height=24)._renderer
     with pytest.raises(TypeError, match="Renderer cannot be pickled or copied"):
         pickle.dumps(renderer)
-    config = Config("stairs", {"step_rise_m": 0.03, "task.action.mode": "foot_residual"})
+    config = Config("stairs", {"task.terrain.step_rise_m": 0.03, "action_mode": "foot_residual"})
     assert pickle.loads(pickle.dumps(config)) == config
     assert copy.deepcopy(config) is config  # immutable
     core.step(np.zeros((2, 18), np.float32))  # still usable

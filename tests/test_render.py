@@ -72,13 +72,13 @@ def test_frame_is_uint8_of_the_requested_size() -> None:
 
 def test_render_fps_is_one_frame_per_step() -> None:
     assert HexapodEnv().metadata["render_fps"] == 25 == round(1 / HexapodEnv().dt)
-    fast = HexapodEnv(action_repeat=1)  # one 20 ms physics step: dt = 0.02 s
+    fast = HexapodEnv(**{"task.action_repeat": 1})  # one 20 ms physics step: dt = 0.02 s
     assert fast.dt == pytest.approx(0.02)
     assert fast.metadata["render_fps"] == 50
     assert isinstance(fast.metadata["render_fps"], int)
-    assert HexapodVectorEnv(2, action_repeat=1).metadata["render_fps"] == 50
+    assert HexapodVectorEnv(2, **{"task.action_repeat": 1}).metadata["render_fps"] == 50
     # 1 / 0.06 s is not a whole number: the nearest integer.
-    assert HexapodEnv(action_repeat=3).metadata["render_fps"] == 17
+    assert HexapodEnv(**{"task.action_repeat": 3}).metadata["render_fps"] == 17
     # The class's list is not shared with instances (RecordVideo-style wrappers append to it).
     fast.metadata["render_modes"].append("rgb_array_list")
     assert HexapodEnv.metadata["render_modes"] == ["rgb_array"]
@@ -99,7 +99,7 @@ def test_the_frame_after_an_episode_ends_shows_its_last_state() -> None:
 
 
 def test_sb3_videos_play_at_one_frame_per_step() -> None:
-    venv = HexapodVecEnv(1, render_mode="rgb_array", action_repeat=1, **SMALL_IMAGE)
+    venv = HexapodVecEnv(1, render_mode="rgb_array", **SMALL_IMAGE, **{"task.action_repeat": 1})
     assert venv.metadata["render_fps"] == 50  # VecVideoRecorder's rate
     assert HexapodVecEnv(1).metadata["render_fps"] == 25
 
@@ -167,7 +167,7 @@ def test_consecutive_frames_of_a_walking_robot_differ() -> None:
 
 
 def test_rendering_is_deterministic_and_reuses_out() -> None:
-    quiet = Config("course", {"joint_noise_rad": 0.0, "yaw_noise_rad": 0.0})
+    quiet = Config("course", {"reset_noise_scale": 0.0})
     core = VecCore(quiet, num_envs=2, num_threads=1, seed=0)
     renderer = Renderer(core, SMALL)
     out = np.zeros((120, 160, 3), np.uint8)

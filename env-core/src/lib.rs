@@ -55,4 +55,5 @@ pub mod walk;
 
 pub use config::RobotConfig;
 pub use error::{CoreError, Result};
+pub use overrides::SHORTHANDS;
 pub use walk::{Walk, WalkSummary};

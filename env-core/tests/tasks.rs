@@ -111,8 +111,14 @@ fn randomised_rises_are_judged_against_that_episodes_top() {
     // needs the top of the stairs the robot stands on (8 x 10 mm), not the config's.
     for configured_rise_m in [0.02, 0.005] {
         let overrides = [
-            ("step_rise_m", toml::Value::Float(configured_rise_m)),
-            ("rise_range_m", toml::Value::try_from([0.01, 0.01]).unwrap()),
+            (
+                "task.terrain.step_rise_m",
+                toml::Value::Float(configured_rise_m),
+            ),
+            (
+                "task.terrain.rise_range_m",
+                toml::Value::try_from([0.01, 0.01]).unwrap(),
+            ),
         ]
         .map(|(key, value)| (key.to_owned(), value));
         let config = EnvConfig::paper_reproduction(TaskKind::Stairs)

@@ -13,6 +13,7 @@ use env_core::vec_env::VecBuffers;
 use numpy::{Element, PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use pyo3_stub_gen::derive::{gen_stub_pyclass, gen_stub_pymethods};
 
 use crate::info::{InfoKind, InfoNames, InfoTables};
 
@@ -22,6 +23,7 @@ use crate::info::{InfoKind, InfoNames, InfoTables};
 /// reset that environment: `obs` is the new episode's first observation,
 /// `terminal_obs` the ended episode's last, and `terms`, `metrics`, `pose`
 /// describe the step that ended it.
+#[gen_stub_pyclass]
 #[pyclass(module = "hexapod_gym._core", name = "Batch", frozen)]
 pub struct PyBatch {
     /// Observations, float32 [N, obs_dim].
@@ -32,14 +34,11 @@ pub struct PyBatch {
     rewards: Py<PyArray1<f32>>,
     /// The episode reached a terminal state: a fall or body contact, or a held
     /// success, bool [N].
-    #[pyo3(get)]
     terminated: Py<PyArray1<bool>>,
     /// The episode was cut short: the task's duration, or a physics fault, bool [N].
-    #[pyo3(get)]
     truncated: Py<PyArray1<bool>>,
     /// A physics fault ended the episode (implies truncated), bool [N]: a
     /// non-finite or unphysical state, or a non-finite observation or reward.
-    #[pyo3(get)]
     physics_error: Py<PyArray1<bool>>,
     /// Entries of this step's action outside [-1, 1], clipped, uint32 [N].
     #[pyo3(get)]
@@ -68,11 +67,9 @@ pub struct PyBatch {
     /// NextStep autoreset: this step started the environment's next episode
     /// instead of stepping it (the action was ignored; reward 0, the rows are
     /// the new start), bool [N]. Always false with SameStep.
-    #[pyo3(get)]
     started: Py<PyArray1<bool>>,
     /// The `success` metric is set: where an episode ended, the episode
     /// succeeded (`info["is_success"]`), bool [N].
-    #[pyo3(get)]
     is_success: Py<PyArray1<bool>>,
     /// The info keys, the core's (the infos are made from the arrays above when asked for).
     names: Arc<InfoNames>,
@@ -135,10 +132,57 @@ impl PyBatch {
     }
 }
 
+#[gen_stub_pymethods]
 #[pymethods]
 impl PyBatch {
+    // The bool arrays' getters are written out: the stub generator has no numpy
+    // name for `bool`, so each says its Python type.
+    /// The episode reached a terminal state: a fall or body contact, or a held
+    /// success, bool [N].
+    #[getter]
+    #[gen_stub(override_return_type(type_repr = "numpy.typing.NDArray[numpy.bool_]", imports = ("numpy.typing")))]
+    fn terminated(&self, py: Python<'_>) -> Py<PyArray1<bool>> {
+        self.terminated.clone_ref(py)
+    }
+
+    /// The episode was cut short: the task's duration, or a physics fault, bool [N].
+    #[getter]
+    #[gen_stub(override_return_type(type_repr = "numpy.typing.NDArray[numpy.bool_]", imports = ("numpy.typing")))]
+    fn truncated(&self, py: Python<'_>) -> Py<PyArray1<bool>> {
+        self.truncated.clone_ref(py)
+    }
+
+    /// A physics fault ended the episode (implies truncated), bool [N]: a
+    /// non-finite or unphysical state, or a non-finite observation or reward.
+    #[getter]
+    #[gen_stub(override_return_type(type_repr = "numpy.typing.NDArray[numpy.bool_]", imports = ("numpy.typing")))]
+    fn physics_error(&self, py: Python<'_>) -> Py<PyArray1<bool>> {
+        self.physics_error.clone_ref(py)
+    }
+
+    /// NextStep autoreset: this step started the environment's next episode
+    /// instead of stepping it (the action was ignored; reward 0, the rows are
+    /// the new start), bool [N]. Always false with SameStep.
+    #[getter]
+    #[gen_stub(override_return_type(type_repr = "numpy.typing.NDArray[numpy.bool_]", imports = ("numpy.typing")))]
+    fn started(&self, py: Python<'_>) -> Py<PyArray1<bool>> {
+        self.started.clone_ref(py)
+    }
+
+    /// The `success` metric is set: where an episode ended, the episode
+    /// succeeded (`info["is_success"]`), bool [N].
+    #[getter]
+    #[gen_stub(override_return_type(type_repr = "numpy.typing.NDArray[numpy.bool_]", imports = ("numpy.typing")))]
+    fn is_success(&self, py: Python<'_>) -> Py<PyArray1<bool>> {
+        self.is_success.clone_ref(py)
+    }
+
     /// The step's info as columns: `{key: array [N]}` (`foot_forces`: [N, 6]),
     /// keys `INFO_KEYS` in order. Fresh arrays on every call.
+    #[gen_stub(override_return_type(
+        type_repr = "dict[str, numpy.typing.NDArray[typing.Any]]",
+        imports = ("numpy.typing", "typing")
+    ))]
     fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         self.with_tables(py, |t| t.columns(py, &self.names, InfoKind::Step))
     }
@@ -146,6 +190,7 @@ impl PyBatch {
     /// The step's info as one dict per environment, keys `INFO_KEYS` in order:
     /// floats, `physics_error` a bool, `action_clipped` an int, `foot_forces` a
     /// float32 array of 6.
+    #[gen_stub(override_return_type(type_repr = "list[dict[str, typing.Any]]", imports = ("typing")))]
     fn info_rows<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         self.with_tables(py, |t| t.rows(py, &self.names, InfoKind::Step))
     }

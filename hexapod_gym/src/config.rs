@@ -5,24 +5,28 @@
 //! Overrides are converted from Python values to TOML values here and then
 //! applied, parsed and validated by [`EnvConfig::with_overrides`]: bool, int,
 //! float and str map to their TOML types, lists and tuples (and numpy arrays,
-//! through `tolist()`) to arrays. Anything else is a `TypeError` naming the key.
+//! through `tolist()`) to arrays, dicts with str keys to tables (what
+//! `reward_weights` takes). Anything else is a `TypeError` naming the key.
 
 use env_core::env::EnvConfig;
 use env_core::CoreError;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
+use pyo3_stub_gen::derive::{gen_stub_pyclass, gen_stub_pyfunction, gen_stub_pymethods};
 use toml::Value;
 
 use crate::error::to_py_err;
 
 /// A task's configuration: the shipped robot and task, with overrides applied.
+#[gen_stub_pyclass]
 #[pyclass(module = "hexapod_gym._core", name = "Config", frozen)]
 #[derive(Clone)]
 pub struct PyConfig {
     pub(crate) inner: EnvConfig,
 }
 
+#[gen_stub_pymethods]
 #[pymethods]
 impl PyConfig {
     /// The shipped configuration of `task` with `overrides` applied and validated.
@@ -32,17 +36,23 @@ impl PyConfig {
     ///         file ending in ".toml", read now (it may `extends` a shipped task;
     ///         see configs/tasks/base.toml).
     ///     overrides: config key -> value; a key is a full dotted path
-    ///         ("task.terrain.step_rise_m") or a field name that occurs once ("step_rise_m").
+    ///         ("task.terrain.step_rise_m") or a shorthand ("duration_s",
+    ///         "action_mode", "reset_noise_scale", "reward_weights",
+    ///         "include_height_scan_in_observation", "include_route_offset_in_observation").
     ///
     /// Raises:
     ///     ConfigError (ValueError): unknown task, a bad key in the task file, wrong value
     ///         type or value out of range.
     ///     OSError: a task file that cannot be read.
     ///     UnknownKeyError (TypeError): a key that is not a config key (the message lists them).
-    ///     TypeError: a value that is not a bool, int, float, str or list of them.
+    ///     TypeError: a value that is not a bool, int, float, str, or a list or dict of them.
     #[new]
     #[pyo3(signature = (task = "straight", overrides = None))]
-    fn new(task: &str, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+    fn new(
+        task: &str,
+        #[gen_stub(override_type(type_repr = "dict[str, typing.Any] | None", imports = ("typing")))]
+        overrides: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
         let base = PyConfig {
             inner: EnvConfig::from_task(task).map_err(to_py_err)?,
         };
@@ -53,7 +63,11 @@ impl PyConfig {
     }
 
     /// A copy with `overrides` applied (same rules as the constructor).
-    fn with_overrides(&self, overrides: &Bound<'_, PyDict>) -> PyResult<Self> {
+    fn with_overrides(
+        &self,
+        #[gen_stub(override_type(type_repr = "dict[str, typing.Any]", imports = ("typing")))]
+        overrides: &Bound<'_, PyDict>,
+    ) -> PyResult<Self> {
         let mut pairs = Vec::with_capacity(overrides.len());
         for (key, value) in overrides.iter() {
             let key: String = key.extract().map_err(|_| {
@@ -128,6 +142,7 @@ impl PyConfig {
     }
 
     /// Every value as nested dicts: {"robot": {...}, "task": {...}}.
+    #[gen_stub(override_return_type(type_repr = "dict[str, typing.Any]", imports = ("typing")))]
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let dict = PyDict::new(py);
         dict.set_item("robot", to_python(py, &serialise(&self.inner.robot)?)?)?;
@@ -135,6 +150,8 @@ impl PyConfig {
         Ok(dict)
     }
 
+    // Left to the stub's `object.__eq__`: its signature is this one's as Python sees it.
+    #[gen_stub(skip)]
     fn __eq__(&self, other: &Self) -> bool {
         self.inner == other.inner
     }
@@ -174,6 +191,7 @@ impl PyConfig {
 
 /// A `Config` from the TOML text of its `[robot]` and `[task]` tables (what
 /// `Config.__reduce__` pickles), parsed and validated like a config file.
+#[gen_stub_pyfunction]
 #[pyfunction]
 #[pyo3(name = "_config_from_toml")]
 pub(crate) fn config_from_toml(text: &str) -> PyResult<PyConfig> {
@@ -254,12 +272,23 @@ pub(crate) fn to_toml(value: &Bound<'_, PyAny>) -> Result<Value, String> {
             .collect::<Result<Vec<_>, _>>()?;
         return Ok(Value::Array(items));
     }
+    if let Ok(dict) = value.cast::<PyDict>() {
+        let mut table = toml::Table::new();
+        for (key, item) in dict.iter() {
+            let key: String = key
+                .extract()
+                .map_err(|_| format!("a table's keys must be str, got {key:?}"))?;
+            let item = to_toml(&item).map_err(|e| format!("{key:?}: {e}"))?;
+            table.insert(key, item);
+        }
+        return Ok(Value::Table(table));
+    }
     if is_numpy(value, "ndarray") {
         let list = value.call_method0("tolist").map_err(|e| e.to_string())?;
         return to_toml(&list);
     }
     Err(format!(
-        "expected a bool, int, float, str or a list of them, got {}",
+        "expected a bool, int, float, str, or a list or dict of them, got {}",
         value
             .get_type()
             .name()

@@ -20,7 +20,8 @@
 //! `BaseException` that `except Exception` does not catch.
 //!
 //! The subclasses have two bases, which `create_exception!` cannot express,
-//! so they are made once with `type(name, bases, namespace)` and cached.
+//! so they are made once with `type(name, bases, namespace)` and cached; each
+//! is declared once (`error_class!`), for the module and for its stub.
 
 use env_core::CoreError;
 use pyo3::exceptions::{PyException, PyOSError, PyRuntimeError, PyTypeError, PyValueError};
@@ -28,7 +29,7 @@ use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyDict, PyTuple, PyType};
 
-pyo3::create_exception!(
+pyo3_stub_gen::create_exception!(
     hexapod_gym._core,
     HexapodError,
     PyException,
@@ -36,17 +37,101 @@ pyo3::create_exception!(
      and of EnvPanicError."
 );
 
+/// A class below `HexapodError` and a standard exception, made at run time.
+pub trait ErrorClass {
+    /// The class's name in `hexapod_gym._core`.
+    const NAME: &'static str;
+    /// Its docstring.
+    const DOC: &'static str;
+    /// The standard exception it also is.
+    fn standard(py: Python<'_>) -> Bound<'_, PyType>;
+}
+
+/// `HexapodError` as a base in the stub: a class of the same module
+/// (`create_exception!` names it as a builtin).
+fn hexapod_error_in_stub() -> pyo3_stub_gen::TypeInfo {
+    pyo3_stub_gen::TypeInfo::unqualified("HexapodError")
+}
+
+/// Declares an [`ErrorClass`], and its class to the stub generator (which
+/// cannot see a class made by `type()`), both from the one name and doc.
+macro_rules! error_class {
+    ($name:ident, $standard:ty, $doc:literal) => {
+        #[doc = $doc]
+        pub struct $name;
+
+        impl ErrorClass for $name {
+            const NAME: &'static str = stringify!($name);
+            const DOC: &'static str = $doc;
+            fn standard(py: Python<'_>) -> Bound<'_, PyType> {
+                py.get_type::<$standard>()
+            }
+        }
+
+        pyo3_stub_gen::inventory::submit! {
+            pyo3_stub_gen::type_info::PyClassInfo {
+                struct_id: std::any::TypeId::of::<$name>,
+                pyclass_name: stringify!($name),
+                module: Some("hexapod_gym._core"),
+                doc: $doc,
+                getters: &[],
+                setters: &[],
+                bases: &[
+                    hexapod_error_in_stub,
+                    <$standard as pyo3_stub_gen::PyStubType>::type_output,
+                ],
+                has_eq: false,
+                has_ord: false,
+                has_hash: false,
+                has_str: false,
+                subclass: true,
+            }
+        }
+    };
+}
+
+error_class!(
+    ConfigError,
+    PyValueError,
+    "A configuration value is out of range, of the wrong type, or inconsistent (also a \
+     ValueError)."
+);
+error_class!(
+    ActionError,
+    PyValueError,
+    "An action batch was rejected (wrong size, a non-finite entry) before any environment \
+     moved (also a ValueError)."
+);
+error_class!(
+    UnknownKeyError,
+    PyTypeError,
+    "An override named a key that is not in the configuration (a bare field name included: \
+     the message names its full path); it lists the valid keys (also a TypeError)."
+);
+error_class!(
+    ConfigReadError,
+    PyOSError,
+    "A configuration file could not be read (also an OSError)."
+);
+error_class!(
+    EnvPanicError,
+    PyRuntimeError,
+    "A Rust panic inside one environment's step, caught: the message names the environment's \
+     index; that environment was reset to a new episode and the others took the step (also a \
+     RuntimeError)."
+);
+
 /// The exception classes below `HexapodError`, made once per interpreter.
 pub struct ErrorTypes {
-    /// A configuration value is out of range, of the wrong type, or inconsistent.
+    /// [`ConfigError`].
     pub config: Py<PyType>,
-    /// An action batch was rejected before anything moved.
+    /// [`ActionError`].
     pub action: Py<PyType>,
-    /// An override named a key that is not in the configuration.
+    /// [`UnknownKeyError`].
     pub unknown_key: Py<PyType>,
-    /// A configuration file could not be read.
+    /// [`ConfigReadError`].
     pub read: Py<PyType>,
-    /// A panic inside one environment, caught and that environment reset.
+    /// [`EnvPanicError`].
     pub panic: Py<PyType>,
 }
 
@@ -55,48 +140,25 @@ static ERROR_TYPES: PyOnceLock<ErrorTypes> = PyOnceLock::new();
 /// The cached exception classes (created on first use).
 pub fn error_types(py: Python<'_>) -> PyResult<&ErrorTypes> {
     ERROR_TYPES.get_or_try_init(py, || {
-        let base = py.get_type::<HexapodError>();
-        let make = |name: &str, standard: Bound<'_, PyType>, doc: &str| -> PyResult<Py<PyType>> {
-            let bases = PyTuple::new(py, [base.clone(), standard])?;
-            let namespace = PyDict::new(py);
-            namespace.set_item("__module__", "hexapod_gym._core")?;
-            namespace.set_item("__doc__", doc)?;
-            let class = py.get_type::<PyType>().call1((name, bases, namespace))?;
-            Ok(class.cast_into::<PyType>()?.unbind())
-        };
         Ok(ErrorTypes {
-            config: make(
-                "ConfigError",
-                py.get_type::<PyValueError>(),
-                "A configuration value is out of range, of the wrong type, or inconsistent \
-                 (also a ValueError).",
-            )?,
-            action: make(
-                "ActionError",
-                py.get_type::<PyValueError>(),
-                "An action batch was rejected (wrong size, a non-finite entry) before any \
-                 environment moved (also a ValueError).",
-            )?,
-            unknown_key: make(
-                "UnknownKeyError",
-                py.get_type::<PyTypeError>(),
-                "An override named a key that is not in the configuration, or is ambiguous; \
-                 the message lists the valid keys (also a TypeError).",
-            )?,
-            read: make(
-                "ConfigReadError",
-                py.get_type::<PyOSError>(),
-                "A configuration file could not be read (also an OSError).",
-            )?,
-            panic: make(
-                "EnvPanicError",
-                py.get_type::<PyRuntimeError>(),
-                "A Rust panic inside one environment's step, caught: the message names the \
-                 environment's index; that environment was reset to a new episode and the \
-                 others took the step (also a RuntimeError).",
-            )?,
+            config: make_class::<ConfigError>(py)?,
+            action: make_class::<ActionError>(py)?,
+            unknown_key: make_class::<UnknownKeyError>(py)?,
+            read: make_class::<ConfigReadError>(py)?,
+            panic: make_class::<EnvPanicError>(py)?,
         })
     })
+}
+
+/// `type(name, (HexapodError, standard), {...})`: two bases, which
+/// `create_exception!` cannot express.
+fn make_class<E: ErrorClass>(py: Python<'_>) -> PyResult<Py<PyType>> {
+    let bases = PyTuple::new(py, [py.get_type::<HexapodError>(), E::standard(py)])?;
+    let namespace = PyDict::new(py);
+    namespace.set_item("__module__", "hexapod_gym._core")?;
+    namespace.set_item("__doc__", E::DOC)?;
+    let class = py.get_type::<PyType>().call1((E::NAME, bases, namespace))?;
+    Ok(class.cast_into::<PyType>()?.unbind())
 }
 
 /// An `ActionError` with `message` as it stands: for an action batch the binding

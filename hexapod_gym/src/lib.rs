@@ -11,6 +11,11 @@
 //!
 //! The Python faces (`HexapodEnv`, `HexapodVectorEnv`, `HexapodVecEnv`) live
 //! in `hexapod_gym/python/hexapod_gym/` and are all built on `VecCore`.
+//!
+//! The stub, `_core.pyi`, is generated from this crate by pyo3-stub-gen:
+//! the `#[gen_stub_*]` attributes and the module variables below register
+//! each item, [`stub_info`] gathers them, and `src/bin/stub_gen.rs` writes
+//! the file (`make stub`; `make lint` fails when it is not current).
 
 mod batch;
 mod config;
@@ -23,7 +28,51 @@ use env_core::env::{ACTION_DIM, POSE_DIM};
 use env_core::task::{TaskKind, METRICS, REWARD_TERMS};
 use env_core::vec_env::info::{start_info_keys, step_info_keys, InfoKey};
 use pyo3::prelude::*;
-use pyo3::types::PyTuple;
+use pyo3::types::{PyDict, PyTuple};
+
+/// The module's variables, for the stub (`m.add` below sets their values).
+mod variables {
+    use pyo3_stub_gen::{module_variable, PyStubType, TypeInfo};
+
+    /// A tuple of str of any length, as the stub says it.
+    pub struct StrTuple;
+
+    impl PyStubType for StrTuple {
+        fn type_output() -> TypeInfo {
+            TypeInfo::unqualified("tuple[str, ...]")
+        }
+    }
+
+    /// The shorthands: a dict of str to [`StrTuple`].
+    pub struct Shorthands;
+
+    impl PyStubType for Shorthands {
+        fn type_output() -> TypeInfo {
+            TypeInfo::unqualified("dict[str, tuple[str, ...]]")
+        }
+    }
+
+    const MODULE: &str = "hexapod_gym._core";
+    module_variable!(MODULE, "__version__", String);
+    module_variable!(MODULE, "ACTION_DIM", usize);
+    module_variable!(MODULE, "POSE_DIM", usize);
+    module_variable!(MODULE, "REWARD_TERMS", Vec<String>);
+    module_variable!(MODULE, "METRICS", Vec<String>);
+    module_variable!(MODULE, "INFO_KEYS", StrTuple);
+    module_variable!(MODULE, "START_INFO_KEYS", StrTuple);
+    module_variable!(MODULE, "SHORTHANDS", Shorthands);
+    module_variable!(MODULE, "TASKS", Vec<String>);
+    // What the module exports beyond its public names.
+    pyo3_stub_gen::export_verbatim!(MODULE, "__version__");
+    pyo3_stub_gen::export_verbatim!(MODULE, "_config_from_toml");
+}
+
+/// Every item of the stub, gathered from the `#[gen_stub_*]` registrations
+/// (the project's pyproject.toml says where the module lives).
+pub fn stub_info() -> pyo3_stub_gen::Result<pyo3_stub_gen::StubInfo> {
+    let crate_dir: &std::path::Path = env!("CARGO_MANIFEST_DIR").as_ref();
+    pyo3_stub_gen::StubInfo::from_pyproject_toml(crate_dir.join("../pyproject.toml"))
+}
 
 /// The extension module.
 #[pymodule]
@@ -50,5 +99,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("INFO_KEYS", names(step_info_keys())?)?;
     m.add("START_INFO_KEYS", names(start_info_keys())?)?;
     m.add("TASKS", TaskKind::ALL.map(TaskKind::name).to_vec())?;
+    let shorthands = PyDict::new(py);
+    for (name, paths) in env_core::SHORTHANDS {
+        shorthands.set_item(name, PyTuple::new(py, paths)?)?;
+    }
+    m.add("SHORTHANDS", shorthands)?;
     Ok(())
 }

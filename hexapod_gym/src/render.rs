@@ -13,6 +13,7 @@ use numpy::{PyArray3, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyIndexError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use pyo3_stub_gen::derive::{gen_stub_pyclass, gen_stub_pymethods};
 use serde::Deserialize;
 use toml::{Table, Value};
 
@@ -21,12 +22,14 @@ use crate::error::to_py_err;
 use crate::vec_core::PyVecCore;
 
 /// Draws the environments of one `VecCore` from a camera that follows the body.
+#[gen_stub_pyclass]
 #[pyclass(module = "hexapod_gym._core", name = "Renderer")]
 pub struct PyRenderer {
     inner: Renderer,
     core: Py<PyVecCore>,
 }
 
+#[gen_stub_pymethods]
 #[pymethods]
 impl PyRenderer {
     /// A renderer of `core`'s robot seen by `camera`.
@@ -44,7 +47,11 @@ impl PyRenderer {
     ///     TypeError: a value that is not a bool, int, float or str.
     #[new]
     #[pyo3(signature = (core, camera = None))]
-    fn new(core: Bound<'_, PyVecCore>, camera: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+    fn new(
+        core: Bound<'_, PyVecCore>,
+        #[gen_stub(override_type(type_repr = "dict[str, typing.Any] | None", imports = ("typing")))]
+        camera: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
         let camera = camera_config(camera)?;
         let robot = core.borrow().robot_config();
         let inner = Renderer::new(camera, &robot).map_err(to_py_err)?;
@@ -60,7 +67,10 @@ impl PyRenderer {
     /// Raises: as the constructor.
     #[staticmethod]
     #[pyo3(signature = (camera = None))]
-    fn check_camera(camera: Option<&Bound<'_, PyDict>>) -> PyResult<()> {
+    fn check_camera(
+        #[gen_stub(override_type(type_repr = "dict[str, typing.Any] | None", imports = ("typing")))]
+        camera: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<()> {
         camera_config(camera)?.validate("camera").map_err(to_py_err)
     }
 
@@ -78,6 +88,7 @@ impl PyRenderer {
 
     /// The camera settings as a dict of CameraConfig fields.
     #[getter]
+    #[gen_stub(override_return_type(type_repr = "dict[str, typing.Any]", imports = ("typing")))]
     fn camera<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         to_python(py, &serialise(self.inner.camera_config())?)
     }
@@ -101,6 +112,10 @@ impl PyRenderer {
         &mut self,
         py: Python<'py>,
         index: usize,
+        #[gen_stub(override_type(
+            type_repr = "numpy.typing.NDArray[numpy.uint8] | None",
+            imports = ("numpy", "numpy.typing")
+        ))]
         out: Option<Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
         let shape = [self.height(), self.width(), 3];
@@ -139,6 +154,7 @@ impl PyRenderer {
     }
 
     /// A Renderer belongs to one live VecCore: it is not copied or pickled.
+    #[gen_stub(skip)]
     fn __reduce__(&self) -> PyResult<()> {
         Err(pyo3::exceptions::PyTypeError::new_err(
             "Renderer cannot be pickled or copied: it draws one live VecCore; make a new \

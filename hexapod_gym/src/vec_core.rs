@@ -17,6 +17,7 @@ use numpy::{PyArray2, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyAnyMethods, PyDict, PyList};
+use pyo3_stub_gen::derive::{gen_stub_pyclass, gen_stub_pymethods};
 
 use std::sync::Arc;
 
@@ -26,6 +27,7 @@ use crate::error::{action_error, to_py_err};
 use crate::info::{InfoKind, InfoNames, InfoTables};
 
 /// `num_envs` hexapods of one configuration, stepped in parallel.
+#[gen_stub_pyclass]
 #[pyclass(module = "hexapod_gym._core", name = "VecCore")]
 pub struct PyVecCore {
     inner: VecEnv,
@@ -38,6 +40,7 @@ pub struct PyVecCore {
     names: Arc<InfoNames>,
 }
 
+#[gen_stub_pymethods]
 #[pymethods]
 impl PyVecCore {
     /// Builds `num_envs` environments of `config` on a pool of `num_threads`
@@ -124,6 +127,10 @@ impl PyVecCore {
     fn reset<'py>(
         &mut self,
         py: Python<'py>,
+        #[gen_stub(override_type(
+            type_repr = "int | collections.abc.Sequence[int | None] | None",
+            imports = ("collections.abc")
+        ))]
         seed: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Py<PyArray2<f32>>> {
         self.check_process()?;
@@ -182,7 +189,15 @@ impl PyVecCore {
     ///     EnvPanicError (RuntimeError): a Rust panic inside one environment, named by
     ///         its index; it was reset, the others took the step (read them with
     ///         `observations()`).
-    fn step(&mut self, py: Python<'_>, actions: &Bound<'_, PyAny>) -> PyResult<PyBatch> {
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        #[gen_stub(override_type(
+            type_repr = "numpy.typing.NDArray[numpy.float32]",
+            imports = ("numpy", "numpy.typing")
+        ))]
+        actions: &Bound<'_, PyAny>,
+    ) -> PyResult<PyBatch> {
         self.check_process()?;
         self.copy_actions(actions)?;
         let (inner, actions) = (&mut self.inner, &self.actions);
@@ -211,6 +226,10 @@ impl PyVecCore {
 
     /// Each environment's info of its current state as an episode's start
     /// (pose and metrics, keys `START_INFO_KEYS`), as columns `{key: float32 [N]}`.
+    #[gen_stub(override_return_type(
+        type_repr = "dict[str, numpy.typing.NDArray[numpy.float32]]",
+        imports = ("numpy", "numpy.typing")
+    ))]
     fn start_info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let (pose, metrics) = (self.pose_now(), self.metrics_now());
         self.start_tables(&pose, &metrics)
@@ -219,6 +238,7 @@ impl PyVecCore {
 
     /// Each environment's info of its current state as an episode's start,
     /// one dict per environment (keys `START_INFO_KEYS`, float values).
+    #[gen_stub(override_return_type(type_repr = "list[dict[str, float]]"))]
     fn start_info_rows<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyList>> {
         let (pose, metrics) = (self.pose_now(), self.metrics_now());
         self.start_tables(&pose, &metrics)
@@ -250,6 +270,7 @@ impl PyVecCore {
     }
 
     /// A VecCore owns rapier worlds and a thread pool: it is not copied or pickled.
+    #[gen_stub(skip)]
     fn __reduce__(&self) -> PyResult<()> {
         Err(PyTypeError::new_err(
             "VecCore cannot be pickled or copied: it owns its environments' rapier worlds \

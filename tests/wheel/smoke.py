@@ -79,7 +79,8 @@ def one_rendered_frame() -> None:
 
 
 def config_error_as_documented() -> None:
-    negative_rise = raised(lambda: hexapod_gym.HexapodEnv(task="stairs", step_rise_m=-0.01))
+    rise = {"task.terrain.step_rise_m": -0.01}
+    negative_rise = raised(lambda: hexapod_gym.HexapodEnv(task="stairs", **rise))
     assert isinstance(negative_rise, hexapod_gym.ConfigError), negative_rise
     assert isinstance(negative_rise, ValueError)
     assert "terrain.step_rise_m: must be > 0 m" in str(negative_rise)

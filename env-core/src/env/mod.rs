@@ -5,20 +5,18 @@
 //! randomises, if the task asks), so a reset costs a copy, not a rebuild.
 
 mod buffers;
+mod config;
 mod observe;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use crate::config::RobotConfig;
 use crate::error::{CoreError, Result};
 use crate::gait::GaitSchedule;
 use crate::model::{BodyState, Hexapod, LegAngles};
 use crate::robot::kinematics::{forward_kinematics, inverse_kinematics};
 use crate::robot::mount::NUM_LEGS;
-use crate::task::{
-    ActionMode, ObsLayout, StepEvidence, TaskConfig, TaskKind, TaskTracker, METRICS, REWARD_TERMS,
-};
+use crate::task::{ActionMode, ObsLayout, StepEvidence, TaskTracker, METRICS, REWARD_TERMS};
 use crate::terrain::Terrain;
 
 /// Number of actions: one per joint.
@@ -46,78 +44,8 @@ pub const MAX_JOINT_SPEED_RAD_S: f64 = 30.0;
 /// and the robot covers 100 m in it only at 1.2 m/s.
 pub const MAX_DISTANCE_M: f64 = 100.0;
 
-/// The robot and the task: everything an environment is made from.
-#[derive(Clone, Debug, PartialEq)]
-pub struct EnvConfig {
-    /// The robot (`configs/robot.toml`).
-    pub robot: RobotConfig,
-    /// The task (`configs/tasks/<task>.toml`).
-    pub task: TaskConfig,
-}
-
-impl EnvConfig {
-    /// The shipped robot with the shipped configuration of `task`.
-    pub fn builtin(task: TaskKind) -> Self {
-        EnvConfig {
-            robot: RobotConfig::default(),
-            task: TaskConfig::builtin(task),
-        }
-    }
-
-    /// The shipped robot with a task given by name (`"straight"`, ...: the
-    /// shipped config) or by a path ending in `.toml` (a task file read now,
-    /// see [`TaskConfig::from_file`]). A name that is neither is an error
-    /// listing the task names.
-    pub fn from_task(task: &str) -> Result<Self> {
-        let task = if task.ends_with(".toml") {
-            TaskConfig::from_file(task)?
-        } else {
-            TaskConfig::builtin(TaskKind::from_name(task)?)
-        };
-        Ok(EnvConfig {
-            robot: RobotConfig::default(),
-            task,
-        })
-    }
-
-    /// The shipped task with no reset noise: the paper's experiment, whose
-    /// every episode is the same (the default noise makes seeds matter).
-    pub fn paper_reproduction(task: TaskKind) -> Self {
-        let mut config = Self::builtin(task);
-        config.task.reset.joint_noise_rad = 0.0;
-        config.task.reset.yaw_noise_rad = 0.0;
-        config
-    }
-
-    /// Validates both parts.
-    pub fn validate(&self) -> Result<()> {
-        self.robot.validate()?;
-        self.task.validate()
-    }
-
-    /// Control period in s: `action_repeat` physics steps.
-    pub fn control_dt_s(&self) -> f64 {
-        self.robot.physics.dt_s * self.task.action_repeat as f64
-    }
-
-    /// Control steps per episode before truncation.
-    pub fn max_episode_steps(&self) -> usize {
-        self.task.max_episode_steps(self.robot.physics.dt_s)
-    }
-
-    /// The observation layout of this configuration.
-    pub fn obs_layout(&self) -> ObsLayout {
-        let o = &self.task.observation;
-        let points = if o.height_scan {
-            o.scan_forward_m.len() * o.scan_lateral_m.len()
-        } else {
-            0
-        };
-        ObsLayout::new(o.route_offset, points)
-    }
-}
-
 pub use buffers::{StepBuffers, StepOutcome, StepRecord};
+pub use config::EnvConfig;
 
 /// One hexapod doing one task.
 #[derive(Clone)]

@@ -16,7 +16,7 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 from numpy.typing import NDArray
 
-from hexapod_gym._core import ACTION_DIM, ActionError, Config, Renderer, VecCore
+from hexapod_gym._core import ACTION_DIM, SHORTHANDS, ActionError, Config, Renderer, VecCore
 
 #: The render modes of every face: frames as uint8 [height, width, 3] arrays. There
 #: is no "human" mode: drawing to a window needs a display, which the machines
@@ -59,13 +59,18 @@ class FaceArgs:
         """The arguments of a face's ``__init__``, from its ``locals()``.
 
         ``fixed`` gives those its API does not take; a ``seed=None`` is drawn here, once.
+        The shorthand keywords (``duration_s``, ``action_mode``... :data:`SHORTHANDS`)
+        that are not None become overrides, before the dotted ones; the core
+        resolves both, and rejects a leaf set twice.
         """
         names = [f.name for f in dataclasses.fields(cls) if f.name not in ("overrides", "given")]
         given = tuple(name for name in call if name in names)
         values = {name: call[name] for name in given}
         if "seed" in given and values["seed"] is None:
             values["seed"] = fresh_seed()
-        return cls(**values, **fixed, overrides=dict(call.get("overrides") or {}), given=given)
+        chosen = {name: call[name] for name in SHORTHANDS if call.get(name) is not None}
+        overrides = {**chosen, **(call.get("overrides") or {})}
+        return cls(**values, **fixed, overrides=overrides, given=given)
 
     def pickled(self) -> dict[str, Any]:
         """The keyword arguments that rebuild the face: what it was given, then overrides."""

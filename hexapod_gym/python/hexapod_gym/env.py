@@ -6,6 +6,7 @@ spaces, rewards, episode end, arguments, version history (``help(HexapodEnv)``).
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -163,10 +164,10 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     | `previous_action` | 18 | - | the previous step's action, clipped to [-1, 1] |
     | `foot_contacts` | 6 | - | 1 where the foot's normal force exceeds 0.1 N, else 0 |
     | `command` | 2 | m/s, rad | gait phase's forward speed; target minus current heading |
-    | `route_offset` | 2 | m | excluded by default (`route_offset=True`): the nearest point of |
-    | | | | the route, m ahead of and to the left of the body centre (heading frame, yaw only) |
-    | `height_scan` | 12 | m | excluded by default (`height_scan=True`): body centre height |
-    | | | | minus the terrain's at `scan_forward_m` x `scan_lateral_m` points |
+    | `route_offset` | 2 | m | excluded by default (`include_route_offset_in_observation=True`): |
+    | | | | the route's nearest point, m ahead of and left of the body centre (heading frame) |
+    | `height_scan` | 12 | m | excluded by default (`include_height_scan_in_observation=True`): |
+    | | | | body centre height minus the terrain's at `scan_forward_m` x `scan_lateral_m` points |
 
     Noise (Gaussian, std; all 0 by default): `joint_angle_noise_rad`,
     `joint_velocity_noise_rad_s`, `angular_velocity_noise_rad_s`, `gravity_noise`.
@@ -326,8 +327,8 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     0.03 rad) of uniform noise on every starting joint angle and
     `reset.yaw_noise_rad` (0.03 rad) on the heading, so different seeds give
     different episodes, as Gymnasium's MuJoCo envs do with `reset_noise_scale`.
-    The paper's experiment sets both to 0 (`joint_noise_rad=0.0,
-    yaw_noise_rad=0.0`; baselines/eval_gait.py does). The
+    The paper's experiment sets both to 0 (`reset_noise_scale=0.0`;
+    baselines/eval_gait.py does). The
     `randomization.*_scale` ranges draw friction, body-mass and servo-strength
     scales per episode (off by default). `reset(seed=...)` seeds the
     environment's random numbers (in Rust) for reproducible noise.
@@ -390,10 +391,10 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     import gymnasium as gym
     import hexapod_gym  # registers the ids
 
-    env = gym.make(
-        "hexapod_gym/Stairs-v1", step_rise_m=0.03, duration_s=10.0, max_episode_steps=250
-    )
-    env = hexapod_gym.HexapodEnv(task="straight", **{"task.action.mode": "foot_residual"})
+    env = gym.make("hexapod_gym/Stairs-v1", duration_s=10.0, max_episode_steps=250,
+                   action_mode="foot_residual", reward_weights={"lateral": 2.0},
+                   **{"task.terrain.step_rise_m": 0.03})
+    env = hexapod_gym.HexapodEnv(task="my_task.toml", reset_noise_scale=0.0)
     ```
 
     | Parameter | Type | Default | Description |
@@ -403,15 +404,34 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     | `width` | int | `640` | image width in pixels, in [1, 8192] |
     | `height` | int | `480` | image height in pixels, in [1, 8192] |
     | `camera_config` | dict or None | `None` | camera settings (keys below); None: the defaults |
-    | `**overrides` | bool, int, float, str, list | - | any config key, see below |
+    | `**overrides` | bool, int, float, str, list, dict | - | any config key by its full path |
 
-    An override's key is a full dotted path (`"task.terrain.step_rise_m"`,
-    `"robot.servo.stiffness_nm_per_rad"`) or a field name that occurs once
-    (`step_rise_m`, `duration_s`, `residual_scale_rad`); `Config(task).override_keys()`
-    lists them all, with units in their names (`configs/robot.toml` and
-    `configs/tasks/*.toml` document each). An unknown key raises `TypeError` listing
-    the valid keys (and the nearest one, for a typo); a wrong type or a value out of
-    range raises `ValueError` naming the field.
+    The common knobs are keywords too, named as Gymnasium's MuJoCo environments
+    name theirs; each sets the config keys shown, and None (the default) keeps
+    the task file's value:
+
+    | Keyword | Type | Sets |
+    |---|---|---|
+    | `duration_s` | float | `task.duration_s`: simulated seconds per episode |
+    | `action_mode` | str | `task.action.mode` (see Action Space) |
+    | `reset_noise_scale` | float | `task.reset.joint_noise_rad` and `task.reset.yaw_noise_rad` |
+    | `reward_weights` | dict | `task.reward.<term>` for each `{term: weight}` given |
+    | `include_height_scan_in_observation` | bool | `task.observation.height_scan` |
+    | `include_route_offset_in_observation` | bool | `task.observation.route_offset` |
+
+    Every other value of the configuration is set by its full dotted path, with
+    `**{...}` since a path is not a Python name: `"task.terrain.step_rise_m"`,
+    `"robot.servo.stiffness_nm_per_rad"`. `Config(task).override_keys()` lists
+    the paths, with units in their names (`configs/robot.toml` and
+    `configs/tasks/*.toml` document each); `hexapod_gym._core.SHORTHANDS` maps
+    each knob to its paths. A bare field name is not a key: `step_rise_m=0.03`
+    raises `UnknownKeyError` naming `"task.terrain.step_rise_m"`, and a name
+    that occurs in two places names both (`height` is the image's height; the
+    height reward's weight is `reward_weights={"height": ...}`). An unknown key
+    raises `UnknownKeyError` (a `TypeError`) listing the valid keys (and the
+    nearest one, for a typo); a leaf set twice (by `reset_noise_scale` and
+    `"task.reset.yaw_noise_rad"`), a wrong type or a value out of range raises
+    `ValueError` naming the field.
 
     ### Rendering
 
@@ -471,16 +491,20 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
       Reset noise of 0.03 rad by default (v0: none, so every seed gave the same
       episode). The observation and action spaces are unchanged; the v0 ids are
       no longer registered (their physics is gone).
+      Arguments (same v1, package 0.2.1; episodes unchanged): the common knobs
+      are keyword arguments (`duration_s`, `action_mode`, `reset_noise_scale`,
+      `reward_weights`, `include_height_scan_in_observation`,
+      `include_route_offset_in_observation`), and every other key is given by its
+      full dotted path: a bare field name (`step_rise_m=`) no longer resolves.
     * v0: initial version: four tasks of Table 2, three action modes, named
       observation layout and reward terms, Rust vector core.
       Rendering (same v0): `render_mode="rgb_array"` with `width`, `height` and
       `camera_config` (Gymnasium MuJoCo's argument names); `render_fps` is
-      `round(1 / dt)`, an int. The keyword `height` is now the image height: the
-      height reward weight is set as `"task.reward.height"`.
+      `round(1 / dt)`, an int. The keyword `height` is now the image height.
       Reliability (same v0): `info["action_clipped"]`; unphysical finite states
       are physics faults; `EnvPanicError`; `physics_error_count` and `panic_count`.
       Route offset (same v0): the optional observation group `route_offset`
-      (`route_offset=True`, off by default, so the default observation is unchanged):
+      (off by default, so the default observation is unchanged):
       the heading error alone leaves a policy blind to a sideways drift off the road.
       Errors (same v0): a wrong action shape raises `ActionError` too (still a
       `ValueError`); `width`, `height` and `camera_config` are checked without a
@@ -497,12 +521,19 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
         height: image height in pixels (the height reward weight is ``task.reward.height``).
         camera_config: camera settings: ``distance_m``, ``azimuth_rad``, ``elevation_rad``,
             ``vertical_fov_rad`` (see Rendering above).
-        **overrides: config values by key (full dotted path or unique field name).
+        duration_s: simulated seconds per episode (``task.duration_s``); None: the task's.
+        action_mode: ``"joint_residual"``, ``"foot_residual"`` or ``"joint_absolute"``.
+        reset_noise_scale: rad of uniform noise on the starting joints and yaw.
+        reward_weights: ``{term: weight}`` for some reward terms; the rest keep the task's.
+        include_height_scan_in_observation: append the ``height_scan`` group.
+        include_route_offset_in_observation: append the ``route_offset`` group.
+        **overrides: any other config value, by its full dotted path.
 
     Raises:
         ConfigError: unknown task, a value of the wrong type or out of range (a ValueError).
-        UnknownKeyError: an override key that is not a config key, or a camera key that is
-            not a camera setting (a TypeError).
+        UnknownKeyError: an override key that is not a config key (a bare field name
+            included: the message names its full path), or a camera key that is not a
+            camera setting (a TypeError).
         ValueError: an unsupported render mode.
     """
 
@@ -519,6 +550,12 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
         width: int = _common.DEFAULT_WIDTH,
         height: int = _common.DEFAULT_HEIGHT,
         camera_config: dict[str, Any] | None = None,
+        duration_s: float | None = None,
+        action_mode: str | None = None,
+        reset_noise_scale: float | None = None,
+        reward_weights: Mapping[str, float] | None = None,
+        include_height_scan_in_observation: bool | None = None,
+        include_route_offset_in_observation: bool | None = None,
         **overrides: Any,
     ):
         # NextStep: an ended episode keeps its last state (render() shows the fall)

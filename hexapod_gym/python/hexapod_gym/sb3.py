@@ -51,7 +51,7 @@ rest of ``hexapod_gym`` imports without it.
 from __future__ import annotations
 
 import warnings
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any, cast
 
 import numpy as np
@@ -79,6 +79,8 @@ class HexapodVecEnv(CoreFace, VecEnv, EzPickle):
 
     Args:
         num_envs, task, num_threads, seed, max_episode_steps, width, height, camera_config,
+        duration_s, action_mode, reset_noise_scale, reward_weights,
+        include_height_scan_in_observation, include_route_offset_in_observation,
         **overrides: as for :class:`~hexapod_gym.HexapodVectorEnv` (environment ``i`` is
             seeded with ``seed + i``). There is no ``autoreset_mode``: SB3's convention
             resets an ended environment inside the step (see the module docs).
@@ -102,6 +104,12 @@ class HexapodVecEnv(CoreFace, VecEnv, EzPickle):
         width: int = _common.DEFAULT_WIDTH,
         height: int = _common.DEFAULT_HEIGHT,
         camera_config: dict[str, Any] | None = None,
+        duration_s: float | None = None,
+        action_mode: str | None = None,
+        reset_noise_scale: float | None = None,
+        reward_weights: Mapping[str, float] | None = None,
+        include_height_scan_in_observation: bool | None = None,
+        include_route_offset_in_observation: bool | None = None,
         **overrides: Any,
     ):
         # Sets render_mode, which VecEnv.__init__ reads through get_attr("render_mode").

@@ -55,6 +55,7 @@ already parallel, and a rayon pool does not survive ``fork()``.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -88,7 +89,10 @@ class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
         width: image width in pixels.
         height: image height in pixels.
         camera_config: camera settings, as for :class:`~hexapod_gym.HexapodEnv`.
-        **overrides: config values by key, as for :class:`~hexapod_gym.HexapodEnv`.
+        duration_s, action_mode, reset_noise_scale, reward_weights,
+        include_height_scan_in_observation, include_route_offset_in_observation,
+        **overrides: the task's knobs and any config value by its full dotted path, as
+            for :class:`~hexapod_gym.HexapodEnv`.
 
     Raises:
         ConfigError: unknown task, a value of the wrong type or out of range (a ValueError).
@@ -115,6 +119,12 @@ class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
         width: int = _common.DEFAULT_WIDTH,
         height: int = _common.DEFAULT_HEIGHT,
         camera_config: dict[str, Any] | None = None,
+        duration_s: float | None = None,
+        action_mode: str | None = None,
+        reset_noise_scale: float | None = None,
+        reward_weights: Mapping[str, float] | None = None,
+        include_height_scan_in_observation: bool | None = None,
+        include_route_offset_in_observation: bool | None = None,
         **overrides: Any,
     ):
         args = FaceArgs.of_call(locals())

@@ -1,0 +1,78 @@
+//! [`EnvConfig`]: the robot and the task an environment is made from, and
+//! what follows from the pair (control period, episode length, observation
+//! layout).
+
+use crate::config::RobotConfig;
+use crate::error::Result;
+use crate::task::{ObsLayout, TaskConfig, TaskKind};
+
+/// The robot and the task: everything an environment is made from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvConfig {
+    /// The robot (`configs/robot.toml`).
+    pub robot: RobotConfig,
+    /// The task (`configs/tasks/<task>.toml`).
+    pub task: TaskConfig,
+}
+
+impl EnvConfig {
+    /// The shipped robot with the shipped configuration of `task`.
+    pub fn builtin(task: TaskKind) -> Self {
+        EnvConfig {
+            robot: RobotConfig::default(),
+            task: TaskConfig::builtin(task),
+        }
+    }
+
+    /// The shipped robot with a task given by name (`"straight"`, ...: the
+    /// shipped config) or by a path ending in `.toml` (a task file read now,
+    /// see [`TaskConfig::from_file`]). A name that is neither is an error
+    /// listing the task names.
+    pub fn from_task(task: &str) -> Result<Self> {
+        let task = if task.ends_with(".toml") {
+            TaskConfig::from_file(task)?
+        } else {
+            TaskConfig::builtin(TaskKind::from_name(task)?)
+        };
+        Ok(EnvConfig {
+            robot: RobotConfig::default(),
+            task,
+        })
+    }
+
+    /// The shipped task with no reset noise: the paper's experiment, whose
+    /// every episode is the same (the default noise makes seeds matter).
+    pub fn paper_reproduction(task: TaskKind) -> Self {
+        let mut config = Self::builtin(task);
+        config.task.reset.joint_noise_rad = 0.0;
+        config.task.reset.yaw_noise_rad = 0.0;
+        config
+    }
+
+    /// Validates both parts.
+    pub fn validate(&self) -> Result<()> {
+        self.robot.validate()?;
+        self.task.validate()
+    }
+
+    /// Control period in s: `action_repeat` physics steps.
+    pub fn control_dt_s(&self) -> f64 {
+        self.robot.physics.dt_s * self.task.action_repeat as f64
+    }
+
+    /// Control steps per episode before truncation.
+    pub fn max_episode_steps(&self) -> usize {
+        self.task.max_episode_steps(self.robot.physics.dt_s)
+    }
+
+    /// The observation layout of this configuration.
+    pub fn obs_layout(&self) -> ObsLayout {
+        let o = &self.task.observation;
+        let points = if o.height_scan {
+            o.scan_forward_m.len() * o.scan_lateral_m.len()
+        } else {
+            0
+        };
+        ObsLayout::new(o.route_offset, points)
+    }
+}
