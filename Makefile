@@ -88,9 +88,11 @@ build-dev: $(VENV_STAMP)
 # the built wheel installed into a fresh venv per CPython (no Rust, no source tree).
 test: test-rust test-python test-wheel
 
-# Rust tests of the whole workspace.
+# Rust tests of the whole workspace. The binding is tested from Python (tests/): its lib
+# is an rlib too (for the stub generator), and a test harness of it would need
+# libpython, which an extension module does not link.
 test-rust:
-	$(CARGO) test --workspace --all-targets
+	$(CARGO) test --workspace --all-targets --exclude hexapod_gym
 
 # The Python package: Gymnasium/SB3 conformance, trajectories, bad input.
 test-python: $(EXT_STAMP)
