@@ -85,6 +85,8 @@ SPREAD = (
     "p99_joint_speed_rad_s",
     "few_feet_share",
     "no_feet_share",
+    "speed_error",
+    "command_speed_m_s",
 )
 
 
@@ -103,6 +105,8 @@ class Episode:
     p99_joint_speed_rad_s: float  # its 99th percentile over all joints and steps
     few_feet_share: float  # share of steps with fewer than 3 feet on the ground
     no_feet_share: float  # share of steps with no foot on the ground
+    command_speed_m_s: float  # the episode's commanded speed (0: no command)
+    speed_error: float  # RMS of (speed - command) / command over the episode (0: no command)
 
     @property
     def fell(self) -> bool:
@@ -191,6 +195,8 @@ class EpisodeTracker:
                 p99_joint_speed_rad_s=float(np.percentile(self.speeds, 99)),
                 few_feet_share=float(np.mean(np.less(self.feet_down, 3))),
                 no_feet_share=float(np.mean(np.equal(self.feet_down, 0))),
+                command_speed_m_s=float(info["command_speed"]),
+                speed_error=float(info["speed_error"]),
             )
 
 
@@ -287,14 +293,25 @@ def stat(summary: dict[str, Any], key: str, scale: float = 1.0, unit: str = "") 
 
 
 def table(summaries: dict[str, dict[str, Any]]) -> str:
-    """The report's table: one row per policy, mean +/- std over its episodes."""
+    """The report's table: one row per policy, mean +/- std over its episodes.
+
+    A task with a speed command adds the commanded speed and the speed-tracking
+    error (RMS over each episode, as a share of its command).
+    """
+    commanded = any(s["command_speed_m_s_mean"] > 0 for s in summaries.values())
+    extra_head = " Command / (mm/s) | Speed error |" if commanded else ""
     rows = [
         "| Policy | Return | Distance / m | Final yaw / deg | Success | Ended early | Falls "
         "| Energy / (J/m) | Max joint speed / (rad/s) | p99 joint speed / (rad/s) "
-        "| Steps < 3 feet down | Steps no foot down |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| Steps < 3 feet down | Steps no foot down |" + extra_head,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|" + ("---|---|" if commanded else ""),
     ]
     for name, s in summaries.items():
+        extra = (
+            f" {stat(s, 'command_speed_m_s', 1000)} | {stat(s, 'speed_error', 100, ' %')} |"
+            if commanded
+            else ""
+        )
         rows.append(
             f"| {name} | {stat(s, 'return')} | {stat(s, 'distance_m')} "
             f"| {stat(s, 'final_yaw_deg')} "
@@ -303,6 +320,7 @@ def table(summaries: dict[str, dict[str, Any]]) -> str:
             f"| {stat(s, 'max_joint_speed_rad_s')} (max {s['max_joint_speed_rad_s']:.2f}) "
             f"| {stat(s, 'p99_joint_speed_rad_s')} "
             f"| {stat(s, 'few_feet_share', 100, ' %')} | {stat(s, 'no_feet_share', 100, ' %')} |"
+            + extra
         )
     return "\n".join(rows)
 
@@ -333,7 +351,9 @@ def model_names(models: list[Path]) -> list[str]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--task", default="straight", help="straight, turn, stairs or course")
+    parser.add_argument(
+        "--task", default="straight", help="a task name (hexapod_gym.TASKS) or a .toml task file"
+    )
     parser.add_argument("--config", type=Path, default=None, help="configs/train TOML: task, [env]")
     parser.add_argument(
         "--model", type=Path, action="append", default=[],

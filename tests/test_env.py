@@ -228,11 +228,24 @@ def test_doc_action_tables_cover_every_mode() -> None:
     for mode in modes:
         assert HexapodEnv(**{"task.action.mode": mode}).config.action_mode == mode
     entries = [r for r in table_rows(section) if r[0].isdigit()]
-    assert [int(r[0]) for r in entries] == list(range(18)) * 3
+    assert [int(r[0]) for r in entries] == list(range(18)) * 3 + [18, 19, 20, 21]
     limits = Config().to_dict()["robot"]["joint_limits"]
-    for row in entries[36:]:
+    for row in entries[36:54]:
         low, high = limits[f"{row[2]}_rad"]
         assert row[3] == f"-1 = {low:.4f}" and row[4] == f"1 = {high:.4f}"
+    # Gait modulation: four more entries, each with its config key's bounds.
+    bounds = Config().to_dict()["task"]["action"]["modulation"]
+    for row, key in zip(
+        entries[54:], ["stride_scale", "step_height_scale", "period_scale", "turn"], strict=True
+    ):
+        value = bounds[key]
+        low, high = value if isinstance(value, list) else [-value, value]
+        assert f"`{key}`" in row[3], row
+        assert row[3].startswith(f"{'x' if key != 'turn' else ''}{low:g}"), row
+        assert f".. {'x' if key != 'turn' else ''}{high:g} (" in row[3], row
+    modulating = Config("straight", {"task.action.modulation.enabled": True})
+    assert (Config().action_dim, modulating.action_dim) == (18, 22)
+    assert modulating.obs_dim == Config().obs_dim + 4
 
 
 def test_doc_arguments_tables_match_the_signature_and_the_shorthands() -> None:
@@ -294,8 +307,8 @@ def test_every_face_takes_the_knobs_as_keywords_and_pickles_them(face: str) -> N
 def test_doc_durations_match_the_registered_episode_lengths() -> None:
     section = doc_section("Episode End")
     steps = [Config(task).max_episode_steps for task in hexapod_gym.TASKS]
-    assert steps == [600, 300, 1100, 2000]
-    assert "(600, 300, 1100 and\n2000 steps of 0.04 s)" in section
+    assert steps == [600, 300, 1100, 2000, 600]
+    assert "(600, 300, 1100 and\n2000 steps of 0.04 s; `straight_random` 24 s)" in section
 
 
 def test_a_task_file_of_ones_own_is_read_at_run_time_by_every_face(tmp_path) -> None:
@@ -330,3 +343,28 @@ def test_a_task_file_of_ones_own_is_read_at_run_time_by_every_face(tmp_path) -> 
     typo.write_text('extends = "straight"\n[reward]\nprogres = 1.0\n')
     with pytest.raises(ValueError, match=r"typo\.toml.*progres"):
         HexapodEnv(task=str(typo))
+
+
+def test_straight_random_modulates_the_gait_and_commands_a_speed_in_every_face() -> None:
+    sb3 = pytest.importorskip("hexapod_gym.sb3")
+    env = gym.make(ENV_IDS["straight_random"])
+    venv = HexapodVectorEnv(2, task="straight_random", seed=0)
+    vec = sb3.HexapodVecEnv(2, task="straight_random", seed=0)
+    assert env.action_space.shape == venv.single_action_space.shape == (22,)
+    assert vec.action_space.shape == (22,) and venv.action_space.shape == (2, 22)
+    obs, info = env.reset(seed=3)
+    command = env.unwrapped.obs_slices["command"].start
+    assert 0.02375 <= info["command_speed"] <= 0.095
+    assert obs[command] == np.float32(info["command_speed"])
+    with pytest.raises(hexapod_gym.ActionError, match=r"\(22,\)"):
+        env.step(np.zeros(18, dtype=np.float32))
+    # The zero action is the paper's gait, its command another episode's matter.
+    *_, info = env.step(np.zeros(22, dtype=np.float32))
+    assert info["reward_progress"] == 0.0 and info["reward_speed"] >= 0.0
+    commands = {
+        float(HexapodEnv(task="straight_random").reset(seed=s)[1]["command_speed"])
+        for s in range(4)
+    }
+    assert len(commands) == 4, "each seed its own command"
+    for face in (env, venv, vec):
+        face.close()

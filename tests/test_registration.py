@@ -12,12 +12,13 @@ from gymnasium.wrappers import TimeLimit
 import hexapod_gym
 from hexapod_gym import ENV_IDS, Config, HexapodEnv, HexapodVectorEnv
 
-STEPS = {"straight": 600, "turn": 300, "stairs": 1100, "course": 2000}
+STEPS = {"straight": 600, "turn": 300, "stairs": 1100, "course": 2000, "straight_random": 600}
+IDS = {"straight_random": "hexapod_gym/StraightRandom-v1"}
 
 
 def test_every_task_has_an_id_with_its_episode_length(task: str) -> None:
     env_id = ENV_IDS[task]
-    assert env_id == f"hexapod_gym/{task.capitalize()}-v1"
+    assert env_id == IDS.get(task, f"hexapod_gym/{task.capitalize()}-v1")
     spec = gym.spec(env_id)
     assert spec.entry_point == "hexapod_gym.env:HexapodEnv"
     assert spec.vector_entry_point == "hexapod_gym.vector:HexapodVectorEnv"
@@ -26,11 +27,12 @@ def test_every_task_has_an_id_with_its_episode_length(task: str) -> None:
     env = gym.make(env_id)
     assert isinstance(env, TimeLimit)
     assert isinstance(env.unwrapped, HexapodEnv)
-    assert env.unwrapped.task == task
+    # The kind of task its file declares: straight_random is a straight walk.
+    assert env.unwrapped.task == {"straight_random": "straight"}.get(task, task)
     assert env.spec is not None and env.spec.max_episode_steps == STEPS[task]
 
 
-def test_the_ids_are_exactly_the_four_tasks() -> None:
+def test_the_ids_are_exactly_the_shipped_tasks() -> None:
     ours = sorted(i for i in gym.registry if i.startswith("hexapod_gym/"))
     assert ours == sorted(
         [
@@ -38,6 +40,7 @@ def test_the_ids_are_exactly_the_four_tasks() -> None:
             "hexapod_gym/Turn-v1",
             "hexapod_gym/Stairs-v1",
             "hexapod_gym/Course-v1",
+            "hexapod_gym/StraightRandom-v1",
         ]
     )
 

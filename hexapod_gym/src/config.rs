@@ -84,7 +84,8 @@ impl PyConfig {
         Ok(PyConfig { inner })
     }
 
-    /// The task's name.
+    /// The kind of task, the `task` key of its file: `straight`, `turn`,
+    /// `stairs` or `course` (`straight_random` is a `straight`).
     #[getter]
     fn task(&self) -> &'static str {
         self.inner.task.task.name()
@@ -117,6 +118,13 @@ impl PyConfig {
     #[getter]
     fn obs_dim(&self) -> usize {
         self.inner.obs_layout().dim()
+    }
+
+    /// Length of one action: 18 joints, 22 with gait modulation
+    /// (`task.action.modulation.enabled`).
+    #[getter]
+    fn action_dim(&self) -> usize {
+        self.inner.action_dim()
     }
 
     /// The name of every observation entry, in order.

@@ -25,7 +25,7 @@ mod render;
 mod vec_core;
 
 use env_core::env::{ACTION_DIM, POSE_DIM};
-use env_core::task::{TaskKind, METRICS, REWARD_TERMS};
+use env_core::task::{task_names, METRICS, REWARD_TERMS};
 use env_core::vec_env::info::{start_info_keys, step_info_keys, InfoKey};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
@@ -98,7 +98,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let names = |keys: Vec<InfoKey>| PyTuple::new(py, keys.into_iter().map(|k| k.name));
     m.add("INFO_KEYS", names(step_info_keys())?)?;
     m.add("START_INFO_KEYS", names(start_info_keys())?)?;
-    m.add("TASKS", TaskKind::ALL.map(TaskKind::name).to_vec())?;
+    m.add("TASKS", task_names())?;
     let shorthands = PyDict::new(py);
     for (name, paths) in env_core::SHORTHANDS {
         shorthands.set_item(name, PyTuple::new(py, paths)?)?;

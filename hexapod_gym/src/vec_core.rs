@@ -10,7 +10,6 @@
 //! checks the process id and raises `RuntimeError` instead. The core is
 //! already parallel: SB3's `SubprocVecEnv` is neither needed nor safe here.
 
-use env_core::env::ACTION_DIM;
 use env_core::vec_env::{AutoresetMode, VecEnv};
 use env_core::{CoreError, RobotConfig};
 use numpy::{PyArray2, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
@@ -73,7 +72,7 @@ impl PyVecCore {
             .map_err(to_py_err)?;
         inner.set_autoreset_mode(mode);
         Ok(PyVecCore {
-            actions: vec![0.0; num_envs * ACTION_DIM],
+            actions: vec![0.0; num_envs * inner.action_dim()],
             inner,
             config: config.unbind(),
             pid: std::process::id(),
@@ -106,6 +105,13 @@ impl PyVecCore {
     #[getter]
     fn obs_dim(&self) -> usize {
         self.inner.obs_dim()
+    }
+
+    /// Length of one action: 18 joints, 22 with gait modulation
+    /// (`task.action.modulation.enabled`).
+    #[getter]
+    fn action_dim(&self) -> usize {
+        self.inner.action_dim()
     }
 
     /// The configuration the environments were built from.
@@ -341,7 +347,7 @@ impl PyVecCore {
 
     /// Checks `actions` (shape, dtype, layout) and copies it into `self.actions`.
     fn copy_actions(&mut self, actions: &Bound<'_, PyAny>) -> PyResult<()> {
-        let expected = [self.inner.num_envs(), ACTION_DIM];
+        let expected = [self.inner.num_envs(), self.inner.action_dim()];
         let untyped = actions.cast::<PyUntypedArray>().map_err(|_| {
             PyTypeError::new_err(format!(
                 "actions: expected a numpy float32 array of shape {}, got {}",

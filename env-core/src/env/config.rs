@@ -32,7 +32,7 @@ impl EnvConfig {
         let task = if task.ends_with(".toml") {
             TaskConfig::from_file(task)?
         } else {
-            TaskConfig::builtin(TaskKind::from_name(task)?)
+            TaskConfig::builtin_named(task)?
         };
         Ok(EnvConfig {
             robot: RobotConfig::default(),
@@ -73,6 +73,11 @@ impl EnvConfig {
         } else {
             0
         };
-        ObsLayout::new(o.route_offset, points)
+        ObsLayout::new(o.route_offset, points, self.task.action.modulation.enabled)
+    }
+
+    /// Number of actions: 18 joints, plus 4 with gait modulation.
+    pub fn action_dim(&self) -> usize {
+        self.task.action_dim()
     }
 }

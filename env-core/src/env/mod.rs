@@ -8,21 +8,31 @@ mod buffers;
 mod config;
 mod observe;
 
+use std::f64::consts::PI;
+
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::{CoreError, Result};
-use crate::gait::GaitSchedule;
+use crate::gait::{GaitSchedule, Modulation};
 use crate::model::{BodyState, Hexapod, LegAngles};
 use crate::robot::kinematics::{forward_kinematics, inverse_kinematics};
 use crate::robot::mount::NUM_LEGS;
-use crate::task::{ActionMode, ObsLayout, StepEvidence, TaskTracker, METRICS, REWARD_TERMS};
+use crate::task::{
+    ActionMode, ObsLayout, StepEvidence, TaskTracker, JOINT_ACTIONS, METRICS, MODULATION_ACTIONS,
+    REWARD_TERMS,
+};
 use crate::terrain::Terrain;
 
-/// Number of actions: one per joint.
-pub const ACTION_DIM: usize = 3 * NUM_LEGS;
+/// Number of actions of the default modes: one per joint. Gait modulation
+/// adds [`MODULATION_ACTIONS`]; [`EnvConfig::action_dim`] is a config's count.
+pub const ACTION_DIM: usize = JOINT_ACTIONS;
+/// The most actions any configuration takes.
+pub const MAX_ACTION_DIM: usize = JOINT_ACTIONS + MODULATION_ACTIONS;
 /// Entries of the pose buffer: x, y, z (m, world), roll, pitch, yaw (rad).
 pub const POSE_DIM: usize = 6;
+/// Gravity's direction on level ground.
+const DOWN: [f64; 3] = [0.0, 0.0, -1.0];
 /// A foot counts as in contact above this normal force, N.
 const CONTACT_FORCE_N: f64 = 0.1;
 /// Ray casts for the height scan start this far above the body centre, m.
@@ -60,7 +70,17 @@ pub struct Env {
     tracker: TaskTracker,
     rng: ChaCha8Rng,
     steps: usize,
-    previous_action: [f32; ACTION_DIM],
+    /// The previous step's action, [`EnvConfig::action_dim`] entries.
+    previous_action: Vec<f32>,
+    /// Gait modulation's clock: how far the gait's time runs ahead of the
+    /// episode's within the current phase (0 without modulation), and that phase.
+    gait_clock_offset_s: f64,
+    gait_clock_phase: usize,
+    /// This episode's commanded forward speed, m/s (None without a command).
+    command_m_s: Option<f64>,
+    /// This episode's gravity, a unit vector in the world frame ([`DOWN`]
+    /// but on a randomised slope).
+    gravity_direction: [f64; 3],
     last_obs: Vec<f32>,
     last_metrics: [f32; METRICS.len()],
     /// The pose and foot forces of the last sound state: a faulted step reports
@@ -97,7 +117,11 @@ impl Env {
             tracker,
             rng: ChaCha8Rng::seed_from_u64(seed),
             steps: 0,
-            previous_action: [0.0; ACTION_DIM],
+            previous_action: vec![0.0; config.action_dim()],
+            gait_clock_offset_s: 0.0,
+            gait_clock_phase: 0,
+            command_m_s: None,
+            gravity_direction: DOWN,
             last_obs: vec![0.0; layout.dim()],
             last_metrics: [0.0; METRICS.len()],
             last_pose: [0.0; POSE_DIM],
@@ -163,12 +187,18 @@ impl Env {
         self.terrain = self.template_terrain.clone();
         self.randomize_episode();
         self.steps = 0;
-        self.previous_action = [0.0; ACTION_DIM];
+        self.previous_action.fill(0.0);
+        self.gait_clock_offset_s = 0.0;
+        self.gait_clock_phase = 0;
         let body = self.hexapod.body_state();
         let ground = self.ground_under(&body);
         let top = self.terrain.top_height_m();
-        self.tracker
-            .start(&body, ground, top, &mut self.last_metrics);
+        let episode = crate::task::EpisodeStart {
+            ground_m: ground,
+            top_height_m: top,
+            command_m_s: self.command_m_s,
+        };
+        self.tracker.start(&body, &episode, &mut self.last_metrics);
         self.write_observation(&body, obs);
         self.last_obs.copy_from_slice(obs);
         self.remember_pose_and_forces(&body);
@@ -182,11 +212,22 @@ impl Env {
         self.last_foot_forces = forces;
     }
 
-    /// Checks an action without stepping: 18 finite numbers.
-    pub fn check_action(action: &[f32]) -> Result<()> {
-        if action.len() != ACTION_DIM {
+    /// Number of actions this environment takes ([`EnvConfig::action_dim`]).
+    pub fn action_dim(&self) -> usize {
+        self.previous_action.len()
+    }
+
+    /// Checks an action without stepping: [`Env::action_dim`] finite numbers.
+    pub fn check_action(&self, action: &[f32]) -> Result<()> {
+        let dim = self.action_dim();
+        if action.len() != dim {
+            let what = if dim == JOINT_ACTIONS {
+                "6 legs x alpha, beta, gamma"
+            } else {
+                "6 legs x alpha, beta, gamma, then stride, step_height, period, turn"
+            };
             return Err(CoreError::Action(format!(
-                "expected {ACTION_DIM} values (6 legs x alpha, beta, gamma), got {}",
+                "expected {dim} values ({what}), got {}",
                 action.len()
             )));
         }
@@ -204,13 +245,18 @@ impl Env {
     /// and fills `out`. Errors (wrong length, non-finite entries) leave the
     /// environment untouched.
     pub fn step(&mut self, action: &[f32], out: StepBuffers) -> Result<StepOutcome> {
-        Self::check_action(action)?;
+        self.check_action(action)?;
         if std::mem::take(&mut self.panic_at_next_step) {
             panic!("test hook: panic_at_next_step_for_testing");
         }
         let action_clipped = action.iter().filter(|a| a.abs() > 1.0).count() as u32;
-        let action: [f32; ACTION_DIM] = std::array::from_fn(|i| action[i].clamp(-1.0, 1.0));
-        let (work_j, finite) = self.simulate(&action);
+        let mut clipped = [0.0; MAX_ACTION_DIM];
+        for (slot, a) in clipped.iter_mut().zip(action) {
+            *slot = a.clamp(-1.0, 1.0);
+        }
+        let action = &clipped[..action.len()];
+        self.push_if_due();
+        let (work_j, finite) = self.simulate(action);
         self.steps += 1;
         if !finite {
             return Ok(self.fault(out, action_clipped));
@@ -222,12 +268,12 @@ impl Env {
             ground_m: ground,
             phase: self.schedule.phase_at(self.hexapod.time_s()),
             work_j,
-            action: &action,
+            action,
             previous_action: &self.previous_action,
             dt_s: self.config.control_dt_s(),
         };
         self.tracker.update(&evidence, out.terms, out.metrics);
-        self.previous_action = action;
+        self.previous_action.copy_from_slice(action);
         self.write_observation(&body, out.obs);
         let fallen = self.has_fallen(&body, ground);
         if fallen {
@@ -270,6 +316,12 @@ impl Env {
         self.hexapod.set_body_linvel_for_testing(linvel_m_s);
     }
 
+    /// Test hook: a push of `delta_m_s` (world frame) now, as `push_speed_m_s` gives.
+    #[doc(hidden)]
+    pub fn push_body_for_testing(&mut self, delta_m_s: [f64; 3]) {
+        self.hexapod.push_body(delta_m_s, 0.0);
+    }
+
     /// Test hook: the next [`Env::step`] with a valid action panics (before
     /// touching the state), as a bug inside the simulation would.
     #[doc(hidden)]
@@ -299,8 +351,9 @@ impl Env {
     /// J and whether the state stayed finite and physical ([`Env::is_sound`]).
     /// A panic inside rapier (it can meet a non-finite multibody) counts as a
     /// fault too: the episode is over and the next reset replaces the whole world.
-    fn simulate(&mut self, action: &[f32; ACTION_DIM]) -> (f64, bool) {
+    fn simulate(&mut self, action: &[f32]) -> (f64, bool) {
         let dt = self.hexapod.dt_s();
+        let (modulation, clock_rate) = self.modulation(action);
         let mut work_j = 0.0;
         for _ in 0..self.config.task.action_repeat {
             // Checked before each physics step too: a state broken between
@@ -308,7 +361,7 @@ impl Env {
             if !self.is_sound() {
                 return (work_j, false);
             }
-            let targets = self.joint_targets(action, self.hexapod.time_s());
+            let targets = self.joint_targets(action, &modulation);
             let hexapod = &mut self.hexapod;
             let stepped =
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| hexapod.step(&targets)));
@@ -316,8 +369,62 @@ impl Env {
                 return (work_j, false);
             }
             work_j += self.hexapod.mechanical_power_w() * dt;
+            // The gait's clock gains (rate - 1) dt on the episode's: exactly 0
+            // at the paper's period.
+            self.gait_clock_offset_s += (clock_rate - 1.0) * dt;
         }
         (work_j, self.is_sound())
+    }
+
+    /// The gait modulation of `action`'s last 4 entries and the rate of the
+    /// gait's clock (1 / the period's factor); no modulation, rate 1, without them.
+    fn modulation(&self, action: &[f32]) -> (Modulation, f64) {
+        let m = &self.config.task.action.modulation;
+        let Some(&[stride, height, period, turn]) = action.get(JOINT_ACTIONS..) else {
+            return (Modulation::NONE, 1.0);
+        };
+        let modulation = Modulation {
+            stride_scale: scale_within(stride, m.stride_scale),
+            step_height_scale: scale_within(height, m.step_height_scale),
+            turn: turn as f64 * m.turn,
+        };
+        (modulation, 1.0 / scale_within(period, m.period_scale))
+    }
+
+    /// Time in s since the current phase began, on the gait's clock (what the
+    /// gait and its phase observation follow); the phase's index.
+    fn gait_time_in_phase(&self) -> (usize, f64) {
+        let t = self.hexapod.time_s();
+        let phase = self.schedule.phase_at(t);
+        let offset = if phase == self.gait_clock_phase {
+            self.gait_clock_offset_s
+        } else {
+            0.0
+        };
+        (phase, self.schedule.time_in_phase(phase, t) + offset)
+    }
+
+    /// Every `push_interval_s`, a random change of the body's horizontal
+    /// velocity of up to `push_speed_m_s` and of its yaw rate of up to
+    /// `push_yaw_rate_rad_s` (no draw when pushes are off).
+    fn push_if_due(&mut self) {
+        let r = &self.config.task.randomization;
+        if !r.pushes() || self.steps == 0 {
+            return;
+        }
+        let every = (r.push_interval_s / self.config.control_dt_s())
+            .round()
+            .max(1.0) as usize;
+        if self.steps % every != 0 {
+            return;
+        }
+        let speed = self.rng.random_range(0.0..=r.push_speed_m_s);
+        let angle = self.rng.random_range(-PI..PI);
+        let yaw_rate = self
+            .rng
+            .random_range(-r.push_yaw_rate_rad_s..=r.push_yaw_rate_rad_s);
+        self.hexapod
+            .push_body([speed * angle.cos(), speed * angle.sin(), 0.0], yaw_rate);
     }
 
     /// A physics fault: the episode is cut short (truncated, not a terminal
@@ -340,8 +447,16 @@ impl Env {
         }
     }
 
-    /// The analytic gait's targets at time `t`, with the action applied.
-    fn joint_targets(&self, action: &[f32; ACTION_DIM], t: f64) -> LegAngles {
+    /// The analytic gait's targets now, modulated by `modulation` on the
+    /// gait's clock, with the action's joint residual applied.
+    fn joint_targets(&mut self, action: &[f32], modulation: &Modulation) -> LegAngles {
+        let t = self.hexapod.time_s();
+        let phase = self.schedule.phase_at(t);
+        if phase != self.gait_clock_phase {
+            // A new phase starts on the episode's time, its gait from its own start.
+            self.gait_clock_phase = phase;
+            self.gait_clock_offset_s = 0.0;
+        }
         let a = |leg: usize, j: usize| action[3 * leg + j] as f64;
         let robot = &self.config.robot;
         let act = &self.config.task.action;
@@ -355,7 +470,9 @@ impl Env {
                 })
             });
         }
-        let gait = self.schedule.joint_targets(t);
+        let gait = self
+            .schedule
+            .modulated_joint_targets(t, self.gait_clock_offset_s, modulation);
         match act.mode {
             ActionMode::JointResidual => std::array::from_fn(|leg| {
                 std::array::from_fn(|j| gait[leg][j] + act.residual_scale_rad * a(leg, j))
@@ -402,6 +519,15 @@ impl Env {
             self.hexapod.set_body_mass_scale(mass);
             self.hexapod.set_motor_strength_scale(motor);
         }
+        self.gravity_direction = DOWN;
+        if r.slope_rad > 0.0 {
+            // Ground rising by `slope` towards `uphill`: gravity tilts away from it.
+            let slope = self.rng.random_range(0.0..=r.slope_rad);
+            let uphill = self.rng.random_range(-PI..PI);
+            let (sin, cos) = slope.sin_cos();
+            self.gravity_direction = [-sin * uphill.cos(), -sin * uphill.sin(), -cos];
+            self.hexapod.set_gravity_direction(self.gravity_direction);
+        }
         let reset = &task.reset;
         if reset.joint_noise_rad > 0.0 || reset.yaw_noise_rad > 0.0 {
             let mut angles = self.schedule.initial_pose();
@@ -413,6 +539,25 @@ impl Env {
             let ground = self.terrain.height_at(0.0, 0.0);
             self.hexapod.set_pose(&angles, yaw, ground);
         }
+        // Drawn last, and only with a command: the other tasks' episodes stay as they were.
+        self.command_m_s = task.command.forward_speed_m_s.map(|[lo, hi]| {
+            if lo < hi {
+                self.rng.random_range(lo..=hi)
+            } else {
+                lo
+            }
+        });
+    }
+}
+
+/// The factor an action entry `a` in [-1, 1] gives within `[lo, hi]`: 1 at
+/// 0 (exactly, the paper's value), the bounds at -1 and +1, linear between.
+fn scale_within(a: f32, [lo, hi]: [f64; 2]) -> f64 {
+    let a = a as f64;
+    if a >= 0.0 {
+        1.0 + a * (hi - 1.0)
+    } else {
+        1.0 + a * (1.0 - lo)
     }
 }
 

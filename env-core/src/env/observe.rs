@@ -10,19 +10,23 @@ use crate::terrain::ground_height_by_ray;
 impl Env {
     /// Writes the observation of the current state (layout of [`ObsLayout`]).
     pub(super) fn write_observation(&mut self, body: &BodyState, obs: &mut [f32]) {
-        let t = self.hexapod.time_s();
-        let phase = self.schedule.phase_at(t);
+        let (phase, tau) = self.gait_time_in_phase();
         let gait = self.schedule.gait(phase);
-        let tau = self.schedule.time_in_phase(phase, t);
         let cycle = gait
             .period_s()
             .map_or(0.0, |p| std::f64::consts::TAU * tau / p);
-        let command = [gait.forward_speed_m_s(), self.tracker.heading_error(phase)];
+        // A command is for walking: a turn in place or a stand asks for 0.
+        let nominal = gait.forward_speed_m_s();
+        let speed = match self.command_m_s {
+            Some(command) if nominal > 0.0 => command,
+            _ => nominal,
+        };
+        let command = [speed, self.tracker.heading_error(phase)];
         let o = &self.config.task.observation;
         let rng = &mut self.rng;
         let mut out = ObsWriter { obs, next: 0 };
         out.push_all([cycle.sin(), cycle.cos()]);
-        let gravity = body.world_to_body([0.0, 0.0, -1.0]);
+        let gravity = body.world_to_body(self.gravity_direction);
         out.push_all(gravity.map(|g| g + gaussian(rng, o.gravity_noise)));
         out.push_all(body.world_to_body(body.linvel_m_s));
         let angvel = body.world_to_body(body.angvel_rad_s);

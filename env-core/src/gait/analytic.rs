@@ -131,13 +131,61 @@ impl AnalyticGait {
 
     /// The 18 joint targets at time `t` in s.
     pub fn joint_targets(&self, t: f64) -> JointTargets {
+        self.modulated_joint_targets(t, &Modulation::NONE)
+    }
+
+    /// The 18 joint targets at time `t` in s of the gait with its parameters
+    /// changed by `m`. [`Modulation::NONE`] multiplies them by exactly 1, so it
+    /// gives the paper's gait to the bit.
+    pub fn modulated_joint_targets(&self, t: f64, m: &Modulation) -> JointTargets {
         match self.kind {
-            GaitKind::Straight => self.straight.joint_targets(t, &self.lengths, &self.mounts),
-            GaitKind::Turn => self.turn.joint_targets(t, &self.nominal),
+            GaitKind::Straight => {
+                let mut lifted = self.straight;
+                lifted.step_height_m *= m.step_height_scale;
+                let side = |k: f64| StraightGait {
+                    stride_length_m: lifted.stride_length_m * (m.stride_scale * k),
+                    ..lifted
+                };
+                let (left, right) = (side(1.0 - m.turn), side(1.0 + m.turn));
+                StraightGait::steered_joint_targets([&left, &right], t, &self.lengths, &self.mounts)
+            }
+            GaitKind::Turn => {
+                let turn = TurnGait {
+                    root_amplitude_rad: self.turn.root_amplitude_rad * (1.0 + m.turn),
+                    hip_amplitude_rad: self.turn.hip_amplitude_rad * m.step_height_scale,
+                    ..self.turn
+                };
+                turn.joint_targets(t, &self.nominal)
+            }
             GaitKind::Stand => JointTargets {
                 angles: self.nominal,
                 clamped: [false; NUM_LEGS],
             },
         }
     }
+}
+
+/// Changes to the analytic gait's parameters (gait modulation, PMTG): factors
+/// on the straight gait's stride S and lift H (the turning gait's hip lift
+/// B), and a turn k. Straight gait: the right legs stride S (1 + k), the left
+/// legs S (1 - k), so k > 0 steers left; turning gait: its root amplitude A
+/// becomes A (1 + k). The period is a clock's rate, not a parameter: see
+/// [`GaitSchedule::modulated_joint_targets`](crate::gait::GaitSchedule::modulated_joint_targets).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Modulation {
+    /// Factor on S.
+    pub stride_scale: f64,
+    /// Factor on H (straight) and B (turn).
+    pub step_height_scale: f64,
+    /// The turn k.
+    pub turn: f64,
+}
+
+impl Modulation {
+    /// The paper's gait: every factor 1, no turn.
+    pub const NONE: Modulation = Modulation {
+        stride_scale: 1.0,
+        step_height_scale: 1.0,
+        turn: 0.0,
+    };
 }

@@ -11,7 +11,7 @@ mod schedule;
 mod straight;
 mod turn;
 
-pub use analytic::{AnalyticGait, GaitGeometry, GaitKind};
+pub use analytic::{AnalyticGait, GaitGeometry, GaitKind, Modulation};
 pub use schedule::GaitSchedule;
 pub use straight::{FootPlan, StraightGait};
 pub use turn::TurnGait;

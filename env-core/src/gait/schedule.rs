@@ -8,7 +8,7 @@
 //! 3.2): "both sets of legs are in the supporting phase in the initial
 //! position", legs 1, 3, 5 swing first, then legs 2, 4, 6.
 
-use crate::gait::{AnalyticGait, GaitGeometry, GaitKind};
+use crate::gait::{AnalyticGait, GaitGeometry, GaitKind, Modulation};
 use crate::robot::LegAngles;
 
 /// Two poses closer than this (rad, per joint) count as the same.
@@ -84,11 +84,26 @@ impl GaitSchedule {
 
     /// The 18 joint targets at time `t` in s.
     pub fn joint_targets(&self, t: f64) -> LegAngles {
+        self.modulated_joint_targets(t, 0.0, &Modulation::NONE)
+    }
+
+    /// The 18 joint targets at time `t` in s of the phase's gait modulated by
+    /// `m`, its clock `clock_offset_s` ahead of `t` (gait modulation runs the
+    /// clock at 1 / the period's factor; the phase itself still ends on `t`).
+    /// An offset of 0 and [`Modulation::NONE`] give [`Self::joint_targets`].
+    pub fn modulated_joint_targets(
+        &self,
+        t: f64,
+        clock_offset_s: f64,
+        m: &Modulation,
+    ) -> LegAngles {
         let index = self.phase_at(t);
         let phase = &self.phases[index];
-        let tau = t - phase.start_s;
+        let tau = t - phase.start_s + clock_offset_s;
         let gait = &phase.gait;
-        let now = gait.joint_targets(tau).angles;
+        let now = gait.modulated_joint_targets(tau, m).angles;
+        // Whether a leg starts the phase where the plan has it is the plan's
+        // question: the paper's gait, not the modulated one, decides.
         let start = gait.joint_targets(0.0).angles;
         std::array::from_fn(|leg| {
             let from = phase.start_pose[leg];
@@ -98,7 +113,7 @@ impl GaitSchedule {
             match gait.first_swing(leg) {
                 Some((swing_start, _)) if tau < swing_start => from,
                 Some((swing_start, swing)) if tau < swing_start + swing => {
-                    let at_lift_off = gait.joint_targets(swing_start).angles[leg];
+                    let at_lift_off = gait.modulated_joint_targets(swing_start, m).angles[leg];
                     let blend = smoothstep((tau - swing_start) / swing);
                     std::array::from_fn(|j| {
                         now[leg][j] + (1.0 - blend) * (from[j] - at_lift_off[j])

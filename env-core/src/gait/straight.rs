@@ -3,7 +3,7 @@
 use super::{tripod_phase_offset_s, wrap_phase, JointTargets};
 use crate::error::Result;
 use crate::robot::kinematics::{inverse_kinematics, LegLengths};
-use crate::robot::mount::{LegMount, NUM_LEGS};
+use crate::robot::mount::{is_right, LegMount, NUM_LEGS};
 use crate::validate::{field_name, require_finite, require_non_negative, require_positive};
 use std::f64::consts::{PI, TAU};
 
@@ -124,12 +124,24 @@ impl StraightGait {
         lengths: &LegLengths,
         mounts: &[LegMount; NUM_LEGS],
     ) -> JointTargets {
+        Self::steered_joint_targets([self, self], t, lengths, mounts)
+    }
+
+    /// [`Self::joint_targets`] with the left legs 4-6 following `left` and the
+    /// right legs 1-3 `right`: two strides steer the body (gait modulation's turn).
+    pub fn steered_joint_targets(
+        [left, right]: [&StraightGait; 2],
+        t: f64,
+        lengths: &LegLengths,
+        mounts: &[LegMount; NUM_LEGS],
+    ) -> JointTargets {
         let mut targets = JointTargets {
             angles: [[0.0; 3]; NUM_LEGS],
             clamped: [false; NUM_LEGS],
         };
         for (leg, mount) in mounts.iter().enumerate() {
-            let ik = inverse_kinematics(lengths, self.foot_target_leg(t, leg, mount));
+            let gait = if is_right(leg) { right } else { left };
+            let ik = inverse_kinematics(lengths, gait.foot_target_leg(t, leg, mount));
             targets.angles[leg] = ik.angles;
             targets.clamped[leg] = ik.clamped;
         }

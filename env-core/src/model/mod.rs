@@ -319,6 +319,29 @@ impl Hexapod {
         self.world.bodies[self.body].set_linvel(Vector::new(nan, nan, nan), true);
     }
 
+    /// A push: adds `delta_m_s` (world frame, m/s) to the body's velocity and
+    /// `yaw_rate_rad_s` to its turning rate about world z.
+    ///
+    /// The multibody's state is its generalized velocity, whose first six
+    /// entries are the free root's linear and angular velocity in the world
+    /// frame (a rigid body's own velocity would be overwritten from it at the
+    /// next step).
+    pub fn push_body(&mut self, delta_m_s: [f64; 3], yaw_rate_rad_s: f64) {
+        let mut velocity = self.multibody_mut().generalized_velocity_mut();
+        for (v, dv) in velocity.iter_mut().zip(delta_m_s) {
+            *v += dv as Real;
+        }
+        velocity[5] += yaw_rate_rad_s as Real;
+        self.world.bodies[self.body].wake_up(true);
+    }
+
+    /// Points gravity along the unit vector `direction` (world frame), at the
+    /// robot's `gravity_m_s2`: a tilt of it from -z is flat ground tilted the other way.
+    pub fn set_gravity_direction(&mut self, direction: [f64; 3]) {
+        let g = self.config.physics.gravity_m_s2;
+        self.world.gravity = to_vector(direction.map(|d| d * g));
+    }
+
     /// Test hook: sets the body's linear velocity in m/s (world frame).
     #[doc(hidden)]
     pub fn set_body_linvel_for_testing(&mut self, linvel_m_s: [f64; 3]) {

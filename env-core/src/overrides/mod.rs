@@ -49,6 +49,9 @@ const FIXED_KEYS: [&str; 1] = ["task.task"];
 /// sibling `step_rise_m`, i.e. each stairs.
 const OPTIONAL_STAIRS_KEYS: [&str; 1] = ["rise_range_m"];
 
+/// Optional fields outside the stairs, by their full path.
+const OPTIONAL_KEYS: [&str; 1] = ["task.command.forward_speed_m_s"];
+
 impl EnvConfig {
     /// Every key [`EnvConfig::with_overrides`] accepts, as full dotted paths, sorted.
     pub fn override_keys(&self) -> Vec<String> {
@@ -60,6 +63,7 @@ impl EnvConfig {
             .flat_map(|stairs| OPTIONAL_STAIRS_KEYS.map(|leaf| format!("{stairs}.{leaf}")))
             .collect();
         keys.extend(optional);
+        keys.extend(OPTIONAL_KEYS.map(String::from));
         keys.retain(|k| !FIXED_KEYS.contains(&k.as_str()));
         keys.sort();
         keys.dedup(); // an optional field that is set is a leaf already

@@ -5,8 +5,17 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{CoreError, Result};
 use crate::gait::GaitKind;
+use crate::robot::mount::NUM_LEGS;
 use crate::terrain::TerrainConfig;
 use crate::validate::{require_in_range, require_non_negative, require_positive};
+
+/// Actions that move joints: three per leg.
+pub const JOINT_ACTIONS: usize = 3 * NUM_LEGS;
+/// Actions of gait modulation: stride, lift, period, turn.
+pub const MODULATION_ACTIONS: usize = 4;
+/// Names of the modulation actions, in order.
+pub const MODULATION_NAMES: [&str; MODULATION_ACTIONS] =
+    ["stride", "step_height", "period", "turn"];
 
 /// The four tasks of the paper's walking plan (Table 2).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -87,6 +96,9 @@ pub struct TaskConfig {
     pub reset: ResetConfig,
     /// Per-episode domain randomisation (all ranges `[1, 1]`: off).
     pub randomization: RandomizationConfig,
+    /// A per-episode commanded forward speed (default: none).
+    #[serde(default)]
+    pub command: CommandConfig,
 }
 
 /// One phase of the walking plan (a row of Table 2).
@@ -101,7 +113,7 @@ pub struct PhaseConfig {
     pub heading_rad: f64,
 }
 
-/// How the 18 actions in [-1, 1] become joint targets.
+/// How the 18 actions in [-1, 1] (22 with gait modulation) become joint targets.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ActionConfig {
@@ -111,6 +123,73 @@ pub struct ActionConfig {
     pub residual_scale_rad: f64,
     /// `foot_residual`: foot target = gait foot + scale * action per axis, in m (default `0.03`).
     pub foot_residual_scale_m: f64,
+    /// Gait modulation (PMTG): 4 more actions change the analytic gait's
+    /// parameters under the residual (default off).
+    #[serde(default)]
+    pub modulation: ModulationConfig,
+}
+
+/// Gait modulation (PMTG, Iscen et al. 2018): with `enabled`, actions 18-21
+/// set the analytic gait's stride length S, lift height H, period T and a
+/// turn, each within its bounds. Action 0 is the paper's value (scale 1, no
+/// turn); -1 and +1 are the bounds, linear on each side of 0.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ModulationConfig {
+    /// Append the 4 modulation actions (default `false`).
+    pub enabled: bool,
+    /// Bounds of the factor on S, the straight gait's stride (default `[0.5, 1.5]`).
+    pub stride_scale: [f64; 2],
+    /// Bounds of the factor on H, the straight gait's lift, and on B, the
+    /// turning gait's hip lift (default `[0.5, 2.0]`).
+    pub step_height_scale: [f64; 2],
+    /// Bounds of the factor on the gait's period T: the gait's clock runs at
+    /// 1 / factor (default `[0.5, 2.0]`).
+    pub period_scale: [f64; 2],
+    /// Largest turn k, in [0, 1] (default `0.5`). Straight gait: the right
+    /// legs' stride becomes S (1 + k), the left legs' S (1 - k), so k > 0
+    /// steers left. Turning gait: its root amplitude A becomes A (1 + k).
+    pub turn: f64,
+}
+
+impl Default for ModulationConfig {
+    fn default() -> Self {
+        ModulationConfig {
+            enabled: false,
+            stride_scale: [0.5, 1.5],
+            step_height_scale: [0.5, 2.0],
+            period_scale: [0.5, 2.0],
+            turn: 0.5,
+        }
+    }
+}
+
+/// A per-episode forward-speed command (the `[command]` table). Without
+/// `forward_speed_m_s` there is none: the observation's command is the
+/// gait's nominal speed and the `speed` reward term is 0.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CommandConfig {
+    /// Range of the commanded speed along the route in m/s, drawn uniformly
+    /// per episode (default: no command).
+    pub forward_speed_m_s: Option<[f64; 2]>,
+    /// The tracked speed is the route progress over this last window, s
+    /// (default `4.0`, one period of the paper's gait: its body speed swings
+    /// between 0 and twice the mean within each half period).
+    pub speed_window_s: f64,
+    /// Width of the `speed` reward's kernel as a fraction of the command
+    /// (default `0.25`): exp(-((speed - command) / (width * command))^2).
+    pub speed_tolerance: f64,
+}
+
+impl Default for CommandConfig {
+    fn default() -> Self {
+        CommandConfig {
+            forward_speed_m_s: None,
+            speed_window_s: 4.0,
+            speed_tolerance: 0.25,
+        }
+    }
 }
 
 /// The three action modes (the Action Space section of `HexapodEnv`'s docs).
@@ -154,6 +233,10 @@ pub struct ObservationConfig {
 pub struct RewardWeights {
     /// Per m of progress along the route (`reward_progress`).
     pub progress: f64,
+    /// Per s of tracking the commanded speed, exp(-(error / width)^2)
+    /// (`reward_speed`; 0 without a command). Default `0`.
+    #[serde(default)]
+    pub speed: f64,
     /// Per m s of distance from the route (`reward_lateral`, a penalty).
     pub lateral: f64,
     /// Per rad of heading error removed (`reward_heading`).
@@ -204,6 +287,15 @@ pub struct SuccessConfig {
     /// (terminated, no penalty; stairs: standing on the top). Default `0`.
     #[serde(default)]
     pub hold_s: f64,
+    /// With a speed command, the straight task asks for the speed tracked
+    /// instead of `distance_m`: the episode's RMS speed error, as a fraction
+    /// of the command (the `speed_error` metric), at most this (default `0.1`).
+    #[serde(default = "default_max_speed_error")]
+    pub max_speed_error: f64,
+}
+
+fn default_max_speed_error() -> f64 {
+    0.1
 }
 
 /// The starting state.
@@ -226,9 +318,33 @@ pub struct RandomizationConfig {
     pub body_mass_scale: [f64; 2],
     /// Scale on servo stiffness and torque limit (default `[1, 1]`).
     pub motor_strength_scale: [f64; 2],
+    /// Pushes: every `push_interval_s` the body's horizontal velocity changes
+    /// by up to this much, in m/s, in a random direction (default `0`: none).
+    #[serde(default)]
+    pub push_speed_m_s: f64,
+    /// ... and its yaw rate by up to this much, rad/s, either way (default `0`).
+    #[serde(default)]
+    pub push_yaw_rate_rad_s: f64,
+    /// Time between pushes, s (default `4.0`).
+    #[serde(default = "default_push_interval_s")]
+    pub push_interval_s: f64,
+    /// Largest slope of the ground, rad: per episode a slope up to this,
+    /// rising in a random direction, as gravity tilted the other way
+    /// (default `0`: level). The observed gravity is the tilted one.
+    #[serde(default)]
+    pub slope_rad: f64,
+}
+
+fn default_push_interval_s() -> f64 {
+    4.0
 }
 
 impl RandomizationConfig {
+    /// Whether the body is pushed during episodes.
+    pub fn pushes(&self) -> bool {
+        self.push_speed_m_s > 0.0 || self.push_yaw_rate_rad_s > 0.0
+    }
+
     /// Whether any scale can differ from 1.
     pub fn is_active(&self) -> bool {
         [
@@ -242,6 +358,16 @@ impl RandomizationConfig {
 }
 
 impl TaskConfig {
+    /// Number of actions: 18 joints, plus 4 with gait modulation.
+    pub fn action_dim(&self) -> usize {
+        JOINT_ACTIONS
+            + if self.action.modulation.enabled {
+                MODULATION_ACTIONS
+            } else {
+                0
+            }
+    }
+
     /// Number of control steps before truncation.
     pub fn max_episode_steps(&self, physics_dt_s: f64) -> usize {
         (self.duration_s / (physics_dt_s * self.action_repeat as f64)).round() as usize
@@ -263,7 +389,8 @@ impl TaskConfig {
         self.validate_rewards()?;
         self.validate_termination()?;
         self.validate_reset()?;
-        self.validate_randomization()
+        self.validate_randomization()?;
+        self.validate_command()
     }
 
     fn validate_route_and_phases(&self) -> Result<()> {
@@ -298,7 +425,35 @@ impl TaskConfig {
             a.foot_residual_scale_m,
             0.0,
             0.2,
-        )
+        )?;
+        self.validate_modulation()
+    }
+
+    fn validate_modulation(&self) -> Result<()> {
+        let m = &self.action.modulation;
+        if m.enabled && self.action.mode == ActionMode::JointAbsolute {
+            return Err(CoreError::config(
+                "action.modulation.enabled",
+                "modulates the analytic gait, which action mode joint_absolute does not follow \
+                 (use joint_residual or foot_residual)",
+            ));
+        }
+        // Each range holds 1, the paper's value, which the zero action gives.
+        let ranges = [
+            ("action.modulation.stride_scale", m.stride_scale, 0.0, 2.0),
+            (
+                "action.modulation.step_height_scale",
+                m.step_height_scale,
+                0.0,
+                3.0,
+            ),
+            ("action.modulation.period_scale", m.period_scale, 0.25, 4.0),
+        ];
+        for (field, [lo, hi], min, max) in ranges {
+            require_in_range(field, lo, min, 1.0)?;
+            require_in_range(field, hi, 1.0, max)?;
+        }
+        require_in_range("action.modulation.turn", m.turn, 0.0, 1.0)
     }
 
     fn validate_observation(&self) -> Result<()> {
@@ -342,6 +497,7 @@ impl TaskConfig {
             ("energy", w.energy),
             ("action", w.action),
             ("action_rate", w.action_rate),
+            ("speed", w.speed),
             ("alive", w.alive),
             ("termination", w.termination),
         ];
@@ -368,7 +524,8 @@ impl TaskConfig {
             "rad",
         )?;
         require_positive("success.max_deviation_m", s.max_deviation_m, "m")?;
-        require_non_negative("success.hold_s", s.hold_s, "s")
+        require_non_negative("success.hold_s", s.hold_s, "s")?;
+        require_in_range("success.max_speed_error", s.max_speed_error, 0.0, 10.0)
     }
 
     fn validate_reset(&self) -> Result<()> {
@@ -407,6 +564,30 @@ impl TaskConfig {
             require_in_range(field, lo, min, max)?;
             require_in_range(field, hi, lo, max)?;
         }
-        Ok(())
+        require_in_range("randomization.push_speed_m_s", r.push_speed_m_s, 0.0, 1.0)?;
+        require_in_range(
+            "randomization.push_yaw_rate_rad_s",
+            r.push_yaw_rate_rad_s,
+            0.0,
+            5.0,
+        )?;
+        require_in_range("randomization.slope_rad", r.slope_rad, 0.0, 0.35)?;
+        require_in_range(
+            "randomization.push_interval_s",
+            r.push_interval_s,
+            0.1,
+            3600.0,
+        )
+    }
+
+    fn validate_command(&self) -> Result<()> {
+        let c = &self.command;
+        if let Some([lo, hi]) = c.forward_speed_m_s {
+            // Above 0: the kernel's width is a fraction of the command.
+            require_in_range("command.forward_speed_m_s", lo, 0.001, 0.5)?;
+            require_in_range("command.forward_speed_m_s", hi, lo, 0.5)?;
+        }
+        require_in_range("command.speed_window_s", c.speed_window_s, 0.04, 60.0)?;
+        require_in_range("command.speed_tolerance", c.speed_tolerance, 0.01, 10.0)
     }
 }

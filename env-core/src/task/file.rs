@@ -1,7 +1,8 @@
 //! Task files, read at run time: a base plus each task's differences, merged key by key.
 //!
 //! A task file may name the file it builds on with `extends = "<name or path>"`:
-//! - a built-in name, `base`, `straight`, `turn`, `stairs` or `course`: the
+//! - a built-in name, `base`, `straight`, `turn`, `stairs`, `course` or
+//!   `straight_random`: the
 //!   shipped files of `configs/tasks/`, compiled in (so a wheel needs no
 //!   `configs/` directory, and a copied task file still finds its base);
 //! - a path ending in `.toml`, relative to the directory of the file naming it
@@ -12,7 +13,7 @@
 //! whole; a table whose `kind` differs from the base's (`[terrain]`) is replaced
 //! whole. A file without `extends` is complete on its own. The merged table is
 //! then read strictly: an unknown key, a wrong type or a missing key is an
-//! error naming the file and the dotted key (`my_task.toml: reward.speed:
+//! error naming the file and the dotted key (`my_task.toml: reward.sprint:
 //! unknown field ...`), and the values are validated as every task config is.
 
 use std::path::{Path, PathBuf};
@@ -21,7 +22,7 @@ use super::{TaskConfig, TaskKind};
 use crate::error::{CoreError, Result};
 
 /// The shipped task files, by the name `extends` gives them.
-const BUILTIN: [(&str, &str); 5] = [
+const BUILTIN: [(&str, &str); 6] = [
     ("base", include_str!("../../../configs/tasks/base.toml")),
     (
         "straight",
@@ -30,7 +31,21 @@ const BUILTIN: [(&str, &str); 5] = [
     ("turn", include_str!("../../../configs/tasks/turn.toml")),
     ("stairs", include_str!("../../../configs/tasks/stairs.toml")),
     ("course", include_str!("../../../configs/tasks/course.toml")),
+    (
+        "straight_random",
+        include_str!("../../../configs/tasks/straight_random.toml"),
+    ),
 ];
+
+/// The names of the shipped tasks: the four of Table 2, then their harder
+/// variants (every shipped file but `base`).
+pub fn task_names() -> Vec<&'static str> {
+    BUILTIN
+        .iter()
+        .map(|(name, _)| *name)
+        .filter(|name| *name != "base")
+        .collect()
+}
 
 /// The key that names the file a task file builds on.
 const EXTENDS: &str = "extends";
@@ -47,6 +62,21 @@ impl TaskConfig {
             &source(name),
         )
         .expect("shipped task configs are valid (tested)")
+    }
+
+    /// The shipped task file `name` ([`task_names`]); an unknown name is an
+    /// error listing them.
+    pub fn builtin_named(name: &str) -> Result<Self> {
+        match builtin_text(name).filter(|_| name != "base") {
+            Some(text) => Self::from_toml_str(text, &source(name)),
+            None => Err(CoreError::config(
+                "task",
+                format!(
+                    "unknown task {name:?} (expected one of: {}, or a path ending in .toml)",
+                    task_names().join(", ")
+                ),
+            )),
+        }
     }
 
     /// Reads, merges (see the module docs) and validates the task file at `path`.
@@ -172,7 +202,7 @@ fn from_table(table: toml::Table, source_name: &str) -> Result<TaskConfig> {
 }
 
 /// The dotted key on the line holding byte `at` of a TOML document written by
-/// `toml::to_string`: `reward.speed` for `speed = 1.0` under `[reward]`, the
+/// `toml::to_string`: `reward.sprint` for `sprint = 1.0` under `[reward]`, the
 /// table's name for a header line, `phases` for `[[phases]]`.
 fn key_path(text: &str, at: usize) -> Option<String> {
     let start = text.get(..at)?.rfind('\n').map_or(0, |i| i + 1);

@@ -11,19 +11,24 @@ mod observation;
 mod route;
 
 pub use config::{
-    ActionConfig, ActionMode, ObservationConfig, PhaseConfig, RandomizationConfig, ResetConfig,
-    RewardWeights, SuccessConfig, TaskConfig, TaskKind, TerminationConfig,
+    ActionConfig, ActionMode, CommandConfig, ModulationConfig, ObservationConfig, PhaseConfig,
+    RandomizationConfig, ResetConfig, RewardWeights, SuccessConfig, TaskConfig, TaskKind,
+    TerminationConfig, JOINT_ACTIONS, MODULATION_ACTIONS, MODULATION_NAMES,
 };
-pub use file::builtin_text;
+pub use file::{builtin_text, task_names};
 pub use observation::{ObsGroup, ObsLayout};
 pub use route::{Route, RoutePosition};
 
+use std::collections::VecDeque;
+
+use crate::gait::GaitKind;
 use crate::model::BodyState;
 use crate::robot::kinematics::wrap_angle;
 
 /// Reward terms, in the order of the per-term buffers; `info["reward_<term>"]`.
-pub const REWARD_TERMS: [&str; 10] = [
+pub const REWARD_TERMS: [&str; 11] = [
     "progress",
+    "speed",
     "lateral",
     "heading",
     "height",
@@ -36,7 +41,7 @@ pub const REWARD_TERMS: [&str; 10] = [
 ];
 
 /// Index of the termination penalty in [`REWARD_TERMS`].
-const TERMINATION: usize = 9;
+const TERMINATION: usize = REWARD_TERMS.len() - 1;
 
 /// Metrics, in the order of the metric buffers; `info["<metric>"]`.
 ///
@@ -48,8 +53,15 @@ const TERMINATION: usize = 9;
 /// - `phase`: index of the walking-plan phase (Table 2 row - 1);
 /// - `success`: 1 while the task's success condition holds (with `success.hold_s`,
 ///   once it has held that long), else 0; a fall clears it. Its value at the
-///   episode's last step is the episode's success (`info["is_success"]`).
-pub const METRICS: [&str; 7] = [
+///   episode's last step is the episode's success (`info["is_success"]`);
+/// - `command_speed`: the episode's commanded forward speed, m/s (0: no
+///   command, or a phase that does not walk);
+/// - `speed`: progress along the route over the last `command.speed_window_s`
+///   (less at the start), m/s;
+/// - `speed_error`: RMS of (speed - command) / command over the walking steps
+///   with a full window so far (0 before, and without a command); its value at
+///   the episode's last step is the episode's speed-tracking error.
+pub const METRICS: [&str; 10] = [
     "distance",
     "deviation",
     "yaw",
@@ -57,6 +69,9 @@ pub const METRICS: [&str; 7] = [
     "energy",
     "phase",
     "success",
+    "command_speed",
+    "speed",
+    "speed_error",
 ];
 
 /// Index of `success` in [`METRICS`].
@@ -81,12 +96,29 @@ pub struct StepEvidence<'a> {
     pub dt_s: f64,
 }
 
-/// Per-episode bookkeeping: progress, heading, height gained, success.
+/// What an episode starts from, beside the body.
+#[derive(Clone, Copy, Debug)]
+pub struct EpisodeStart {
+    /// Terrain height under the body, m.
+    pub ground_m: f64,
+    /// This episode's stairs' top (a randomised rise changes it), m; None without stairs.
+    pub top_height_m: Option<f64>,
+    /// This episode's commanded forward speed, m/s; None without a command.
+    pub command_m_s: Option<f64>,
+}
+
+/// Per-episode bookkeeping: progress, speed, heading, height gained, success.
 #[derive(Clone, Debug)]
 pub struct TaskTracker {
     config: TaskConfig,
     route: Route,
     top_height_m: Option<f64>,
+    command_m_s: Option<f64>,
+    /// Route progress at the last steps, m: the window of the tracked speed.
+    recent_along_m: VecDeque<f64>,
+    speed_m_s: f64,
+    speed_error_sq_sum: f64,
+    speed_error_steps: usize,
     start_ground_m: f64,
     last_along_m: f64,
     last_nearest_m: [f64; 2],
@@ -106,6 +138,11 @@ impl TaskTracker {
             config: config.clone(),
             route: Route::new(config.route_m.clone()),
             top_height_m: None,
+            command_m_s: None,
+            recent_along_m: VecDeque::new(),
+            speed_m_s: 0.0,
+            speed_error_sq_sum: 0.0,
+            speed_error_steps: 0,
             start_ground_m: 0.0,
             last_along_m: 0.0,
             last_nearest_m: [0.0; 2],
@@ -119,18 +156,17 @@ impl TaskTracker {
         }
     }
 
-    /// Starts an episode from `body` standing on ground of height `ground_m`,
-    /// on a terrain whose stairs' top (if any) is `top_height_m`: this episode's,
-    /// which a randomised rise changes; writes the starting metrics.
-    pub fn start(
-        &mut self,
-        body: &BodyState,
-        ground_m: f64,
-        top_height_m: Option<f64>,
-        metrics: &mut [f32],
-    ) {
+    /// Starts an episode from `body` and `episode`; writes the starting metrics.
+    pub fn start(&mut self, body: &BodyState, episode: &EpisodeStart, metrics: &mut [f32]) {
         let position = self.route.locate(body.position_m[0], body.position_m[1]);
-        self.top_height_m = top_height_m;
+        let ground_m = episode.ground_m;
+        self.top_height_m = episode.top_height_m;
+        self.command_m_s = episode.command_m_s;
+        self.recent_along_m.clear();
+        self.recent_along_m.push_back(position.along_m);
+        self.speed_m_s = 0.0;
+        self.speed_error_sq_sum = 0.0;
+        self.speed_error_steps = 0;
         self.yaw = body.rpy_rad[2];
         self.last_raw_yaw = self.yaw;
         self.start_ground_m = ground_m;
@@ -169,10 +205,12 @@ impl TaskTracker {
         self.energy_j += step.work_j;
         let position = self.route.locate(body.position_m[0], body.position_m[1]);
         let heading_error = self.heading_error(step.phase);
+        let tracking = self.track_speed(position.along_m, step);
         let w = &self.config.reward;
         let [roll, pitch, _] = body.rpy_rad;
         let values = [
             w.progress * (position.along_m - self.last_along_m),
+            w.speed * tracking * step.dt_s,
             -w.lateral * position.deviation_m * step.dt_s,
             w.heading * (self.last_heading_error.abs() - heading_error.abs()),
             w.height * (step.ground_m - self.last_ground_m),
@@ -207,6 +245,46 @@ impl TaskTracker {
         // A small tolerance: the held time is a sum of control periods.
         self.success = achieved && self.held_s >= hold_s - 1e-9;
         self.write_metrics(&position, step.phase, step.ground_m, metrics);
+    }
+
+    /// The command in effect in `phase`: the episode's, in a walking phase.
+    fn command_in(&self, phase: usize) -> Option<f64> {
+        let walking = self.config.phases[phase].gait == GaitKind::Straight;
+        self.command_m_s.filter(|_| walking)
+    }
+
+    /// Updates the tracked speed with this step's progress `along_m` and
+    /// returns the tracking kernel exp(-(error / width)^2), 0 without a command.
+    fn track_speed(&mut self, along_m: f64, step: &StepEvidence) -> f64 {
+        let window = (self.config.command.speed_window_s / step.dt_s)
+            .round()
+            .max(1.0) as usize;
+        self.recent_along_m.push_back(along_m);
+        while self.recent_along_m.len() > window + 1 {
+            self.recent_along_m.pop_front();
+        }
+        let oldest = self.recent_along_m.front().copied().unwrap_or(along_m);
+        let span_s = (self.recent_along_m.len() - 1) as f64 * step.dt_s;
+        self.speed_m_s = (along_m - oldest) / span_s;
+        let Some(command) = self.command_in(step.phase) else {
+            return 0.0;
+        };
+        let error = (self.speed_m_s - command) / command;
+        if self.recent_along_m.len() == window + 1 {
+            self.speed_error_sq_sum += error * error;
+            self.speed_error_steps += 1;
+        }
+        let width = self.config.command.speed_tolerance;
+        (-(error / width).powi(2)).exp()
+    }
+
+    /// RMS of (speed - command) / command over the walking steps with a full
+    /// window so far; 0 before the first.
+    fn speed_error(&self) -> f64 {
+        if self.speed_error_steps == 0 {
+            return 0.0;
+        }
+        (self.speed_error_sq_sum / self.speed_error_steps as f64).sqrt()
     }
 
     /// Whether the episode ends here as a success: the condition has held for
@@ -244,6 +322,9 @@ impl TaskTracker {
             self.energy_j,
             phase as f64,
             if self.success { 1.0 } else { 0.0 },
+            self.command_in(phase).unwrap_or(0.0),
+            self.speed_m_s,
+            self.speed_error(),
         ];
         for (metric, value) in metrics.iter_mut().zip(values) {
             *metric = value as f32;
@@ -254,8 +335,13 @@ impl TaskTracker {
         let s = &self.config.success;
         let on_route = position.deviation_m <= s.max_deviation_m;
         let heading_held = heading_error.abs() <= s.heading_tolerance_rad;
+        let walked = match self.command_m_s {
+            // The speed tracked, over a full window at least.
+            Some(_) => self.speed_error_steps > 0 && self.speed_error() <= s.max_speed_error,
+            None => position.along_m >= s.distance_m,
+        };
         let goal = match self.config.task {
-            TaskKind::Straight => position.along_m >= s.distance_m && heading_held,
+            TaskKind::Straight => walked && heading_held,
             TaskKind::Turn => heading_held,
             // Standing on the top step: the stairs' top under the body centre.
             TaskKind::Stairs | TaskKind::Course => {

@@ -2,6 +2,7 @@
 
 use std::ops::Range;
 
+use super::config::MODULATION_NAMES;
 use crate::robot::mount::NUM_LEGS;
 
 /// One contiguous group of the observation vector.
@@ -36,8 +37,13 @@ fn per_axis(prefix: &str) -> Vec<String> {
 
 impl ObsLayout {
     /// The layout with, at the end, the route offset if `route_offset` and
-    /// `scan_points` terrain heights (0 for none).
-    pub fn new(route_offset: bool, scan_points: usize) -> Self {
+    /// `scan_points` terrain heights (0 for none); with `modulation`, the
+    /// previous action has gait modulation's 4 entries too.
+    pub fn new(route_offset: bool, scan_points: usize, modulation: bool) -> Self {
+        let mut previous_action = per_joint("previous_action");
+        if modulation {
+            previous_action.extend(MODULATION_NAMES.map(|m| format!("previous_action_{m}")));
+        }
         let mut groups: Vec<(&'static str, &'static str, Vec<String>)> = vec![
             (
                 "gait_phase",
@@ -50,7 +56,7 @@ impl ObsLayout {
             ("height", "m", vec!["height".into()]),
             ("joint_angles", "rad", per_joint("joint_angle")),
             ("joint_velocities", "rad/s", per_joint("joint_velocity")),
-            ("previous_action", "", per_joint("previous_action")),
+            ("previous_action", "", previous_action),
             (
                 "foot_contacts",
                 "",
@@ -126,7 +132,7 @@ mod tests {
 
     #[test]
     fn layout_is_contiguous_and_named() {
-        let layout = ObsLayout::new(true, 12);
+        let layout = ObsLayout::new(true, 12, false);
         let mut next = 0;
         for group in layout.groups() {
             assert_eq!(group.range.start, next, "{}", group.name);
@@ -147,10 +153,22 @@ mod tests {
 
     #[test]
     fn route_offset_and_scan_are_optional() {
-        let plain = ObsLayout::new(false, 0);
+        let plain = ObsLayout::new(false, 0, false);
         assert_eq!(plain.range("route_offset"), None);
         assert_eq!(plain.range("height_scan"), None);
         assert_eq!(plain.dim(), 74);
-        assert_eq!(ObsLayout::new(false, 12).range("height_scan"), Some(74..86));
+        assert_eq!(
+            ObsLayout::new(false, 12, false).range("height_scan"),
+            Some(74..86)
+        );
+    }
+
+    #[test]
+    fn modulation_adds_four_previous_actions() {
+        let layout = ObsLayout::new(false, 0, true);
+        assert_eq!(layout.dim(), 78);
+        let previous = layout.range("previous_action").unwrap();
+        assert_eq!(previous.len(), 22);
+        assert_eq!(layout.names()[previous.end - 1], "previous_action_turn");
     }
 }

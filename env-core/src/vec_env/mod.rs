@@ -35,9 +35,7 @@ use std::sync::Mutex;
 
 use rayon::prelude::*;
 
-use crate::env::{
-    Env, EnvConfig, StepBuffers, StepOutcome, ACTION_DIM, NUM_METRICS, NUM_TERMS, POSE_DIM,
-};
+use crate::env::{Env, EnvConfig, StepBuffers, StepOutcome, NUM_METRICS, NUM_TERMS, POSE_DIM};
 use crate::error::{CoreError, Result};
 use crate::robot::mount::NUM_LEGS;
 
@@ -126,6 +124,7 @@ pub struct VecEnv {
     panics: Vec<u64>,
     pool: rayon::ThreadPool,
     obs_dim: usize,
+    action_dim: usize,
     buffers: VecBuffers,
 }
 
@@ -143,6 +142,7 @@ impl VecEnv {
             .map_err(|e| CoreError::config("num_threads", e.to_string()))?;
         let first = Env::new(config, seed)?;
         let obs_dim = first.obs_layout().dim();
+        let action_dim = first.action_dim();
         let envs = vec![first; num_envs];
         let buffers = VecBuffers::new(num_envs, obs_dim);
         let mut venv = VecEnv {
@@ -155,6 +155,7 @@ impl VecEnv {
             panics: vec![0; num_envs],
             pool,
             obs_dim,
+            action_dim,
             buffers,
         };
         venv.reset(Some(seed))?;
@@ -186,6 +187,11 @@ impl VecEnv {
     /// Length of one observation.
     pub fn obs_dim(&self) -> usize {
         self.obs_dim
+    }
+
+    /// Number of actions per environment (18; 22 with gait modulation).
+    pub fn action_dim(&self) -> usize {
+        self.action_dim
     }
 
     /// The environments (read only).
@@ -286,7 +292,7 @@ impl VecEnv {
         self.report_panics(panicked)
     }
 
-    /// One batch step with `actions` (`[N, 18]` row-major). Invalid input
+    /// One batch step with `actions` (`[N, action_dim]` row-major). Invalid input
     /// (wrong length, a non-finite entry) is rejected before any environment moves.
     ///
     /// A panic inside one environment is caught there: it is reset (its row
@@ -300,7 +306,7 @@ impl VecEnv {
         let b = &mut self.buffers;
         let rows = (
             self.envs.par_iter_mut(),
-            actions.par_chunks(ACTION_DIM),
+            actions.par_chunks(self.action_dim),
             b.obs.par_chunks_mut(dim),
             b.terminal_obs.par_chunks_mut(dim),
             b.terms.par_chunks_mut(NUM_TERMS),
@@ -444,16 +450,17 @@ impl VecEnv {
     }
 
     fn check_actions(&self, actions: &[f32]) -> Result<()> {
-        let expected = self.envs.len() * ACTION_DIM;
+        let dim = self.action_dim;
+        let expected = self.envs.len() * dim;
         if actions.len() != expected {
             return Err(CoreError::Action(format!(
-                "expected {} x {ACTION_DIM} = {expected} values, got {}",
+                "expected {} x {dim} = {expected} values, got {}",
                 self.envs.len(),
                 actions.len()
             )));
         }
-        for (i, row) in actions.chunks(ACTION_DIM).enumerate() {
-            Env::check_action(row).map_err(|e| match e {
+        for (i, (env, row)) in self.envs.iter().zip(actions.chunks(dim)).enumerate() {
+            env.check_action(row).map_err(|e| match e {
                 CoreError::Action(message) => {
                     CoreError::Action(format!("environment {i}: {message}"))
                 }

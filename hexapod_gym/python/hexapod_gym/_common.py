@@ -16,7 +16,7 @@ from gymnasium import spaces
 from gymnasium.utils import EzPickle
 from numpy.typing import NDArray
 
-from hexapod_gym._core import ACTION_DIM, SHORTHANDS, ActionError, Config, Renderer, VecCore
+from hexapod_gym._core import SHORTHANDS, ActionError, Config, Renderer, VecCore
 
 #: The render modes of every face: frames as uint8 [height, width, 3] arrays. There
 #: is no "human" mode: drawing to a window needs a display, which the machines
@@ -106,7 +106,7 @@ class CoreFace:
 
     @property
     def task(self) -> str:
-        """The task's name."""
+        """The kind of task, its file's ``task``: ``straight``, ``turn``, ``stairs``, ``course``."""
         return self._config.task
 
     @property
@@ -175,9 +175,12 @@ def make_config(task: str, overrides: Mapping[str, Any]) -> Config:
     return Config(task, dict(overrides) if overrides else None)
 
 
-def action_space() -> spaces.Box:
-    """The action space of one environment: Box(-1, 1, (18,), float32)."""
-    return spaces.Box(low=-1.0, high=1.0, shape=(ACTION_DIM,), dtype=np.float32)
+def action_space(config: Config) -> spaces.Box:
+    """The action space of one environment: Box(-1, 1, (config.action_dim,), float32).
+
+    18 joint actions; 22 with gait modulation (``task.action.modulation.enabled``).
+    """
+    return spaces.Box(low=-1.0, high=1.0, shape=(config.action_dim,), dtype=np.float32)
 
 
 def observation_space(config: Config) -> spaces.Box:

@@ -159,7 +159,8 @@ class Config:
     @property
     def task(self) -> builtins.str:
         r"""
-        The task's name.
+        The kind of task, the `task` key of its file: `straight`, `turn`,
+        `stairs` or `course` (`straight_random` is a `straight`).
         """
     @property
     def dt(self) -> builtins.float:
@@ -180,6 +181,12 @@ class Config:
     def obs_dim(self) -> builtins.int:
         r"""
         Length of one observation.
+        """
+    @property
+    def action_dim(self) -> builtins.int:
+        r"""
+        Length of one action: 18 joints, 22 with gait modulation
+        (`task.action.modulation.enabled`).
         """
     @property
     def obs_names(self) -> builtins.list[builtins.str]:
@@ -372,6 +379,12 @@ class VecCore:
     def obs_dim(self) -> builtins.int:
         r"""
         Length of one observation.
+        """
+    @property
+    def action_dim(self) -> builtins.int:
+        r"""
+        Length of one action: 18 joints, 22 with gait modulation
+        (`task.action.modulation.enabled`).
         """
     @property
     def config(self) -> Config:

@@ -16,7 +16,6 @@ from numpy.typing import NDArray
 
 from hexapod_gym import _common
 from hexapod_gym._common import CoreFace, FaceArgs
-from hexapod_gym._core import ACTION_DIM
 
 __all__ = ["HexapodEnv"]
 
@@ -41,7 +40,8 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     1 RF, 2 RM, 3 RR, 4 LR, 5 LM, 6 LF; tripods {1, 3, 5} and {2, 4, 6}. World
     frame: z up, x along the straight road, y to the left; body frame: x forward.
 
-    There are four tasks, the phases of the paper's walking plan (Table 2):
+    There are four tasks, the phases of the paper's walking plan (Table 2), and
+    a randomised variant of the first:
 
     | Task | Id | Terrain | Goal | Duration |
     |---|---|---|---|---|
@@ -49,6 +49,16 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     | `turn` | `hexapod_gym/Turn-v1` | flat | turn 90 deg left in place | 12 s |
     | `stairs` | `hexapod_gym/Stairs-v1` | 8 steps of 20 mm | climb 1600 mm of steps | 44 s |
     | `course` | `hexapod_gym/Course-v1` | the paper's course | all three phases in order | 80 s |
+    | `straight_random` | `hexapod_gym/StraightRandom-v1` | sloped | walk at a set speed | 24 s |
+
+    `straight_random` draws per episode the friction (x0.4-1.2), body mass
+    (x0.8-1.5) and motor strength (x0.7-1.2), a slope of up to 0.1 rad rising
+    in a random direction, and a forward-speed command of 0.5-2 x the gait's
+    47.5 mm/s; every 3 s the body is pushed (up to 0.6 m/s sideways and 2 rad/s
+    of yaw rate). Its reward tracks the command instead of paying distance,
+    its observation has the route offset, and its actions modulate the gait
+    (22 actions, below). The paper's gait, open loop, succeeds in 61 of 100
+    held-out episodes at its own speed (docs/RESULTS.md).
 
     This class is the Rust vector core (:class:`hexapod_gym._core.VecCore`) with
     one environment: :class:`hexapod_gym.HexapodVectorEnv` and
@@ -57,9 +67,10 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     ## Action Space
 
     `Box(-1, 1, (18,), float32)`: three joints per leg, legs 1-6, entry
-    `3 * (leg - 1) + joint`. Values outside [-1, 1] are clipped, however far out,
+    `3 * (leg - 1) + joint`; `(22,)` with gait modulation (below), whose four
+    entries follow the 18. Values outside [-1, 1] are clipped, however far out,
     and counted: `info["action_clipped"]` is the number of clipped entries of that
-    step's action (0 to 18). A non-finite value (NaN, inf, or a float64 beyond
+    step's action (0 to 18, or 22). A non-finite value (NaN, inf, or a float64 beyond
     float32's range, which becomes inf) raises `ActionError` (a `ValueError`)
     naming the entry, and nothing moves; so does a wrong shape, naming the shape
     expected. Arrays of another real dtype, lists and
@@ -145,10 +156,38 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     | 16 | 6 LF | beta | -1 = -0.3491 | 1 = 1.3963 | rad |
     | 17 | 6 LF | gamma | -1 = -2.3562 | 1 = -0.0873 | rad |
 
+    ### Gait modulation (PMTG)
+
+    With `task.action.modulation.enabled` (on in `straight_random`, off
+    elsewhere; not with `joint_absolute`), four more actions change the
+    analytic gait under either residual, as in Iscen et al.'s policies
+    modulating trajectory generators (2018): walking faster or stepping higher
+    is a change of the paper's gait, not a fight against it. Action 0 is the
+    paper's value exactly, so a zero action is still the paper's gait to the
+    bit; -1 and +1 are the bounds (`task.action.modulation.<name>`), linear on
+    each side of 0:
+
+    | Num | Name | Changes | Bounds (-1 .. 0 .. 1) |
+    |---|---|---|---|
+    | 18 | `stride` | stride S (95 mm) | x0.5 .. x1 .. x1.5 (`stride_scale`) |
+    | 19 | `step_height` | lift H (25 mm), turn's B | x0.5 .. x1 .. x2 (`step_height_scale`) |
+    | 20 | `period` | period T (4 s) | x0.5 .. x1 .. x2 (`period_scale`) |
+    | 21 | `turn` | the turn k | -0.5 .. 0 .. 0.5 (`turn`) |
+
+    The period's factor sets the rate of the gait's clock (1 / factor). The
+    turn k gives the right legs a stride S (1 + k) and the left S (1 - k), so
+    k > 0 steers left; in the turning gait it makes A into A (1 + k).
+
+    The gait's clock restarts with each phase of the walking plan, whose
+    phases still end on the episode's time. Held for 12 s from the start,
+    stride +1 walks 1.42 times the paper's distance, period -1 2.0 times,
+    period +1 0.50 times, and turn +1 and -1 yaw 69 and 74 deg
+    (env-core/tests/modulation.rs).
+
     ## Observation Space
 
     `Box(-inf, inf, (74,), float32)` (76 with the route offset, 86 with the height
-    scan, 88 with both), in groups whose
+    scan, 88 with both; 4 more with gait modulation), in groups whose
     names and slices are exported: `env.unwrapped.obs_names` (one name per entry)
     and `env.unwrapped.obs_slices` (`{group: slice}`).
 
@@ -163,7 +202,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     | `joint_velocities` | 18 | rad/s | joint angular velocities |
     | `previous_action` | 18 | - | the previous step's action, clipped to [-1, 1] |
     | `foot_contacts` | 6 | - | 1 where the foot's normal force exceeds 0.1 N, else 0 |
-    | `command` | 2 | m/s, rad | gait phase's forward speed; target minus current heading |
+    | `command` | 2 | m/s, rad | the speed command (else the gait's); target minus current heading |
     | `route_offset` | 2 | m | excluded by default (`include_route_offset_in_observation=True`): |
     | | | | the route's nearest point, m ahead of and left of the body centre (heading frame) |
     | `height_scan` | 12 | m | excluded by default (`include_height_scan_in_observation=True`): |
@@ -257,6 +296,10 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     | 74.. | `route_offset_forward`, `route_offset_left` | route_offset | m (excluded by default) |
     | 74.. | `height_scan_<k>` | height_scan | m (excluded by default; 76.. after route_offset) |
 
+    With gait modulation, `previous_action` has 22 entries (48-69; the last four
+    `previous_action_stride`, `_step_height`, `_period` and `_turn`) and every
+    later entry moves up by 4.
+
     ## Physics
 
     What a policy can make the robot do is what the real one could:
@@ -283,25 +326,28 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
 
     ## Rewards
 
-    The reward of a step is the sum of ten weighted terms; each is reported as
+    The reward of a step is the sum of eleven weighted terms; each is reported as
     `info["reward_<term>"]` (already weighted, with its sign). The weight w of term
-    `<term>` is the config key `task.reward.<term>`, also accepted as the keyword
-    `<term>` (`HexapodEnv(task="stairs", energy=0.01)`; `height` is the image
-    height, so its weight is `**{"task.reward.height": 40.0}`). dt is the control period
-    (0.04 s), a the action, a' the previous action; defaults per task:
+    `<term>` is the config key `task.reward.<term>`, also set by the keyword
+    `reward_weights` (`HexapodEnv(task="stairs", reward_weights={"energy": 0.01})`).
+    dt is the control period (0.04 s), a the action, a' the previous action, v the
+    tracked speed (route progress over the last `command.speed_window_s`, 4 s: the
+    gait's body speed swings within each stance) and c the command; defaults per
+    task:
 
-    | Term | Formula per step | straight | turn | stairs | course |
-    |---|---|---|---|---|---|
-    | `progress` | w x (metres gained along the route) | 10 | 0 | 10 | 10 |
-    | `lateral` | -w x (distance from the route, m) x dt | 1 | 5 | 1 | 1 |
-    | `heading` | w x (heading error removed, rad) | 1 | 5 | 1 | 5 |
-    | `height` | w x (terrain height gained under the body, m) | 0 | 0 | 20 | 20 |
-    | `attitude` | -w x (roll^2 + pitch^2) x dt | 1 | 1 | 1 | 1 |
-    | `energy` | -w x (servo work sum abs(torque x speed) dt, J) | 0.005 | 0.005 | 0.005 | 0.005 |
-    | `action` | -w x mean(a^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 |
-    | `action_rate` | -w x mean((a - a')^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 |
-    | `alive` | w x dt | 0 | 0 | 0 | 0 |
-    | `termination` | -w on the step of a fall or body contact | 60 | 30 | 110 | 300 |
+    | Term | Formula per step | straight | turn | stairs | course | straight_random |
+    |---|---|---|---|---|---|---|
+    | `progress` | w x (metres gained along the route) | 10 | 0 | 10 | 10 | 0 |
+    | `speed` | w x exp(-((v - c) / (0.25 c))^2) x dt, walking with a command | 0 | 0 | 0 | 0 | 1 |
+    | `lateral` | -w x (distance from the route, m) x dt | 1 | 5 | 1 | 1 | 1 |
+    | `heading` | w x (heading error removed, rad) | 1 | 5 | 1 | 5 | 1 |
+    | `height` | w x (terrain height gained under the body, m) | 0 | 0 | 20 | 20 | 0 |
+    | `attitude` | -w x (roll^2 + pitch^2) x dt | 1 | 1 | 1 | 1 | 1 |
+    | `energy` | -w x sum abs(torque x speed) dt (J) | 0.005 | 0.005 | 0.005 | 0.005 | 0.005 |
+    | `action` | -w x mean(a^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
+    | `action_rate` | -w x mean((a - a')^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
+    | `alive` | w x dt | 0 | 0 | 0 | 0 | 0 |
+    | `termination` | -w on the step of a fall or body contact | 60 | 30 | 110 | 300 | 60 |
 
     The termination penalty is more than twice the worst rest of an episode
     measured under flailing actions that fall and go on (9, 10, 40 and 80;
@@ -311,8 +357,11 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     (m, world frame), `roll`, `pitch` and `yaw` (rad; yaw is the heading,
     unwrapped, so a full turn reads 2 pi), the task metrics `distance` (m along the
     route), `deviation` (m from it), `height_gained` (m), `energy` (J this
-    episode), `phase` (index of the walking-plan phase) and `success` (1.0 while
+    episode), `phase` (index of the walking-plan phase), `success` (1.0 while
     the task's success condition holds, see Episode End; a fall clears it),
+    `command_speed` (m/s; 0 without a command), `speed` (v above, m/s) and
+    `speed_error` (RMS of (v - c) / c over the walking steps after the first
+    window, so far: at the episode's end, its speed-tracking error),
     `physics_error` (bool),
     `action_clipped` (int: entries of the action outside [-1, 1], clipped) and
     `foot_forces` (float32 array of 6: each foot's normal force in N, legs 1-6).
@@ -330,8 +379,12 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     The paper's experiment sets both to 0 (`reset_noise_scale=0.0`;
     baselines/eval_gait.py does). The
     `randomization.*_scale` ranges draw friction, body-mass and servo-strength
-    scales per episode (off by default). `reset(seed=...)` seeds the
-    environment's random numbers (in Rust) for reproducible noise.
+    scales per episode, `randomization.slope_rad` a slope (gravity tilted by up
+    to that angle away from a random uphill direction; the observed gravity is
+    the tilted one), and `randomization.push_*` pushes during the episode (all
+    off by default); `command.forward_speed_m_s` draws the speed command.
+    `reset(seed=...)` seeds the environment's random numbers (in Rust) for
+    reproducible noise.
 
     ## Episode End
 
@@ -356,6 +409,9 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     - `straight`: at the end, at least `success.distance_m` (1.08 m) along the
       route, within `max_deviation_m` (0.06 m) of it and within
       `heading_tolerance_rad` (10 deg) of the heading;
+    - `straight` with a speed command (`straight_random`): instead of the
+      distance, the speed tracked, an RMS error (`speed_error`) of at most
+      `success.max_speed_error` (10 %) of the command, on the route and the heading;
     - `turn`: at the end, within 10 deg of the target heading (90 deg left) and
       within 0.06 m of the start;
     - `stairs`: standing on the top, within 0.2 m of the route, for 1 s;
@@ -365,8 +421,9 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     ### Truncation
 
     After `duration_s` of simulated time: 24, 12, 44 and 80 s (600, 300, 1100 and
-    2000 steps of 0.04 s). The registered ids set `max_episode_steps` to the same
-    number; when you shorten or lengthen `duration_s` through `gymnasium.make`,
+    2000 steps of 0.04 s; `straight_random` 24 s). The registered ids set
+    `max_episode_steps` to the same number; when you shorten or lengthen
+    `duration_s` through `gymnasium.make`,
     pass `max_episode_steps` too (the shorter of the two ends the episode).
 
     A physics fault truncates the episode too (the simulator failed, not the
@@ -399,7 +456,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
 
     | Parameter | Type | Default | Description |
     |---|---|---|---|
-    | `task` | str | `"straight"` | `straight`, `turn`, `stairs`, `course` or a `.toml` task file |
+    | `task` | str | `"straight"` | a task name (`hexapod_gym.TASKS`) or a `.toml` task file |
     | `render_mode` | str or None | `None` | `"rgb_array"`: `render()` returns the current frame |
     | `width` | int | `640` | image width in pixels, in [1, 8192] |
     | `height` | int | `480` | image height in pixels, in [1, 8192] |
@@ -496,6 +553,13 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
       `reward_weights`, `include_height_scan_in_observation`,
       `include_route_offset_in_observation`), and every other key is given by its
       full dotted path: a bare field name (`step_rise_m=`) no longer resolves.
+      Randomised tasks and gait modulation (same v1, package 0.2.1; the other
+      tasks' episodes unchanged): the task `straight_random`
+      (`StraightRandom-v1`); gait modulation (22 actions, off by default);
+      speed commands (the `speed` reward term, the `command_speed`, `speed`
+      and `speed_error` metrics); slopes and pushes (`randomization.slope_rad`,
+      `push_*`). The reward has eleven terms (`speed` is new, 0 unless a
+      task has a command).
     * v0: initial version: four tasks of Table 2, three action modes, named
       observation layout and reward terms, Rust vector core.
       Rendering (same v0): `render_mode="rgb_array"` with `width`, `height` and
@@ -514,7 +578,8 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
       its last state, not the next start; that step's `info` has `is_success`.
 
     Args:
-        task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``, or the path of a
+        task: a task name (``"straight"``, ``"turn"``, ``"stairs"``, ``"course"``,
+            ``"straight_random"``), or the path of a
             task file (``.toml``, read at run time; see ``configs/tasks/base.toml``).
         render_mode: ``None`` (no rendering) or ``"rgb_array"`` (``render()`` returns frames).
         width: image width in pixels (``render_mode="rgb_array"``).
@@ -562,7 +627,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
         # until reset(), which draws the next start as a SameStep autoreset would:
         # the random stream, so the episodes, match the vector envs'.
         self._open(FaceArgs.of_call(locals(), num_threads=1, seed=0, autoreset_mode="NextStep"))
-        self.action_space = _common.action_space()
+        self.action_space = _common.action_space(self._config)
         self.observation_space = _common.observation_space(self._config)
         self.metadata = {
             **type(self).metadata,
@@ -596,7 +661,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
         return obs[0], core.start_info_rows()[0]
 
     def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
-        """Advances one control step (``dt`` s) with ``action`` (18 numbers in [-1, 1]).
+        """Advances one control step (``dt`` s) with ``action`` (18 numbers in [-1, 1], or 22).
 
         Raises:
             ActionError: wrong shape, or a non-finite entry (a ValueError; the env is
@@ -606,7 +671,8 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
                 environment was reset to a new episode.
         """
         core = self._live_core()
-        actions = _common.as_actions(action, (ACTION_DIM,)).reshape(1, ACTION_DIM)
+        dim = self._config.action_dim
+        actions = _common.as_actions(action, (dim,)).reshape(1, dim)
         batch = core.step(actions)
         terminated = bool(batch.terminated[0])
         truncated = bool(batch.truncated[0])

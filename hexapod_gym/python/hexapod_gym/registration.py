@@ -1,4 +1,7 @@
-"""Gymnasium ids of the tasks: `hexapod_gym/Straight-v1`, `Turn-v1`, `Stairs-v1`, `Course-v1`.
+"""Gymnasium ids of the tasks: `hexapod_gym/Straight-v1`, ..., `StraightRandom-v1`.
+
+One per shipped task: `Straight-v1`, `Turn-v1`, `Stairs-v1`, `Course-v1` and the
+randomised `StraightRandom-v1`.
 
 ``import hexapod_gym`` registers them. Each id's ``max_episode_steps`` is the
 task's duration over the control period (600, 300, 1100, 2000 steps), and its
@@ -19,8 +22,11 @@ from hexapod_gym._core import TASKS, Config
 
 __all__ = ["ENV_IDS", "register_envs"]
 
-#: Task name -> Gymnasium id.
-ENV_IDS: dict[str, str] = {task: f"hexapod_gym/{task.capitalize()}-v1" for task in TASKS}
+#: Task name -> Gymnasium id (``straight_random`` -> ``hexapod_gym/StraightRandom-v1``).
+ENV_IDS: dict[str, str] = {
+    task: "hexapod_gym/" + "".join(word.capitalize() for word in task.split("_")) + "-v1"
+    for task in TASKS
+}
 
 
 def register_envs() -> None:

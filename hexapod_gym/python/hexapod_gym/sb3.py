@@ -69,7 +69,6 @@ except ImportError as e:  # pragma: no cover - exercised only without SB3
 
 from hexapod_gym import _common
 from hexapod_gym._common import CoreFace, FaceArgs
-from hexapod_gym._core import ACTION_DIM
 
 __all__ = ["HexapodVecEnv"]
 
@@ -114,9 +113,11 @@ class HexapodVecEnv(CoreFace, VecEnv, EzPickle):
     ):
         # Sets render_mode, which VecEnv.__init__ reads through get_attr("render_mode").
         self._open(FaceArgs.of_call(locals(), autoreset_mode="SameStep"))
-        self._action_shape = (num_envs, ACTION_DIM)
+        self._action_shape = (num_envs, self._config.action_dim)
         self._actions: NDArray[np.float32] | None = None
-        super().__init__(num_envs, _common.observation_space(self._config), _common.action_space())
+        super().__init__(
+            num_envs, _common.observation_space(self._config), _common.action_space(self._config)
+        )
         # VecVideoRecorder writes at this rate (30 fps without it: videos 20 % fast).
         cast("dict[str, Any]", self.metadata)["render_fps"] = _common.render_fps(self._config)
         self.reset_infos = self._live_core().start_info_rows()

@@ -66,7 +66,7 @@ from numpy.typing import NDArray
 
 from hexapod_gym import _common
 from hexapod_gym._common import CoreFace, FaceArgs
-from hexapod_gym._core import ACTION_DIM, START_INFO_KEYS, Batch, VecCore
+from hexapod_gym._core import START_INFO_KEYS, Batch, VecCore
 
 __all__ = ["HexapodVectorEnv"]
 
@@ -131,7 +131,7 @@ class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
         mode = _autoreset_mode(autoreset_mode)
         self._open(dataclasses.replace(args, autoreset_mode=mode))
         self.num_envs = num_envs
-        self.single_action_space = _common.action_space()
+        self.single_action_space = _common.action_space(self._config)
         self.single_observation_space = _common.observation_space(self._config)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
@@ -140,7 +140,7 @@ class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
             "autoreset_mode": mode,
             "render_fps": _common.render_fps(self._config),
         }
-        self._action_shape = (num_envs, ACTION_DIM)
+        self._action_shape = (num_envs, self._config.action_dim)
 
     def reset(
         self,

@@ -38,9 +38,9 @@ fn straight_text() -> &'static str {
 
 #[test]
 fn unknown_key_is_rejected() {
-    let text = straight_text().replace("[reward]", "[reward]\nspeed = 1.0");
+    let text = straight_text().replace("[reward]", "[reward]\nsprint = 1.0");
     let err = TaskConfig::from_toml_str(&text, "straight.toml").unwrap_err();
-    assert!(err.to_string().contains("speed"), "{err}");
+    assert!(err.to_string().contains("sprint"), "{err}");
 }
 
 #[test]
@@ -73,13 +73,21 @@ fn shipped_files_on_disk_are_the_compiled_in_ones() {
         let path = dir.join(format!("{name}.toml"));
         assert_eq!(std::fs::read_to_string(&path).unwrap(), text, "{name}");
         if name != "base" {
-            let task = TaskKind::from_name(name).unwrap();
             assert_eq!(
                 TaskConfig::from_file(&path).unwrap(),
-                TaskConfig::builtin(task)
+                TaskConfig::builtin_named(name).unwrap()
             );
         }
     }
+    assert_eq!(task_names().len(), BUILTIN.len() - 1);
+    for task in TaskKind::ALL {
+        assert_eq!(
+            TaskConfig::builtin(task),
+            TaskConfig::builtin_named(task.name()).unwrap()
+        );
+    }
+    let err = TaskConfig::builtin_named("base").unwrap_err().to_string();
+    assert!(err.contains("straight_random"), "{err}");
 }
 
 #[test]

@@ -1,0 +1,339 @@
+//! Gait modulation (PMTG), speed commands and pushes: what each does to a walk,
+//! measured in distance, yaw and the reported metrics.
+
+use env_core::env::{Env, EnvConfig, StepOutcome, StepRecord};
+use env_core::task::{TaskKind, METRICS, REWARD_TERMS};
+
+fn metric(name: &str) -> usize {
+    METRICS.iter().position(|m| *m == name).unwrap()
+}
+
+fn term(name: &str) -> usize {
+    REWARD_TERMS.iter().position(|t| *t == name).unwrap()
+}
+
+fn with_modulation(mut config: EnvConfig) -> EnvConfig {
+    config.task.action.modulation.enabled = true;
+    config
+}
+
+/// Every step of an episode under a constant action.
+struct Episode {
+    records: Vec<StepRecord>,
+    outcomes: Vec<StepOutcome>,
+}
+
+impl Episode {
+    fn last(&self) -> &StepRecord {
+        self.records.last().unwrap()
+    }
+}
+
+fn run(config: EnvConfig, seed: u64, action: &[f32], max_steps: usize) -> Episode {
+    let mut env = Env::new(config, seed).unwrap();
+    let mut episode = Episode {
+        records: vec![],
+        outcomes: vec![],
+    };
+    for _ in 0..max_steps {
+        let mut record = StepRecord::new(env.obs_layout().dim());
+        let outcome = env.step(action, record.buffers()).unwrap();
+        episode.records.push(record);
+        episode.outcomes.push(outcome);
+        if outcome.terminated || outcome.truncated {
+            break;
+        }
+    }
+    episode
+}
+
+/// The 22-entry action with the joint residual 0 and modulation `m`.
+fn modulated(m: [f32; 4]) -> Vec<f32> {
+    let mut action = vec![0.0; 22];
+    action[18..].copy_from_slice(&m);
+    action
+}
+
+#[test]
+fn the_zero_modulation_is_the_paper_gait_bit_for_bit() {
+    // The first 30 s of the course: the straight gait, the switch at 24 s,
+    // and the turn's blended start.
+    let plain = EnvConfig::paper_reproduction(TaskKind::Course);
+    let modulating = with_modulation(plain.clone());
+    let steps = 750;
+    let a = run(plain.clone(), 0, &[0.0; 18], steps);
+    let b = run(modulating.clone(), 0, &[0.0; 22], steps);
+    assert_eq!(a.records.len(), steps);
+    assert_eq!(b.records.len(), steps);
+    let previous = plain.obs_layout().range("previous_action").unwrap();
+    let previous_modulated = modulating.obs_layout().range("previous_action").unwrap();
+    assert_eq!(previous_modulated.len(), previous.len() + 4);
+    for (k, (x, y)) in a.records.iter().zip(&b.records).enumerate() {
+        assert_eq!(x.pose, y.pose, "step {k}");
+        assert_eq!(x.foot_forces, y.foot_forces, "step {k}");
+        assert_eq!(x.terms, y.terms, "step {k}");
+        assert_eq!(x.metrics, y.metrics, "step {k}");
+        assert_eq!(x.obs[..previous.start], y.obs[..previous.start], "step {k}");
+        assert_eq!(
+            x.obs[previous.end..],
+            y.obs[previous_modulated.end..],
+            "step {k}"
+        );
+    }
+    assert!(b.last().pose[5] > 0.1, "the turn had begun by 30 s");
+}
+
+/// Distance along +x and yaw after `steps` of the straight task under `m`.
+fn straight_walk(m: [f32; 4], steps: usize) -> (f64, f64) {
+    let config = with_modulation(EnvConfig::paper_reproduction(TaskKind::Straight));
+    let episode = run(config, 0, &modulated(m), steps);
+    assert_eq!(episode.records.len(), steps, "no fall under {m:?}");
+    let pose = episode.last().pose;
+    (pose[0] as f64, pose[5] as f64)
+}
+
+#[test]
+fn stride_and_period_change_the_speed_as_the_gait_predicts() {
+    // 12 s: 3 periods of the paper's gait, 95 mm a period along +x.
+    let steps = 300;
+    let (paper, _) = straight_walk([0.0; 4], steps);
+    let (long, _) = straight_walk([1.0, 0.0, 0.0, 0.0], steps);
+    let (short, _) = straight_walk([-1.0, 0.0, 0.0, 0.0], steps);
+    let (fast, _) = straight_walk([0.0, 0.0, -1.0, 0.0], steps);
+    let (slow, _) = straight_walk([0.0, 0.0, 1.0, 0.0], steps);
+    eprintln!("12 s: paper {paper:.3} m, S x1.5 {long:.3}, S x0.5 {short:.3}, T x0.5 {fast:.3}, T x2 {slow:.3}");
+    assert!((0.45..0.7).contains(&paper), "{paper}");
+    // Stride factor 1.5 and 0.5: the distance scales with S (within slip).
+    assert!((1.3..1.6).contains(&(long / paper)), "{long} vs {paper}");
+    assert!((0.4..0.6).contains(&(short / paper)), "{short} vs {paper}");
+    // Period factor 0.5 and 2: the clock runs at 2 and 0.5.
+    assert!((1.7..2.1).contains(&(fast / paper)), "{fast} vs {paper}");
+    assert!((0.4..0.6).contains(&(slow / paper)), "{slow} vs {paper}");
+}
+
+#[test]
+fn the_turn_steers_left_and_right() {
+    let steps = 300;
+    let (_, straight) = straight_walk([0.0; 4], steps);
+    let (_, left) = straight_walk([0.0, 0.0, 0.0, 1.0], steps);
+    let (_, right) = straight_walk([0.0, 0.0, 0.0, -1.0], steps);
+    eprintln!("yaw after 12 s: paper {straight:.3}, turn +1 {left:.3}, turn -1 {right:.3} rad");
+    assert!(straight.abs() < 0.05, "{straight}");
+    assert!(left > 0.3, "turn +1 yaws left: {left}");
+    assert!(right < -0.3, "turn -1 yaws right: {right}");
+}
+
+#[test]
+fn a_higher_lift_raises_the_swinging_feet() {
+    let config = with_modulation(EnvConfig::paper_reproduction(TaskKind::Straight));
+    let highest_foot = |height: f32| {
+        let mut env = Env::new(config.clone(), 0).unwrap();
+        let mut record = StepRecord::new(env.obs_layout().dim());
+        let mut highest = f64::MIN;
+        for _ in 0..100 {
+            env.step(&modulated([0.0, height, 0.0, 0.0]), record.buffers())
+                .unwrap();
+            let feet = env.hexapod().foot_positions_m();
+            highest = feet.iter().map(|f| f[2]).fold(highest, f64::max);
+        }
+        highest
+    };
+    let (paper, high, low) = (highest_foot(0.0), highest_foot(1.0), highest_foot(-1.0));
+    eprintln!("highest foot in 4 s: paper {paper:.4}, H x2 {high:.4}, H x0.5 {low:.4} m");
+    assert!(
+        high - paper > 0.015,
+        "H x2 lifts about 25 mm more: {high} vs {paper}"
+    );
+    assert!(
+        paper - low > 0.008,
+        "H x0.5 lifts about 12 mm less: {low} vs {paper}"
+    );
+}
+
+fn commanded(range: [f64; 2]) -> EnvConfig {
+    let mut config = EnvConfig::builtin(TaskKind::Straight);
+    config.task.command.forward_speed_m_s = Some(range);
+    config.task.reward.speed = 1.0;
+    config
+}
+
+#[test]
+fn the_command_is_drawn_per_episode_observed_and_reported() {
+    let config = commanded([0.02375, 0.095]);
+    let command_obs = config.obs_layout().range("command").unwrap().start;
+    let commands: Vec<f32> = (0..6)
+        .map(|seed| {
+            let episode = run(config.clone(), seed, &[0.0; 18], 1);
+            let record = &episode.records[0];
+            let command = record.metrics[metric("command_speed")];
+            assert_eq!(record.obs[command_obs], command, "seed {seed}");
+            command
+        })
+        .collect();
+    eprintln!("commands of seeds 0-5: {commands:?}");
+    assert!(commands.iter().all(|c| (0.02375..=0.095).contains(c)));
+    let mut distinct = commands.clone();
+    distinct.sort_by(f32::total_cmp);
+    distinct.dedup();
+    assert_eq!(distinct.len(), commands.len(), "every seed its own command");
+    // Without a command: the gait's nominal speed, 95 mm per 2 s stance.
+    let plain = run(EnvConfig::builtin(TaskKind::Straight), 0, &[0.0; 18], 1);
+    assert!((plain.records[0].obs[command_obs] - 0.0475).abs() < 1e-6);
+    assert_eq!(plain.records[0].metrics[metric("command_speed")], 0.0);
+}
+
+#[test]
+fn the_speed_reward_tracks_the_command_not_the_distance() {
+    // The gait walks at about 47.5 mm/s: a command there pays nearly the most,
+    // a command of twice that pays little; progress pays nothing.
+    let mut at_gait = commanded([0.0475, 0.0475]);
+    at_gait.task.reward.progress = 0.0;
+    let mut at_double = at_gait.clone();
+    at_double.task.command.forward_speed_m_s = Some([0.095, 0.095]);
+    let a = run(at_gait, 0, &[0.0; 18], 600);
+    let b = run(at_double, 0, &[0.0; 18], 600);
+    let paid = |e: &Episode| {
+        e.records[100..]
+            .iter()
+            .map(|r| r.terms[term("speed")] as f64)
+            .sum::<f64>()
+    };
+    let (pa, pb) = (paid(&a), paid(&b));
+    let (ea, eb) = (
+        a.last().metrics[metric("speed_error")],
+        b.last().metrics[metric("speed_error")],
+    );
+    eprintln!("speed reward over 4-24 s: command 47.5 mm/s {pa:.2}, 95 mm/s {pb:.2}; RMS errors {ea:.3}, {eb:.3}");
+    assert!(
+        pa > 0.8 * 20.0 * 1.0,
+        "near the most, 1 per s over 20 s: {pa}"
+    );
+    assert!(pb < 0.2 * pa, "{pb} vs {pa}");
+    assert!(ea < 0.1, "the gait tracks its own speed within 10 %: {ea}");
+    assert!((0.4..0.6).contains(&eb), "half the command: {eb}");
+    let speed = a.last().metrics[metric("speed")];
+    assert!((0.04..0.055).contains(&speed), "{speed}");
+    assert!(a.records.iter().all(|r| r.terms[term("progress")] == 0.0));
+    // Success with a command: the speed tracked within 10 % (RMS), not a distance.
+    assert!(a.outcomes.last().unwrap().truncated);
+    assert_eq!(a.last().metrics[metric("success")], 1.0);
+    assert_eq!(b.last().metrics[metric("success")], 0.0);
+}
+
+#[test]
+fn pushes_move_the_walk_off_the_road_follow_the_seed_and_are_off_by_default() {
+    // straight_random's pushes alone, over the 24 s episode.
+    let plain = EnvConfig::builtin(TaskKind::Straight);
+    let mut pushed = plain.clone();
+    pushed.task.randomization.push_speed_m_s = 0.6;
+    pushed.task.randomization.push_yaw_rate_rad_s = 2.0;
+    pushed.task.randomization.push_interval_s = 3.0;
+    let off_road = |e: &Episode| e.last().metrics[metric("deviation")] as f64;
+    let quiet: Vec<Episode> = (0..4)
+        .map(|seed| run(plain.clone(), seed, &[0.0; 18], 600))
+        .collect();
+    let shoved: Vec<Episode> = (0..4)
+        .map(|seed| run(pushed.clone(), seed, &[0.0; 18], 600))
+        .collect();
+    let mean = |es: &[Episode]| es.iter().map(off_road).sum::<f64>() / es.len() as f64;
+    let (dq, dp) = (mean(&quiet), mean(&shoved));
+    eprintln!(
+        "final deviation, seeds 0-3: no pushes {:?}, pushed {:?}",
+        quiet.iter().map(off_road).collect::<Vec<_>>(),
+        shoved.iter().map(off_road).collect::<Vec<_>>()
+    );
+    assert!(
+        dp > dq + 0.02,
+        "pushes leave the open-loop gait off the road: {dp} vs {dq}"
+    );
+    // Until the first push at 3 s an episode is the unpushed one.
+    let (a, q) = (&shoved[0], &quiet[0]);
+    for k in 0..74 {
+        assert_eq!(q.records[k].pose, a.records[k].pose, "step {k}");
+    }
+    assert_ne!(q.records[80].pose, a.records[80].pose);
+    let poses = |e: &Episode| e.records.iter().map(|r| r.pose).collect::<Vec<_>>();
+    let again = run(pushed, 0, &[0.0; 18], 600);
+    assert_eq!(poses(a), poses(&again), "same seed, same pushes");
+    assert_ne!(poses(a), poses(&shoved[1]), "another seed, other pushes");
+}
+
+#[test]
+fn a_slope_is_tilted_gravity_and_the_robot_feels_it() {
+    let mut sloped = EnvConfig::paper_reproduction(TaskKind::Straight);
+    sloped.task.randomization.slope_rad = 0.15;
+    let gravity = sloped.obs_layout().range("projected_gravity").unwrap();
+    let level = run(
+        EnvConfig::paper_reproduction(TaskKind::Straight),
+        0,
+        &[0.0; 18],
+        300,
+    );
+    let mut drift = vec![];
+    for seed in 0..4 {
+        let e = run(sloped.clone(), seed, &[0.0; 18], 300);
+        let g = &e.records[0].obs[gravity.clone()];
+        let tilt = (g[0] * g[0] + g[1] * g[1]).sqrt();
+        let [x, y] = [
+            e.last().pose[0] - level.last().pose[0],
+            e.last().pose[1] - level.last().pose[1],
+        ];
+        eprintln!("seed {seed}: gravity seen {g:?} (tilt {tilt:.3}), end {x:+.3}, {y:+.3} m from the level walk's");
+        assert!(tilt < 0.15 + 0.02, "{tilt}");
+        drift.push((tilt, (x * x + y * y).sqrt()));
+    }
+    let tilts: Vec<f32> = drift.iter().map(|d| d.0).collect();
+    assert!(
+        tilts.iter().any(|&t| t > 0.03),
+        "some seed draws a real slope: {tilts:?}"
+    );
+    assert!(
+        drift.iter().any(|d| d.0 > 0.03 && d.1 > 0.01),
+        "and walks elsewhere: {drift:?}"
+    );
+    let g0 = &level.records[0].obs[gravity];
+    assert!(
+        g0[2] < -0.999,
+        "level ground: gravity straight down in the body {g0:?}"
+    );
+}
+
+#[test]
+fn bad_modulation_and_command_settings_are_named() {
+    let mut absolute = with_modulation(EnvConfig::builtin(TaskKind::Straight));
+    absolute.task.action.mode = env_core::task::ActionMode::JointAbsolute;
+    let err = absolute.validate().unwrap_err();
+    assert_eq!(err.field(), Some("action.modulation.enabled"), "{err}");
+    let mut no_one = with_modulation(EnvConfig::builtin(TaskKind::Straight));
+    no_one.task.action.modulation.stride_scale = [1.2, 1.5];
+    let err = no_one.validate().unwrap_err();
+    assert_eq!(err.field(), Some("action.modulation.stride_scale"), "{err}");
+    let zero = commanded([0.0, 0.05]);
+    let err = zero.validate().unwrap_err();
+    assert_eq!(err.field(), Some("command.forward_speed_m_s"), "{err}");
+    let mut env = Env::new(with_modulation(EnvConfig::builtin(TaskKind::Straight)), 0).unwrap();
+    let mut record = StepRecord::new(env.obs_layout().dim());
+    let err = env.step(&[0.0; 18], record.buffers()).unwrap_err();
+    assert!(err.to_string().contains("expected 22 values"), "{err}");
+}
+
+#[test]
+fn a_push_changes_the_body_velocity_by_its_size() {
+    let mut env = Env::new(EnvConfig::paper_reproduction(TaskKind::Straight), 0).unwrap();
+    let mut record = StepRecord::new(env.obs_layout().dim());
+    env.step(&[0.0; 18], record.buffers()).unwrap();
+    let before = env.hexapod().body_state().linvel_m_s;
+    let mut pushed = env.clone();
+    pushed.push_body_for_testing([0.0, 0.2, 0.0]);
+    pushed.step(&[0.0; 18], record.buffers()).unwrap();
+    env.step(&[0.0; 18], record.buffers()).unwrap();
+    let (a, b) = (
+        env.hexapod().body_state().linvel_m_s,
+        pushed.hexapod().body_state().linvel_m_s,
+    );
+    eprintln!("velocity before {before:?}, unpushed {a:?}, pushed {b:?}");
+    assert!(
+        b[1] - a[1] > 0.05,
+        "the push carried through the step: {a:?} vs {b:?}"
+    );
+}
