@@ -559,9 +559,10 @@ def test_random_configs_and_actions_never_crash_or_go_non_finite(
         return
     obs, _ = env.reset(seed=data.draw(st.integers(0, 2**64 - 1)))
     assert_finite(obs)
+    dim = env.single_action_space.shape[0]  # 18, or 22 with gait modulation
     for _ in range(data.draw(st.integers(1, 6))):
-        actions = np.array(data.draw(st.lists(action_entries, min_size=36, max_size=36)))
-        actions = actions.reshape(2, 18)
+        entries = st.lists(action_entries, min_size=2 * dim, max_size=2 * dim)
+        actions = np.array(data.draw(entries)).reshape(2, dim)
         with np.errstate(over="ignore"):
             finite = bool(np.isfinite(actions.astype(np.float32)).all())
         if not finite:
