@@ -79,6 +79,7 @@ FOOT_DOWN_N = 0.1
 #: Per-episode values whose mean and std each policy reports as ``<name>_mean``, ``<name>_std``.
 SPREAD = (
     "distance_m",
+    "deviation_m",
     "final_yaw_deg",
     "energy_per_m_j",
     "max_joint_speed_rad_s",
@@ -96,6 +97,7 @@ class Episode:
 
     ret: float
     distance_m: float
+    deviation_m: float  # the distance from the route at the end
     final_yaw_deg: float  # the heading at the end, unwrapped (a full turn reads 360)
     success: bool
     ended_early: bool  # terminated: a fall, body contact, or the stairs' success hold
@@ -186,6 +188,7 @@ class EpisodeTracker:
             self.done = Episode(
                 ret=self.ret,
                 distance_m=float(info["distance"]),
+                deviation_m=float(info["deviation"]),
                 final_yaw_deg=float(np.degrees(info["yaw"])),
                 success=bool(info["success"]),
                 ended_early=not info.get("TimeLimit.truncated", False),
