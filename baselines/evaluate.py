@@ -342,6 +342,17 @@ def bar_chart(summaries: dict[str, dict[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
+def env_override(text: str) -> tuple[str, Any]:
+    """``KEY=VALUE`` as a keyword and its value: JSON if it parses (numbers, lists), else text."""
+    key, sep, value = text.partition("=")
+    if not sep or not key:
+        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
+    try:
+        return key, json.loads(value)
+    except json.JSONDecodeError:
+        return key, value
+
+
 def model_names(models: list[Path]) -> list[str]:
     """The policies' names: "residual PPO" alone, or each with its run folder's name."""
     if len(models) == 1:
@@ -376,6 +387,10 @@ def main() -> None:
         "--physics-dt", type=float, default=None, help="physics step / s, same control period"
     )
     parser.add_argument("--substeps", type=int, default=None, help="rapier solver iterations")
+    parser.add_argument(
+        "--env", action="append", default=[], metavar="KEY=JSON", type=env_override,
+        help="one more task keyword after --config's [env], e.g. reset_noise_scale=0.0",
+    )  # fmt: skip
     args = parser.parse_args()
     if args.vecnormalize and len(args.vecnormalize) != len(args.model):
         parser.error(
@@ -388,6 +403,7 @@ def main() -> None:
         args.task, overrides = config.get("task", args.task), config.get("env", {})
         if "eval" in config:  # [eval.env]: the episodes the policy is judged on
             overrides = {**overrides, **config["eval"].env}
+    overrides = {**overrides, **dict(args.env)}
     if args.duration_s is not None:
         overrides = {**overrides, "duration_s": args.duration_s}
     args.overrides = physics_overrides(args.task, overrides, args.physics_dt, args.substeps)

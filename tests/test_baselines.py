@@ -346,3 +346,28 @@ def test_ppo_vector_trains_saves_and_evaluates_against_the_gait(tmp_path):
     actor_out = [v for k, v in saved["agent"].items() if k.startswith("actor_mean")][-1]
     assert actor_out.shape == (18,)
     assert all(torch.isfinite(v).all() for v in saved["agent"].values())
+
+
+def test_evaluate_takes_more_task_keywords_and_reports_the_command(tmp_path):
+    # The gait alone on straight_random, its command fixed at the gait's own speed.
+    command = [
+        sys.executable,
+        str(BASELINES / "evaluate.py"),
+        "--task", "straight_random",
+        "--env", "task.command.forward_speed_m_s=[0.0475, 0.0475]",
+        "--env", "reset_noise_scale=0.0",
+        "--episodes", "2",
+        "--duration-s", "6",
+        "--runs", str(tmp_path),
+    ]  # fmt: skip
+    subprocess.run(command, check=True, capture_output=True, timeout=240)
+    summary = json.loads((tmp_path / "evaluate" / "evaluate.json").read_text())
+    episodes = summary["policies"]["analytic gait"]["episodes"]
+    assert [e["command_speed_m_s"] for e in episodes] == [pytest.approx(0.0475)] * 2
+    # 2 s of full window: the gait tracks its own speed (a slope or push aside).
+    assert all(0.0 <= e["speed_error"] < 0.5 for e in episodes), episodes
+    assert all(e["deviation_m"] >= 0.0 for e in episodes)
+    report = (tmp_path / "evaluate" / "evaluate.md").read_text()
+    assert "| Command / (mm/s) | Speed error |" in report and "47.50 +/- 0.00" in report
+    bad = subprocess.run([*command, "--env", "novalue"], capture_output=True, text=True)
+    assert bad.returncode != 0 and "expected KEY=VALUE" in bad.stderr
