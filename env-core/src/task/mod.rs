@@ -9,6 +9,7 @@ mod config;
 mod file;
 mod observation;
 mod route;
+mod validate;
 
 pub use config::{
     ActionConfig, ActionMode, CommandConfig, ModulationConfig, ObservationConfig, PhaseConfig,

@@ -1,0 +1,116 @@
+//! From an action to the servos' set-points: gait modulation and its clock,
+//! the joint or foot residual, and the pushes of randomisation.
+
+use std::f64::consts::PI;
+
+use rand::Rng;
+
+use super::Env;
+use crate::gait::Modulation;
+use crate::model::LegAngles;
+use crate::robot::kinematics::{forward_kinematics, inverse_kinematics};
+use crate::task::{ActionMode, JOINT_ACTIONS};
+
+impl Env {
+    /// The gait modulation of `action`'s last 4 entries and the rate of the
+    /// gait's clock (1 / the period's factor); no modulation, rate 1, without them.
+    pub(super) fn modulation(&self, action: &[f32]) -> (Modulation, f64) {
+        let m = &self.config.task.action.modulation;
+        let Some(&[stride, height, period, turn]) = action.get(JOINT_ACTIONS..) else {
+            return (Modulation::NONE, 1.0);
+        };
+        let modulation = Modulation {
+            stride_scale: scale_within(stride, m.stride_scale),
+            step_height_scale: scale_within(height, m.step_height_scale),
+            turn: turn as f64 * m.turn,
+        };
+        (modulation, 1.0 / scale_within(period, m.period_scale))
+    }
+
+    /// Time in s since the current phase began, on the gait's clock (what the
+    /// gait and its phase observation follow); the phase's index.
+    pub(super) fn gait_time_in_phase(&self) -> (usize, f64) {
+        let t = self.hexapod.time_s();
+        let phase = self.schedule.phase_at(t);
+        let offset = if phase == self.gait_clock_phase {
+            self.gait_clock_offset_s
+        } else {
+            0.0
+        };
+        (phase, self.schedule.time_in_phase(phase, t) + offset)
+    }
+
+    /// Every `push_interval_s`, a random change of the body's horizontal
+    /// velocity of up to `push_speed_m_s` and of its yaw rate of up to
+    /// `push_yaw_rate_rad_s` (no draw when pushes are off).
+    pub(super) fn push_if_due(&mut self) {
+        let r = &self.config.task.randomization;
+        if !r.pushes() || self.steps == 0 {
+            return;
+        }
+        let every = (r.push_interval_s / self.config.control_dt_s())
+            .round()
+            .max(1.0) as usize;
+        if self.steps % every != 0 {
+            return;
+        }
+        let speed = self.rng.random_range(0.0..=r.push_speed_m_s);
+        let angle = self.rng.random_range(-PI..PI);
+        let yaw_rate = self
+            .rng
+            .random_range(-r.push_yaw_rate_rad_s..=r.push_yaw_rate_rad_s);
+        self.hexapod
+            .push_body([speed * angle.cos(), speed * angle.sin(), 0.0], yaw_rate);
+    }
+
+    /// The analytic gait's targets now, modulated by `modulation` on the
+    /// gait's clock, with the action's joint residual applied.
+    pub(super) fn joint_targets(&mut self, action: &[f32], modulation: &Modulation) -> LegAngles {
+        let t = self.hexapod.time_s();
+        let phase = self.schedule.phase_at(t);
+        if phase != self.gait_clock_phase {
+            // A new phase starts on the episode's time, its gait from its own start.
+            self.gait_clock_phase = phase;
+            self.gait_clock_offset_s = 0.0;
+        }
+        let a = |leg: usize, j: usize| action[3 * leg + j] as f64;
+        let robot = &self.config.robot;
+        let act = &self.config.task.action;
+        if act.mode == ActionMode::JointAbsolute {
+            let limits = &robot.joint_limits;
+            let ranges = [limits.alpha_rad, limits.beta_rad, limits.gamma_rad];
+            return std::array::from_fn(|leg| {
+                std::array::from_fn(|j| {
+                    let [lo, hi] = ranges[j];
+                    lo + 0.5 * (a(leg, j) + 1.0) * (hi - lo)
+                })
+            });
+        }
+        let gait = self
+            .schedule
+            .modulated_joint_targets(t, self.gait_clock_offset_s, modulation);
+        match act.mode {
+            ActionMode::JointResidual => std::array::from_fn(|leg| {
+                std::array::from_fn(|j| gait[leg][j] + act.residual_scale_rad * a(leg, j))
+            }),
+            ActionMode::FootResidual => std::array::from_fn(|leg| {
+                let foot = forward_kinematics(&robot.leg, gait[leg]);
+                let target =
+                    std::array::from_fn(|j| foot[j] + act.foot_residual_scale_m * a(leg, j));
+                inverse_kinematics(&robot.leg, target).angles
+            }),
+            ActionMode::JointAbsolute => unreachable!("handled above"),
+        }
+    }
+}
+
+/// The factor an action entry `a` in [-1, 1] gives within `[lo, hi]`: 1 at
+/// 0 (exactly, the paper's value), the bounds at -1 and +1, linear between.
+fn scale_within(a: f32, [lo, hi]: [f64; 2]) -> f64 {
+    let a = a as f64;
+    if a >= 0.0 {
+        1.0 + a * (hi - 1.0)
+    } else {
+        1.0 + a * (1.0 - lo)
+    }
+}
