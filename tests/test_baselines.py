@@ -371,3 +371,20 @@ def test_evaluate_takes_more_task_keywords_and_reports_the_command(tmp_path):
     assert "| Command / (mm/s) | Speed error |" in report and "47.50 +/- 0.00" in report
     bad = subprocess.run([*command, "--env", "novalue"], capture_output=True, text=True)
     assert bad.returncode != 0 and "expected KEY=VALUE" in bad.stderr
+
+
+def test_action_noise_measures_what_exploration_costs_the_gait():
+    command = [
+        sys.executable,
+        str(BASELINES / "action_noise.py"),
+        "--task", "straight_random",
+        "--std", "0.37",
+        "--groups", "modulation",
+        "--episodes", "2",
+        "--env", "duration_s=2",
+    ]  # fmt: skip
+    out = subprocess.run(command, check=True, capture_output=True, text=True, timeout=240).stdout
+    rows = [line.split("|")[1:-1] for line in out.splitlines() if line.startswith("| ")][1:]
+    assert [r[0].strip() for r in rows] == ["nothing (the gait)", "modulation, 0.37"]
+    gait, noisy = (float(r[1]) for r in rows)
+    assert noisy > 3 * gait > 0, out

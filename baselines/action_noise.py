@@ -1,0 +1,88 @@
+"""What zero-mean action noise alone does to the analytic gait: energy, drift, speed error.
+
+A Gaussian policy starts as the zero action plus its exploration noise. This
+measures that starting point on held-out episodes, with the noise on every
+action, on the 18 joint actions only, or on gait modulation's 4 only:
+
+    python baselines/action_noise.py --task straight_random --std 0.37 0.135 \\
+        --env task.action.residual_scale_rad=0.1
+
+prints one row per (noise, actions) pair: mean energy in J, distance from the
+road and |yaw| at the end, and the speed-tracking error (RMS, a share of the
+command; 0 without a command).
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+import numpy as np
+
+from evaluate import env_override
+from hexapod_gym import HexapodVectorEnv
+from hexapod_gym._core import ACTION_DIM
+
+GROUPS = ("all", "joints", "modulation")
+
+
+def noisy_episodes(
+    task: str, std: float, group: str, episodes: int, seed: int, overrides: dict[str, Any]
+) -> dict[str, float]:
+    """One episode per environment under N(0, std) actions on ``group``; the means at the end."""
+    env = HexapodVectorEnv(episodes, task=task, seed=seed, **overrides)
+    env.reset(seed=seed)
+    dim = env.single_action_space.shape[0]
+    rng = np.random.default_rng(seed)
+    steps = env.max_episode_steps
+    for k in range(steps):
+        actions = rng.normal(0.0, std, (episodes, dim)).astype(np.float32)
+        if group == "joints":
+            actions[:, ACTION_DIM:] = 0.0
+        elif group == "modulation":
+            actions[:, :ACTION_DIM] = 0.0
+        _, _, _, _, info = env.step(actions)
+        if k == steps - 2:  # the last step before the autoreset
+            last = {key: np.asarray(info[key]).copy() for key in ("energy", "deviation", "yaw")}
+            last["speed_error"] = np.asarray(info["speed_error"]).copy()
+    env.close()
+    return {
+        "energy_j": float(last["energy"].mean()),
+        "deviation_m": float(last["deviation"].mean()),
+        "abs_yaw_deg": float(np.degrees(np.abs(last["yaw"])).mean()),
+        "speed_error": float(last["speed_error"].mean()),
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--task", default="straight_random")
+    parser.add_argument("--std", type=float, nargs="+", default=[0.37])
+    parser.add_argument("--groups", nargs="+", choices=GROUPS, default=list(GROUPS))
+    parser.add_argument("--episodes", type=int, default=16)
+    parser.add_argument("--seed", type=int, default=10_000, help="first held-out seed")
+    parser.add_argument(
+        "--env", action="append", default=[], metavar="KEY=JSON", type=env_override,
+        help="a task keyword, as evaluate.py takes it",
+    )  # fmt: skip
+    args = parser.parse_args()
+    overrides = dict(args.env)
+    print(
+        "| Noise (std) on | Energy / J | Deviation at the end / m | abs(yaw) / deg | Speed error |"
+    )
+    print("|---|---|---|---|---|")
+    gait = noisy_episodes(args.task, 0.0, "all", args.episodes, args.seed, overrides)
+    rows = [("nothing (the gait)", gait)]
+    for std in args.std:
+        for group in args.groups:
+            result = noisy_episodes(args.task, std, group, args.episodes, args.seed, overrides)
+            rows.append((f"{group}, {std}", result))
+    for name, r in rows:
+        print(
+            f"| {name} | {r['energy_j']:.1f} | {r['deviation_m']:.3f} "
+            f"| {r['abs_yaw_deg']:.1f} | {r['speed_error']:.2f} |"
+        )
+
+
+if __name__ == "__main__":
+    main()
