@@ -379,12 +379,12 @@ def test_action_noise_measures_what_exploration_costs_the_gait():
         str(BASELINES / "action_noise.py"),
         "--task", "straight_random",
         "--std", "0.37",
-        "--groups", "modulation",
+        "--groups", "joints",
         "--episodes", "2",
         "--env", "duration_s=2",
     ]  # fmt: skip
     out = subprocess.run(command, check=True, capture_output=True, text=True, timeout=240).stdout
     rows = [line.split("|")[1:-1] for line in out.splitlines() if line.startswith("| ")][1:]
-    assert [r[0].strip() for r in rows] == ["nothing (the gait)", "modulation, 0.37"]
+    assert [r[0].strip() for r in rows] == ["nothing (the gait)", "joints, 0.37"]
     gait, noisy = (float(r[1]) for r in rows)
     assert noisy > 3 * gait > 0, out

@@ -245,7 +245,8 @@ def test_doc_action_tables_cover_every_mode() -> None:
         assert f".. {'x' if key != 'turn' else ''}{high:g} (" in row[3], row
     modulating = Config("straight", {"task.action.modulation.enabled": True})
     assert (Config().action_dim, modulating.action_dim) == (18, 22)
-    assert modulating.obs_dim == Config().obs_dim + 4
+    assert modulating.obs_dim == Config().obs_dim + 8  # previous action and factors in use
+    assert modulating.obs_groups[-1][0] == "gait_modulation"
 
 
 def test_doc_arguments_tables_match_the_signature_and_the_shorthands() -> None:

@@ -74,10 +74,16 @@ fn the_zero_modulation_is_the_paper_gait_bit_for_bit() {
         assert_eq!(x.terms, y.terms, "step {k}");
         assert_eq!(x.metrics, y.metrics, "step {k}");
         assert_eq!(x.obs[..previous.start], y.obs[..previous.start], "step {k}");
+        let in_use = y.obs.len() - 4;
         assert_eq!(
             x.obs[previous.end..],
-            y.obs[previous_modulated.end..],
+            y.obs[previous_modulated.end..in_use],
             "step {k}"
+        );
+        assert_eq!(
+            y.obs[in_use..],
+            [1.0, 1.0, 1.0, 0.0],
+            "step {k}: the paper's factors"
         );
     }
     assert!(b.last().pose[5] > 0.1, "the turn had begun by 30 s");
@@ -336,4 +342,52 @@ fn a_push_changes_the_body_velocity_by_its_size() {
         b[1] - a[1] > 0.05,
         "the push carried through the step: {a:?} vs {b:?}"
     );
+}
+
+#[test]
+fn the_factors_in_use_lag_the_action_and_tame_its_noise() {
+    let config = with_modulation(EnvConfig::paper_reproduction(TaskKind::Straight));
+    let in_use = config.obs_layout().range("gait_modulation").unwrap();
+    // A step of the stride action to +1 (x1.5): 63 % of the way in 0.5 s.
+    let episode = run(config.clone(), 0, &modulated([1.0, 0.0, 0.0, 0.0]), 25);
+    let stride = |k: usize| episode.records[k].obs[in_use.start] as f64;
+    let rate = 1.0 - (-0.04f64 / 0.5).exp();
+    assert!(
+        (stride(0) - (1.0 + 0.5 * rate)).abs() < 1e-6,
+        "{}",
+        stride(0)
+    );
+    let after_12_steps = 1.0 + 0.5 * (1.0 - (1.0 - rate).powi(12));
+    assert!((stride(11) - after_12_steps).abs() < 1e-6, "{}", stride(11));
+    assert_eq!(
+        episode.records[24].obs[in_use.start + 3],
+        0.0,
+        "no turn asked"
+    );
+    // Noise on the 4 modulation actions: with the lag, a fraction of the
+    // energy it costs when the factors follow each step's action at once.
+    let noisy_energy = |time_constant_s: f64| {
+        let mut c = config.clone();
+        c.task.action.modulation.time_constant_s = time_constant_s;
+        let mut env = Env::new(c, 0).unwrap();
+        let mut record = StepRecord::new(env.obs_layout().dim());
+        let mut state = 12345u64;
+        for _ in 0..150 {
+            let mut action = vec![0.0f32; 22];
+            for a in &mut action[18..] {
+                // A small LCG: uniform in [-0.64, 0.64], std 0.37.
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                *a = ((state >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 1.28;
+            }
+            env.step(&action, record.buffers()).unwrap();
+        }
+        record.metrics[metric("energy")] as f64
+    };
+    let (at_once, lagged) = (noisy_energy(0.0), noisy_energy(0.5));
+    eprintln!(
+        "6 s of noise (std 0.37) on the modulation: {at_once:.1} J at once, {lagged:.1} J lagged"
+    );
+    assert!(lagged < 0.3 * at_once, "{lagged} vs {at_once}");
 }

@@ -12,19 +12,40 @@ use crate::robot::kinematics::{forward_kinematics, inverse_kinematics};
 use crate::task::{ActionMode, JOINT_ACTIONS};
 
 impl Env {
-    /// The gait modulation of `action`'s last 4 entries and the rate of the
-    /// gait's clock (1 / the period's factor); no modulation, rate 1, without them.
-    pub(super) fn modulation(&self, action: &[f32]) -> (Modulation, f64) {
+    /// Moves the gait's factors in use towards those `action`'s last 4 entries
+    /// ask for ([`ModulationConfig::time_constant_s`]) and returns them as the
+    /// gait's modulation and the rate of its clock (1 / the period's factor);
+    /// no modulation, rate 1, without them.
+    ///
+    /// [`ModulationConfig::time_constant_s`]: crate::task::ModulationConfig::time_constant_s
+    pub(super) fn modulation(&mut self, action: &[f32]) -> (Modulation, f64) {
         let m = &self.config.task.action.modulation;
         let Some(&[stride, height, period, turn]) = action.get(JOINT_ACTIONS..) else {
             return (Modulation::NONE, 1.0);
         };
+        let asked = [
+            scale_within(stride, m.stride_scale),
+            scale_within(height, m.step_height_scale),
+            scale_within(period, m.period_scale),
+            turn as f64 * m.turn,
+        ];
+        if m.time_constant_s > 0.0 {
+            // First order: a step of the action reaches 63 % of its way in one
+            // time constant. A factor already where it is asked stays exactly there.
+            let rate = 1.0 - (-self.config.control_dt_s() / m.time_constant_s).exp();
+            for (used, target) in self.modulation_in_use.iter_mut().zip(asked) {
+                *used += rate * (target - *used);
+            }
+        } else {
+            self.modulation_in_use = asked;
+        }
+        let [stride_scale, step_height_scale, period_scale, turn] = self.modulation_in_use;
         let modulation = Modulation {
-            stride_scale: scale_within(stride, m.stride_scale),
-            step_height_scale: scale_within(height, m.step_height_scale),
-            turn: turn as f64 * m.turn,
+            stride_scale,
+            step_height_scale,
+            turn,
         };
-        (modulation, 1.0 / scale_within(period, m.period_scale))
+        (modulation, 1.0 / period_scale)
     }
 
     /// Time in s since the current phase began, on the gait's clock (what the

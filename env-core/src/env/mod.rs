@@ -30,6 +30,8 @@ pub const ACTION_DIM: usize = JOINT_ACTIONS;
 pub const MAX_ACTION_DIM: usize = JOINT_ACTIONS + MODULATION_ACTIONS;
 /// Entries of the pose buffer: x, y, z (m, world), roll, pitch, yaw (rad).
 pub const POSE_DIM: usize = 6;
+/// Gait modulation's factors of the paper's gait: stride, lift and period x1, no turn.
+const NO_MODULATION: [f64; MODULATION_ACTIONS] = [1.0, 1.0, 1.0, 0.0];
 /// Gravity's direction on level ground.
 const DOWN: [f64; 3] = [0.0, 0.0, -1.0];
 /// A foot counts as in contact above this normal force, N.
@@ -75,6 +77,9 @@ pub struct Env {
     /// episode's within the current phase (0 without modulation), and that phase.
     gait_clock_offset_s: f64,
     gait_clock_phase: usize,
+    /// Gait modulation's factors in use, which follow the action's smoothly:
+    /// stride, lift and period factors and the turn ([`NO_MODULATION`] at a reset).
+    modulation_in_use: [f64; MODULATION_ACTIONS],
     /// This episode's commanded forward speed, m/s (None without a command).
     command_m_s: Option<f64>,
     /// This episode's gravity, a unit vector in the world frame ([`DOWN`]
@@ -119,6 +124,7 @@ impl Env {
             previous_action: vec![0.0; config.action_dim()],
             gait_clock_offset_s: 0.0,
             gait_clock_phase: 0,
+            modulation_in_use: NO_MODULATION,
             command_m_s: None,
             gravity_direction: DOWN,
             last_obs: vec![0.0; layout.dim()],
@@ -189,6 +195,7 @@ impl Env {
         self.previous_action.fill(0.0);
         self.gait_clock_offset_s = 0.0;
         self.gait_clock_phase = 0;
+        self.modulation_in_use = NO_MODULATION;
         let body = self.hexapod.body_state();
         let ground = self.ground_under(&body);
         let top = self.terrain.top_height_m();

@@ -70,6 +70,9 @@ impl Env {
                 }
             }
         }
+        if self.config.task.action.modulation.enabled {
+            out.push_all(self.modulation_in_use);
+        }
         debug_assert_eq!(out.next, out.obs.len(), "observation matches its layout");
     }
 }

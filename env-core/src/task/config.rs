@@ -149,6 +149,12 @@ pub struct ModulationConfig {
     /// legs' stride becomes S (1 + k), the left legs' S (1 - k), so k > 0
     /// steers left. Turning gait: its root amplitude A becomes A (1 + k).
     pub turn: f64,
+    /// The factors in use follow the action's through a first-order lag of
+    /// this time constant, s (default `0.5`; `0`: at once). A new stride or
+    /// turn each control step would move every foot's target at once, by up
+    /// to the change times the foot's place in its stride (docs/RESULTS.md:
+    /// exploration noise on them alone cost 70 times the gait's energy).
+    pub time_constant_s: f64,
 }
 
 impl Default for ModulationConfig {
@@ -159,6 +165,7 @@ impl Default for ModulationConfig {
             step_height_scale: [0.5, 2.0],
             period_scale: [0.5, 2.0],
             turn: 0.5,
+            time_constant_s: 0.5,
         }
     }
 }

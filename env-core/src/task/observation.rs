@@ -38,7 +38,8 @@ fn per_axis(prefix: &str) -> Vec<String> {
 impl ObsLayout {
     /// The layout with, at the end, the route offset if `route_offset` and
     /// `scan_points` terrain heights (0 for none); with `modulation`, the
-    /// previous action has gait modulation's 4 entries too.
+    /// previous action has gait modulation's 4 entries too, and the factors
+    /// in use come last.
     pub fn new(route_offset: bool, scan_points: usize, modulation: bool) -> Self {
         let mut previous_action = per_joint("previous_action");
         if modulation {
@@ -85,6 +86,12 @@ impl ObsLayout {
                 .map(|i| format!("height_scan_{i}"))
                 .collect();
             groups.push(("height_scan", "m", names));
+        }
+        if modulation {
+            // The factors in use, which lag the action's (last, so the other
+            // groups keep their places).
+            let names = MODULATION_NAMES.map(|m| format!("gait_modulation_{m}"));
+            groups.push(("gait_modulation", "", names.to_vec()));
         }
         let mut layout = ObsLayout {
             groups: Vec::new(),
@@ -164,11 +171,13 @@ mod tests {
     }
 
     #[test]
-    fn modulation_adds_four_previous_actions() {
+    fn modulation_adds_four_previous_actions_and_the_factors_in_use() {
         let layout = ObsLayout::new(false, 0, true);
-        assert_eq!(layout.dim(), 78);
+        assert_eq!(layout.dim(), 82);
         let previous = layout.range("previous_action").unwrap();
         assert_eq!(previous.len(), 22);
         assert_eq!(layout.names()[previous.end - 1], "previous_action_turn");
+        assert_eq!(layout.range("gait_modulation"), Some(78..82));
+        assert_eq!(layout.names()[81], "gait_modulation_turn");
     }
 }

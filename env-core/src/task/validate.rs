@@ -86,7 +86,13 @@ impl TaskConfig {
             require_in_range(field, lo, min, 1.0)?;
             require_in_range(field, hi, 1.0, max)?;
         }
-        require_in_range("action.modulation.turn", m.turn, 0.0, 1.0)
+        require_in_range("action.modulation.turn", m.turn, 0.0, 1.0)?;
+        require_in_range(
+            "action.modulation.time_constant_s",
+            m.time_constant_s,
+            0.0,
+            60.0,
+        )
     }
 
     fn validate_observation(&self) -> Result<()> {

@@ -176,7 +176,12 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
 
     The period's factor sets the rate of the gait's clock (1 / factor). The
     turn k gives the right legs a stride S (1 + k) and the left S (1 - k), so
-    k > 0 steers left; in the turning gait it makes A into A (1 + k).
+    k > 0 steers left; in the turning gait it makes A into A (1 + k). The
+    factors in use follow the action's through a first-order lag of
+    `time_constant_s` (0.5 s; 0: at once), and are observed
+    (`gait_modulation`): a new stride each 40 ms would move every foot's
+    target at once, and exploration noise on the four actions alone then
+    cost 70 times the gait's energy (docs/RESULTS.md).
 
     The gait's clock restarts with each phase of the walking plan, whose
     phases still end on the episode's time. Held for 12 s from the start,
@@ -187,7 +192,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     ## Observation Space
 
     `Box(-inf, inf, (74,), float32)` (76 with the route offset, 86 with the height
-    scan, 88 with both; 4 more with gait modulation), in groups whose
+    scan, 88 with both; 8 more with gait modulation), in groups whose
     names and slices are exported: `env.unwrapped.obs_names` (one name per entry)
     and `env.unwrapped.obs_slices` (`{group: slice}`).
 
@@ -297,8 +302,10 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     | 74.. | `height_scan_<k>` | height_scan | m (excluded by default; 76.. after route_offset) |
 
     With gait modulation, `previous_action` has 22 entries (48-69; the last four
-    `previous_action_stride`, `_step_height`, `_period` and `_turn`) and every
-    later entry moves up by 4.
+    `previous_action_stride`, `_step_height`, `_period` and `_turn`), every
+    later entry moves up by 4, and the group `gait_modulation` comes last: the
+    factors in use, `gait_modulation_stride`, `_step_height`, `_period` (x the
+    paper's S, H, T) and `_turn` (k).
 
     ## Physics
 
