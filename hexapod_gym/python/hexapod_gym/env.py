@@ -185,8 +185,8 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
 
     The gait's clock restarts with each phase of the walking plan, whose
     phases still end on the episode's time. Held for 12 s from the start,
-    stride +1 walks 1.42 times the paper's distance, period -1 2.0 times,
-    period +1 0.50 times, and turn +1 and -1 yaw 69 and 74 deg
+    stride +1 walks 1.39 times the paper's distance, period -1 1.96 times,
+    period +1 0.50 times, and turn +1 and -1 yaw 65 and 64 deg
     (env-core/tests/modulation.rs).
 
     ## Observation Space
