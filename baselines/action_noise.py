@@ -34,17 +34,22 @@ def noisy_episodes(
     env.reset(seed=seed)
     dim = env.single_action_space.shape[0]
     rng = np.random.default_rng(seed)
-    steps = env.max_episode_steps
-    for k in range(steps):
+    ended = np.zeros(episodes, dtype=bool)
+    last: dict[str, np.ndarray] = {
+        key: np.zeros(episodes) for key in ("energy", "deviation", "yaw", "speed_error")
+    }
+    while not ended.all():
         actions = rng.normal(0.0, std, (episodes, dim)).astype(np.float32)
         if group == "joints":
             actions[:, ACTION_DIM:] = 0.0
         elif group == "modulation":
             actions[:, :ACTION_DIM] = 0.0
-        _, _, _, _, info = env.step(actions)
-        if k == steps - 2:  # the last step before the autoreset
-            last = {key: np.asarray(info[key]).copy() for key in ("energy", "deviation", "yaw")}
-            last["speed_error"] = np.asarray(info["speed_error"]).copy()
+        _, _, terminated, truncated, info = env.step(actions)
+        # Each environment's first episode, read on the step it ends (a fall included).
+        now = (terminated | truncated) & ~ended
+        for key in last:
+            last[key][now] = np.asarray(info[key])[now]
+        ended |= now
     env.close()
     return {
         "energy_j": float(last["energy"].mean()),

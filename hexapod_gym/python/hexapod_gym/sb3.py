@@ -141,7 +141,7 @@ class HexapodVecEnv(CoreFace, VecEnv, EzPickle):
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
-        """Checks and stores ``actions`` ``[N, 18]`` for :meth:`step_wait`.
+        """Checks and stores ``actions`` ``[N, action_dim]`` for :meth:`step_wait`.
 
         Raises:
             ActionError: wrong shape (a ValueError).

@@ -182,7 +182,7 @@ class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
     ) -> tuple[
         NDArray[np.float32], NDArray[np.float64], NDArray[np.bool_], NDArray[np.bool_], dict
     ]:
-        """Steps every environment with ``actions`` ``[N, 18]``; see the module docs on autoreset.
+        """Steps every environment with ``actions`` ``[N, action_dim]``; autoreset: the module docs.
 
         Raises:
             ActionError: wrong shape, or a non-finite entry (a ValueError; nothing moves).
