@@ -50,6 +50,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
+from hexapod_gym import ACTION_DIM
 from hexapod_gym.sb3 import HexapodVecEnv
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs" / "train"
@@ -57,7 +58,13 @@ CONFIGS = Path(__file__).resolve().parent.parent / "configs" / "train"
 
 @dataclass
 class PPOArgs:
-    """stable_baselines3.PPO hyperparameters (``net_arch``, ``log_std_init``: policy_kwargs)."""
+    """stable_baselines3.PPO hyperparameters (``net_arch``, ``log_std_init``: policy_kwargs).
+
+    ``log_std_init_modulation``, when set, starts the gait modulation's 4 actions
+    (the last 4 with ``task.action.modulation.enabled``) at their own log std: the
+    environment's lag on the factors averages their noise away (a 0.5 s time
+    constant keeps a fifth of a step's std), so they need more than the joints.
+    """
 
     learning_rate: float = 3e-4
     n_steps: int = 256
@@ -71,6 +78,9 @@ class PPOArgs:
     max_grad_norm: float = 0.5
     net_arch: tuple[int, ...] = (128, 128)
     log_std_init: float = -1.0
+    log_std_init_modulation: float | None = None
+    use_sde: bool = False
+    sde_sample_freq: int = -1
 
 
 @dataclass
@@ -364,6 +374,7 @@ def new_model(
     norm = VecNormalize(venv, gamma=args.ppo.gamma)
     ppo = dataclasses.asdict(args.ppo)
     policy_kwargs = {"net_arch": list(ppo.pop("net_arch")), "log_std_init": ppo.pop("log_std_init")}
+    modulation_log_std = ppo.pop("log_std_init_modulation")
     model = PPO(
         "MlpPolicy",
         norm,
@@ -374,7 +385,22 @@ def new_model(
         verbose=0,
         **ppo,
     )
+    if modulation_log_std is not None:
+        start_modulation_noise_at(model, modulation_log_std)
     return model, norm
+
+
+def start_modulation_noise_at(model: PPO, log_std: float) -> None:
+    """Sets the log std of the actions after the 18 joints', the gait modulation's."""
+    dim = model.action_space.shape[0]
+    if dim <= ACTION_DIM:
+        raise SystemExit(
+            f"log_std_init_modulation needs task.action.modulation.enabled: the task has "
+            f"{dim} actions, the joints' alone"
+        )
+    with torch.no_grad():
+        # A vector of one log std per action; with gSDE, a matrix [features, actions].
+        model.policy.log_std[..., ACTION_DIM:] = log_std
 
 
 def train(args: Args) -> dict[str, Any]:

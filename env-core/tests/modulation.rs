@@ -391,3 +391,25 @@ fn the_factors_in_use_lag_the_action_and_tame_its_noise() {
     );
     assert!(lagged < 0.3 * at_once, "{lagged} vs {at_once}");
 }
+
+#[test]
+fn the_tracked_speed_counts_whole_gait_periods_at_any_period_factor() {
+    // At a period factor of 1.5 one gait period lasts 6 s: a window of 4 s of
+    // the episode's time would read the walk's own swing within a period as a
+    // change of speed; a window of 4 s of the gait's clock reads it steady.
+    let config = with_modulation(commanded([0.03, 0.03]));
+    let slow = run(config, 0, &modulated([0.0, 0.0, 0.5, 0.0]), 600);
+    let speeds: Vec<f64> = slow.records[300..]
+        .iter()
+        .map(|r| r.metrics[metric("speed")] as f64)
+        .collect();
+    let mean = speeds.iter().sum::<f64>() / speeds.len() as f64;
+    let swing = speeds.iter().map(|v| (v - mean).abs()).fold(0.0, f64::max) / mean;
+    let error = slow.last().metrics[metric("speed_error")];
+    eprintln!("period x1.5, 12-24 s: tracked speed {mean:.4} m/s, swing +/-{swing:.3}, RMS error {error:.3}");
+    assert!(
+        (0.028..0.035).contains(&mean),
+        "two thirds of 47.5 mm/s: {mean}"
+    );
+    assert!(swing < 0.05, "steady within 5 %: {swing}");
+}

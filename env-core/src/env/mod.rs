@@ -15,7 +15,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::{CoreError, Result};
-use crate::gait::GaitSchedule;
+use crate::gait::{GaitSchedule, Modulation};
 use crate::model::{BodyState, Hexapod};
 use crate::robot::mount::NUM_LEGS;
 use crate::task::{
@@ -262,7 +262,8 @@ impl Env {
         }
         let action = &clipped[..action.len()];
         self.push_if_due();
-        let (work_j, finite) = self.simulate(action);
+        let (modulation, clock_rate) = self.modulation(action);
+        let (work_j, finite) = self.simulate(action, &modulation, clock_rate);
         self.steps += 1;
         if !finite {
             return Ok(self.fault(out, action_clipped));
@@ -277,6 +278,7 @@ impl Env {
             action,
             previous_action: &self.previous_action,
             dt_s: self.config.control_dt_s(),
+            clock_rate,
         };
         self.tracker.update(&evidence, out.terms, out.metrics);
         self.previous_action.copy_from_slice(action);
@@ -353,13 +355,18 @@ impl Env {
                 .all(|w| w.abs() <= MAX_JOINT_SPEED_RAD_S)
     }
 
-    /// Runs the physics steps of one control step; returns the servos' work in
+    /// Runs the physics steps of one control step, the gait modulated by
+    /// `modulation` on a clock at `clock_rate`; returns the servos' work in
     /// J and whether the state stayed finite and physical ([`Env::is_sound`]).
     /// A panic inside rapier (it can meet a non-finite multibody) counts as a
     /// fault too: the episode is over and the next reset replaces the whole world.
-    fn simulate(&mut self, action: &[f32]) -> (f64, bool) {
+    fn simulate(
+        &mut self,
+        action: &[f32],
+        modulation: &Modulation,
+        clock_rate: f64,
+    ) -> (f64, bool) {
         let dt = self.hexapod.dt_s();
-        let (modulation, clock_rate) = self.modulation(action);
         let mut work_j = 0.0;
         for _ in 0..self.config.task.action_repeat {
             // Checked before each physics step too: a state broken between
@@ -367,7 +374,7 @@ impl Env {
             if !self.is_sound() {
                 return (work_j, false);
             }
-            let targets = self.joint_targets(action, &modulation);
+            let targets = self.joint_targets(action, modulation);
             let hexapod = &mut self.hexapod;
             let stepped =
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| hexapod.step(&targets)));

@@ -15,12 +15,11 @@ impl Env {
         let cycle = gait
             .period_s()
             .map_or(0.0, |p| std::f64::consts::TAU * tau / p);
-        // A command is for walking: a turn in place or a stand asks for 0.
-        let nominal = gait.forward_speed_m_s();
-        let speed = match self.command_m_s {
-            Some(command) if nominal > 0.0 => command,
-            _ => nominal,
-        };
+        // Without a command in effect, the gait's own speed (0 in a turn or a stand).
+        let speed = self
+            .tracker
+            .command_in(phase)
+            .unwrap_or_else(|| gait.forward_speed_m_s());
         let command = [speed, self.tracker.heading_error(phase)];
         let o = &self.config.task.observation;
         let rng = &mut self.rng;

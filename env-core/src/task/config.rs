@@ -179,9 +179,10 @@ pub struct CommandConfig {
     /// Range of the commanded speed along the route in m/s, drawn uniformly
     /// per episode (default: no command).
     pub forward_speed_m_s: Option<[f64; 2]>,
-    /// The tracked speed is the route progress over this last window, s
-    /// (default `4.0`, one period of the paper's gait: its body speed swings
-    /// between 0 and twice the mean within each half period).
+    /// The tracked speed is the route progress over this last window of the
+    /// gait's clock, s (default `4.0`, one period of the paper's gait, and so
+    /// one period at any period factor: the body's speed swings between 0 and
+    /// twice the mean within each half period). It restarts with each phase.
     pub speed_window_s: f64,
     /// Width of the `speed` reward's kernel as a fraction of the command
     /// (default `0.25`): exp(-((speed - command) / (width * command))^2).

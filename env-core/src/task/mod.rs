@@ -57,8 +57,9 @@ const TERMINATION: usize = REWARD_TERMS.len() - 1;
 ///   episode's last step is the episode's success (`info["is_success"]`);
 /// - `command_speed`: the episode's commanded forward speed, m/s (0: no
 ///   command, or a phase that does not walk);
-/// - `speed`: progress along the route over the last `command.speed_window_s`
-///   (less at the start), m/s;
+/// - `speed`: progress along the route per s over the last
+///   `command.speed_window_s` of the gait's clock, within the current phase
+///   (less at the start of a phase), m/s;
 /// - `speed_error`: RMS of (speed - command) / command over the walking steps
 ///   with a full window so far (0 before, and without a command); its value at
 ///   the episode's last step is the episode's speed-tracking error.
@@ -74,6 +75,14 @@ pub const METRICS: [&str; 10] = [
     "speed",
     "speed_error",
 ];
+
+/// One step's entry in the tracked speed's window.
+#[derive(Clone, Copy, Debug)]
+struct Sample {
+    step: usize,
+    gait_clock_s: f64,
+    along_m: f64,
+}
 
 /// Index of `success` in [`METRICS`].
 pub const SUCCESS_METRIC: usize = 6;
@@ -95,6 +104,9 @@ pub struct StepEvidence<'a> {
     pub previous_action: &'a [f32],
     /// Control period in s.
     pub dt_s: f64,
+    /// How fast the gait's clock ran during the step, relative to the
+    /// episode's (1 / the period's factor; 1 without gait modulation).
+    pub clock_rate: f64,
 }
 
 /// What an episode starts from, beside the body.
@@ -115,8 +127,12 @@ pub struct TaskTracker {
     route: Route,
     top_height_m: Option<f64>,
     command_m_s: Option<f64>,
-    /// Route progress at the last steps, m: the window of the tracked speed.
-    recent_along_m: VecDeque<f64>,
+    /// The window of the tracked speed: the last steps of this phase.
+    recent: VecDeque<Sample>,
+    /// Control steps and gait-clock time since the start, s.
+    steps: usize,
+    gait_clock_s: f64,
+    last_phase: usize,
     speed_m_s: f64,
     speed_error_sq_sum: f64,
     speed_error_steps: usize,
@@ -140,7 +156,10 @@ impl TaskTracker {
             route: Route::new(config.route_m.clone()),
             top_height_m: None,
             command_m_s: None,
-            recent_along_m: VecDeque::new(),
+            recent: VecDeque::new(),
+            steps: 0,
+            gait_clock_s: 0.0,
+            last_phase: 0,
             speed_m_s: 0.0,
             speed_error_sq_sum: 0.0,
             speed_error_steps: 0,
@@ -163,8 +182,10 @@ impl TaskTracker {
         let ground_m = episode.ground_m;
         self.top_height_m = episode.top_height_m;
         self.command_m_s = episode.command_m_s;
-        self.recent_along_m.clear();
-        self.recent_along_m.push_back(position.along_m);
+        self.steps = 0;
+        self.gait_clock_s = 0.0;
+        self.last_phase = 0;
+        self.restart_speed_window(position.along_m);
         self.speed_m_s = 0.0;
         self.speed_error_sq_sum = 0.0;
         self.speed_error_steps = 0;
@@ -248,30 +269,60 @@ impl TaskTracker {
         self.write_metrics(&position, step.phase, step.ground_m, metrics);
     }
 
-    /// The command in effect in `phase`: the episode's, in a walking phase.
-    fn command_in(&self, phase: usize) -> Option<f64> {
+    /// The command in effect in `phase`: the episode's, in a walking phase
+    /// (a command is for walking: a turn in place or a stand has none).
+    pub fn command_in(&self, phase: usize) -> Option<f64> {
         let walking = self.config.phases[phase].gait == GaitKind::Straight;
         self.command_m_s.filter(|_| walking)
     }
 
+    /// Starts the tracked speed's window afresh at progress `along_m`.
+    fn restart_speed_window(&mut self, along_m: f64) {
+        self.recent.clear();
+        self.recent.push_back(Sample {
+            step: self.steps,
+            gait_clock_s: self.gait_clock_s,
+            along_m,
+        });
+    }
+
     /// Updates the tracked speed with this step's progress `along_m` and
     /// returns the tracking kernel exp(-(error / width)^2), 0 without a command.
+    ///
+    /// The window is `speed_window_s` of the gait's clock, not of the
+    /// episode's: the body's speed swings within each gait period, so only a
+    /// window of whole periods reads a steady walk as steady, at any period
+    /// factor. It restarts with each phase (a turn's progress is not a walk's).
     fn track_speed(&mut self, along_m: f64, step: &StepEvidence) -> f64 {
-        let window = (self.config.command.speed_window_s / step.dt_s)
-            .round()
-            .max(1.0) as usize;
-        self.recent_along_m.push_back(along_m);
-        while self.recent_along_m.len() > window + 1 {
-            self.recent_along_m.pop_front();
+        if step.phase != self.last_phase {
+            self.last_phase = step.phase;
+            let last = self.recent.back().map_or(along_m, |s| s.along_m);
+            self.restart_speed_window(last);
         }
-        let oldest = self.recent_along_m.front().copied().unwrap_or(along_m);
-        let span_s = (self.recent_along_m.len() - 1) as f64 * step.dt_s;
-        self.speed_m_s = (along_m - oldest) / span_s;
+        self.steps += 1;
+        self.gait_clock_s += step.clock_rate * step.dt_s;
+        self.recent.push_back(Sample {
+            step: self.steps,
+            gait_clock_s: self.gait_clock_s,
+            along_m,
+        });
+        // A tolerance: the clock is a sum of control periods.
+        let window_start = self.gait_clock_s - self.config.command.speed_window_s + 1e-9;
+        while self
+            .recent
+            .get(1)
+            .is_some_and(|s| s.gait_clock_s <= window_start)
+        {
+            self.recent.pop_front();
+        }
+        let oldest = self.recent[0];
+        let span_s = (self.steps - oldest.step) as f64 * step.dt_s;
+        self.speed_m_s = (along_m - oldest.along_m) / span_s;
         let Some(command) = self.command_in(step.phase) else {
             return 0.0;
         };
         let error = (self.speed_m_s - command) / command;
-        if self.recent_along_m.len() == window + 1 {
+        if oldest.gait_clock_s <= window_start {
             self.speed_error_sq_sum += error * error;
             self.speed_error_steps += 1;
         }

@@ -339,8 +339,9 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     `<term>` is the config key `task.reward.<term>`, also set by the keyword
     `reward_weights` (`HexapodEnv(task="stairs", reward_weights={"energy": 0.01})`).
     dt is the control period (0.04 s), a the action, a' the previous action, v the
-    tracked speed (route progress over the last `command.speed_window_s`, 4 s: the
-    gait's body speed swings within each stance) and c the command; defaults per
+    tracked speed (route progress per s over the last `command.speed_window_s`, 4 s,
+    of the gait's clock: one gait period at any period factor, for the body's speed
+    swings within each stance) and c the command; defaults per
     task:
 
     | Term | Formula per step | straight | turn | stairs | course | straight_random |
