@@ -249,6 +249,20 @@ def test_doc_action_tables_cover_every_mode() -> None:
     assert modulating.obs_groups[-1][0] == "gait_modulation"
 
 
+def test_the_tracked_speed_is_observed_as_the_speed_metric() -> None:
+    env = HexapodEnv(task="straight_random")
+    obs, _ = env.reset(seed=3)
+    tracked = env.unwrapped.obs_slices["tracked_speed"]
+    assert obs[tracked][0] == 0.0
+    zero = np.zeros(env.action_space.shape, dtype=np.float32)
+    for _ in range(150):
+        obs, *_, info = env.step(zero)
+        assert obs[tracked][0] == pytest.approx(info["speed"], abs=1e-7)
+    # Past the first gait period: the walk's own speed, within the floor's randomisation.
+    assert 0.025 < info["speed"] < 0.07, info["speed"]
+    assert list(Config("straight_random").obs_groups[-1][:1]) == ["tracked_speed"]
+
+
 def test_doc_arguments_tables_match_the_signature_and_the_shorthands() -> None:
     rows = table_rows(doc_section("Arguments"))
     split = next(i for i, row in enumerate(rows) if row[0] == "Keyword")

@@ -4,7 +4,7 @@
 
 use crate::config::RobotConfig;
 use crate::error::Result;
-use crate::task::{ObsLayout, TaskConfig, TaskKind};
+use crate::task::{ObsLayout, ObsOptions, TaskConfig, TaskKind};
 
 /// The robot and the task: everything an environment is made from.
 #[derive(Clone, Debug, PartialEq)]
@@ -73,7 +73,12 @@ impl EnvConfig {
         } else {
             0
         };
-        ObsLayout::new(o.route_offset, points, self.task.action.modulation.enabled)
+        ObsLayout::new(&ObsOptions {
+            route_offset: o.route_offset,
+            scan_points: points,
+            modulation: self.task.action.modulation.enabled,
+            tracked_speed: o.tracked_speed,
+        })
     }
 
     /// Number of actions: 18 joints, plus 4 with gait modulation.

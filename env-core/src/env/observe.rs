@@ -72,6 +72,9 @@ impl Env {
         if self.config.task.action.modulation.enabled {
             out.push_all(self.modulation_in_use);
         }
+        if o.tracked_speed {
+            out.push(self.tracker.speed_m_s());
+        }
         debug_assert_eq!(out.next, out.obs.len(), "observation matches its layout");
     }
 }

@@ -220,6 +220,12 @@ pub struct ObservationConfig {
     pub route_offset: bool,
     /// Append terrain heights ahead of the robot, sampled by ray casts (default `false`).
     pub height_scan: bool,
+    /// Append the tracked speed, m/s (the `speed` metric: route progress per s
+    /// over the last gait period; default `false`). It is what the `speed`
+    /// reward compares with the command, and a robot's odometry knows it;
+    /// without it that reward depends on a window the policy cannot see.
+    #[serde(default)]
+    pub tracked_speed: bool,
     /// Scan points along the body's heading, m ahead of the body centre.
     pub scan_forward_m: Vec<f64>,
     /// Scan points across the heading, m to the left of the body centre.

@@ -17,7 +17,7 @@ pub use config::{
     TerminationConfig, JOINT_ACTIONS, MODULATION_ACTIONS, MODULATION_NAMES,
 };
 pub use file::{builtin_text, task_names};
-pub use observation::{ObsGroup, ObsLayout};
+pub use observation::{ObsGroup, ObsLayout, ObsOptions};
 pub use route::{Route, RoutePosition};
 
 use std::collections::VecDeque;
@@ -205,6 +205,11 @@ impl TaskTracker {
     /// Target heading minus the current (unwrapped) heading, rad.
     pub fn heading_error(&self, phase: usize) -> f64 {
         self.config.phases[phase].heading_rad - self.yaw
+    }
+
+    /// The tracked speed of the last update (the `speed` metric), m/s.
+    pub fn speed_m_s(&self) -> f64 {
+        self.speed_m_s
     }
 
     /// The nearest route point of the last update, m ahead of and to the left

@@ -35,12 +35,31 @@ fn per_axis(prefix: &str) -> Vec<String> {
     ["x", "y", "z"].map(|a| format!("{prefix}_{a}")).to_vec()
 }
 
+/// The optional parts of an observation layout.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ObsOptions {
+    /// The route's nearest point (2 entries).
+    pub route_offset: bool,
+    /// Terrain heights ahead (0 for none).
+    pub scan_points: usize,
+    /// Gait modulation: 4 more previous actions, and the factors in use.
+    pub modulation: bool,
+    /// The tracked speed (1 entry).
+    pub tracked_speed: bool,
+}
+
 impl ObsLayout {
-    /// The layout with, at the end, the route offset if `route_offset` and
-    /// `scan_points` terrain heights (0 for none); with `modulation`, the
-    /// previous action has gait modulation's 4 entries too, and the factors
-    /// in use come last.
-    pub fn new(route_offset: bool, scan_points: usize, modulation: bool) -> Self {
+    /// The layout with, at the end, the route offset, the terrain heights,
+    /// the factors in use of gait modulation and the tracked speed, each when
+    /// `options` asks for it; with modulation, the previous action has its 4
+    /// entries too.
+    pub fn new(options: &ObsOptions) -> Self {
+        let &ObsOptions {
+            route_offset,
+            scan_points,
+            modulation,
+            tracked_speed,
+        } = options;
         let mut previous_action = per_joint("previous_action");
         if modulation {
             previous_action.extend(MODULATION_NAMES.map(|m| format!("previous_action_{m}")));
@@ -93,6 +112,9 @@ impl ObsLayout {
             let names = MODULATION_NAMES.map(|m| format!("gait_modulation_{m}"));
             groups.push(("gait_modulation", "", names.to_vec()));
         }
+        if tracked_speed {
+            groups.push(("tracked_speed", "m/s", vec!["tracked_speed".into()]));
+        }
         let mut layout = ObsLayout {
             groups: Vec::new(),
             names: Vec::new(),
@@ -139,7 +161,11 @@ mod tests {
 
     #[test]
     fn layout_is_contiguous_and_named() {
-        let layout = ObsLayout::new(true, 12, false);
+        let layout = ObsLayout::new(&ObsOptions {
+            route_offset: true,
+            scan_points: 12,
+            ..ObsOptions::default()
+        });
         let mut next = 0;
         for group in layout.groups() {
             assert_eq!(group.range.start, next, "{}", group.name);
@@ -160,24 +186,42 @@ mod tests {
 
     #[test]
     fn route_offset_and_scan_are_optional() {
-        let plain = ObsLayout::new(false, 0, false);
+        let plain = ObsLayout::new(&ObsOptions::default());
         assert_eq!(plain.range("route_offset"), None);
         assert_eq!(plain.range("height_scan"), None);
         assert_eq!(plain.dim(), 74);
         assert_eq!(
-            ObsLayout::new(false, 12, false).range("height_scan"),
+            ObsLayout::new(&ObsOptions {
+                scan_points: 12,
+                ..ObsOptions::default()
+            })
+            .range("height_scan"),
             Some(74..86)
         );
     }
 
     #[test]
     fn modulation_adds_four_previous_actions_and_the_factors_in_use() {
-        let layout = ObsLayout::new(false, 0, true);
+        let layout = ObsLayout::new(&ObsOptions {
+            modulation: true,
+            ..ObsOptions::default()
+        });
         assert_eq!(layout.dim(), 82);
         let previous = layout.range("previous_action").unwrap();
         assert_eq!(previous.len(), 22);
         assert_eq!(layout.names()[previous.end - 1], "previous_action_turn");
         assert_eq!(layout.range("gait_modulation"), Some(78..82));
         assert_eq!(layout.names()[81], "gait_modulation_turn");
+    }
+
+    #[test]
+    fn the_tracked_speed_comes_last() {
+        let layout = ObsLayout::new(&ObsOptions {
+            modulation: true,
+            tracked_speed: true,
+            ..ObsOptions::default()
+        });
+        assert_eq!(layout.range("tracked_speed"), Some(82..83));
+        assert_eq!(layout.names()[82], "tracked_speed");
     }
 }

@@ -193,9 +193,9 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     ## Observation Space
 
     `Box(-inf, inf, (74,), float32)` (76 with the route offset, 86 with the height
-    scan, 88 with both; 8 more with gait modulation), in groups whose
-    names and slices are exported: `env.unwrapped.obs_names` (one name per entry)
-    and `env.unwrapped.obs_slices` (`{group: slice}`).
+    scan, 88 with both; 8 more with gait modulation, 1 more with the tracked
+    speed), in groups whose names and slices are exported: `env.unwrapped.obs_names`
+    (one name per entry) and `env.unwrapped.obs_slices` (`{group: slice}`).
 
     | Group | Entries | Unit | Description |
     |---|---|---|---|
@@ -306,7 +306,12 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     `previous_action_stride`, `_step_height`, `_period` and `_turn`), every
     later entry moves up by 4, and the group `gait_modulation` comes last: the
     factors in use, `gait_modulation_stride`, `_step_height`, `_period` (x the
-    paper's S, H, T) and `_turn` (k).
+    paper's S, H, T) and `_turn` (k). With `task.observation.tracked_speed`
+    (on in `straight_random`), the group `tracked_speed` follows, last: the
+    `speed` metric in m/s, route progress over the last gait period, which the
+    speed reward compares with the command (a robot's odometry knows it; the
+    policy cannot work it out from one step's state, for the body's speed swings
+    within each stance).
 
     ## Physics
 
@@ -568,7 +573,9 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
       speed commands (the `speed` reward term, the `command_speed`, `speed`
       and `speed_error` metrics); slopes and pushes (`randomization.slope_rad`,
       `push_*`). The reward has eleven terms (`speed` is new, 0 unless a
-      task has a command).
+      task has a command). The tracked speed's window is one gait period on
+      the gait's clock, restarted with each phase, and is observable
+      (`task.observation.tracked_speed`, the group `tracked_speed`).
     * v0: initial version: four tasks of Table 2, three action modes, named
       observation layout and reward terms, Rust vector core.
       Rendering (same v0): `render_mode="rgb_array"` with `width`, `height` and
