@@ -388,3 +388,21 @@ def test_action_noise_measures_what_exploration_costs_the_gait():
     assert [r[0].strip() for r in rows] == ["nothing (the gait)", "joints, 0.37"]
     gait, noisy = (float(r[1]) for r in rows)
     assert noisy > 3 * gait > 0, out
+
+
+def test_reward_terms_splits_the_gaits_return_by_term():
+    command = [
+        sys.executable,
+        str(BASELINES / "reward_terms.py"),
+        "--config", str(BASELINES.parent / "configs" / "train" / "straight_random.toml"),
+        "--episodes", "2",
+    ]  # fmt: skip
+    out = subprocess.run(command, check=True, capture_output=True, text=True, timeout=240).stdout
+    lines = out.splitlines()
+    assert lines[0] == "analytic gait", out
+    total, _, paid = lines[1].removeprefix("  return ").partition(": ")
+    terms = {name: float(value) for name, value in (t.split() for t in paid.split(", "))}
+    assert "progress" not in terms and terms["speed"] > 0 > terms["lateral"], out
+    assert float(total) == pytest.approx(sum(terms.values()), abs=0.02)
+    assert "modulation actions: mean [0. 0. 0. 0.]" in out and "mean |a| 0.000" in out
+    assert out.count("x:") == 2  # each episode's command and speed error

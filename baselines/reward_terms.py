@@ -1,0 +1,136 @@
+"""Where a policy's return comes from: each reward term, the modulation it asks for, per command.
+
+A return alone hides what a policy does. This runs the analytic gait and
+periodic checkpoints of a training run side by side on the same held-out
+episodes (deterministic actions, the training config's [env]) and prints for
+each: the mean episode sum of every weighted reward term, the distance from the
+road, |yaw|, energy and speed error at the end, the mean and spread of the
+actions after the 18 joints' (gait modulation's stride, step_height, period,
+turn), and each episode's speed error beside its command:
+
+    python baselines/reward_terms.py --config configs/train/straight_random.toml \\
+        runs/sr_s0/checkpoints/ppo_499968_steps.zip
+
+Each checkpoint is read with the VecNormalize statistics saved beside it.
+`--feed-forward` adds a scripted reference: stride and period set from the
+observed command alone (no feedback), the speed a policy could learn first.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import VecNormalize
+
+from hexapod_gym import ACTION_DIM
+from hexapod_gym.sb3 import HexapodVecEnv
+from train_ppo import load_config, vecnormalize_beside
+
+GAIT_SPEED_M_S = 0.0475
+AT_THE_END = ("deviation", "yaw", "energy", "speed_error", "success", "command_speed")
+
+
+def feed_forward(obs: np.ndarray, command: slice, dim: int) -> np.ndarray:
+    """Stride and period actions that walk the gait at the observed command, r x its speed.
+
+    The speed is S / T: stride x r up to its 1.5 bound, then the period x 1.5 / r
+    (task.action.modulation's default bounds: an action of -1..0 gives x0.5..1
+    for both, 0..1 gives stride x1..1.5).
+    """
+    r = obs[:, command][:, 0] / GAIT_SPEED_M_S
+    stride = np.clip(r, 0.5, 1.5)
+    period = np.minimum(1.5 / r, 1.0)
+    action = np.zeros((len(obs), dim), dtype=np.float32)
+    action[:, ACTION_DIM] = (stride - 1.0) / 0.5
+    action[:, ACTION_DIM + 2] = (period - 1.0) / 0.5
+    return action
+
+
+def first_episodes(
+    model: Path | str | None, task: str, overrides: dict[str, Any], episodes: int, seed: int
+) -> dict[str, Any]:
+    """Each environment's first episode under `model`: a checkpoint, None for the
+    zero action (the gait), or "feed-forward" for :func:`feed_forward`."""
+    env = HexapodVecEnv(num_envs=episodes, task=task, seed=seed, **overrides)
+    env.seed(seed)
+    obs = env.reset()
+    checkpoint = model if isinstance(model, Path) else None
+    policy = None if checkpoint is None else PPO.load(checkpoint, device="cpu")
+    norm = (
+        None if checkpoint is None else VecNormalize.load(str(vecnormalize_beside(checkpoint)), env)
+    )
+    command = env.obs_slices["command"]
+    terms: dict[str, np.ndarray] = {}
+    last = {key: np.zeros(episodes) for key in AT_THE_END}
+    ended = np.zeros(episodes, dtype=bool)
+    actions = []
+    while not ended.all():
+        if model == "feed-forward":
+            action = feed_forward(obs, command, env.action_space.shape[0])
+        elif policy is None or norm is None:
+            action = np.zeros((episodes, *env.action_space.shape), dtype=np.float32)
+        else:
+            action, _ = policy.predict(norm.normalize_obs(obs), deterministic=True)
+        actions.append(action[~ended])
+        obs, _, done, infos = env.step(action)
+        for i, info in enumerate(infos):
+            if ended[i]:
+                continue
+            for key, value in info.items():
+                if key.startswith("reward_"):
+                    terms.setdefault(key.removeprefix("reward_"), np.zeros(episodes))[i] += value
+            if done[i]:
+                ended[i] = True
+                for key in AT_THE_END:
+                    last[key][i] = info[key]
+    env.close()
+    return {"terms": terms, "last": last, "actions": np.concatenate(actions)}
+
+
+def report(name: str, run: dict[str, Any]) -> None:
+    terms, last, actions = run["terms"], run["last"], run["actions"]
+    total = sum(v.mean() for v in terms.values())
+    paid = ", ".join(f"{k} {v.mean():.2f}" for k, v in terms.items() if abs(v.mean()) >= 0.005)
+    print(f"{name}\n  return {total:.2f}: {paid}")
+    print(
+        f"  at the end: success {last['success'].mean():.0%}, "
+        f"{last['deviation'].mean():.3f} m off the road, "
+        f"|yaw| {np.degrees(np.abs(last['yaw'])).mean():.1f} deg, "
+        f"{last['energy'].mean():.1f} J, speed error {last['speed_error'].mean():.3f}"
+    )
+    if actions.shape[1] > ACTION_DIM:
+        extra = actions[:, ACTION_DIM:]
+        mean, std = np.round(extra.mean(0), 3), np.round(extra.std(0), 3)
+        print(f"  modulation actions: mean {mean}, std {std}")
+    print(f"  joint actions: mean |a| {np.abs(actions[:, :ACTION_DIM]).mean():.3f}")
+    if last["command_speed"].any():
+        order = np.argsort(last["command_speed"])
+        pairs = " ".join(
+            f"{last['command_speed'][i] / GAIT_SPEED_M_S:.2f}x:{last['speed_error'][i]:.2f}"
+            for i in order
+        )
+        print(f"  command (x the gait's speed):speed error  {pairs}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("models", type=Path, nargs="*", help="SB3 PPO .zip checkpoints")
+    parser.add_argument("--config", type=Path, required=True, help="configs/train TOML")
+    parser.add_argument("--episodes", type=int, default=16)
+    parser.add_argument("--seed", type=int, default=10_000, help="first held-out seed")
+    parser.add_argument("--feed-forward", action="store_true", help="the scripted reference too")
+    args = parser.parse_args()
+    config = load_config(args.config)
+    task, overrides = config["task"], dict(config.get("env", {}))
+    scripted: list[str] = ["feed-forward"] if args.feed_forward else []
+    for model in [None, *scripted, *args.models]:
+        run = first_episodes(model, task, overrides, args.episodes, args.seed)
+        report("analytic gait" if model is None else str(model), run)
+
+
+if __name__ == "__main__":
+    main()
