@@ -160,6 +160,11 @@ impl Env {
         &self.hexapod
     }
 
+    /// The task's bookkeeping: this episode's route and target headings.
+    pub fn tracker(&self) -> &TaskTracker {
+        &self.tracker
+    }
+
     /// The current episode's terrain.
     pub fn terrain(&self) -> &Terrain {
         &self.terrain
@@ -190,7 +195,7 @@ impl Env {
         }
         self.hexapod = self.template.clone();
         self.terrain = self.template_terrain.clone();
-        self.randomize_episode();
+        let layout = self.randomize_episode();
         self.steps = 0;
         self.previous_action.fill(0.0);
         self.gait_clock_offset_s = 0.0;
@@ -203,6 +208,7 @@ impl Env {
             ground_m: ground,
             top_height_m: top,
             command_m_s: self.command_m_s,
+            layout,
         };
         self.tracker.start(&body, &episode, &mut self.last_metrics);
         self.write_observation(&body, obs);
@@ -423,7 +429,8 @@ impl Env {
     }
 
     /// Per-episode randomisation: terrain, friction, mass, motors, start pose.
-    fn randomize_episode(&mut self) {
+    /// Returns the drawn layout (None unless the terrain has layout ranges).
+    fn randomize_episode(&mut self) -> Option<crate::terrain::LayoutChange> {
         let task = &self.config.task;
         self.terrain
             .randomize(self.hexapod.world_mut(), &mut self.rng);
@@ -469,6 +476,9 @@ impl Env {
                 lo
             }
         });
+        // The layout (corner, step count, tread) after everything else, for the same reason.
+        self.terrain
+            .randomize_layout(self.hexapod.world_mut(), &mut self.rng)
     }
 }
 

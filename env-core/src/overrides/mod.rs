@@ -47,7 +47,11 @@ const FIXED_KEYS: [&str; 1] = ["task.task"];
 /// Optional fields, absent from a config that does not set them (TOML has no
 /// null), by their leaf name: a key for each table of the config that has a
 /// sibling `step_rise_m`, i.e. each stairs.
-const OPTIONAL_STAIRS_KEYS: [&str; 1] = ["rise_range_m"];
+const OPTIONAL_STAIRS_KEYS: [&str; 3] = ["rise_range_m", "step_count_range", "step_tread_range_m"];
+
+/// Optional fields of the course's terrain, by their leaf name: a key for each
+/// table with a sibling `straight_length_m`.
+const OPTIONAL_COURSE_KEYS: [&str; 2] = ["straight_length_range_m", "corner_angle_range_rad"];
 
 /// Optional fields outside the stairs, by their full path.
 const OPTIONAL_KEYS: [&str; 1] = ["task.command.forward_speed_m_s"];
@@ -63,6 +67,12 @@ impl EnvConfig {
             .flat_map(|stairs| OPTIONAL_STAIRS_KEYS.map(|leaf| format!("{stairs}.{leaf}")))
             .collect();
         keys.extend(optional);
+        let course: Vec<String> = keys
+            .iter()
+            .filter_map(|k| k.strip_suffix(".straight_length_m"))
+            .flat_map(|c| OPTIONAL_COURSE_KEYS.map(|leaf| format!("{c}.{leaf}")))
+            .collect();
+        keys.extend(course);
         keys.extend(OPTIONAL_KEYS.map(String::from));
         keys.retain(|k| !FIXED_KEYS.contains(&k.as_str()));
         keys.sort();

@@ -1,8 +1,8 @@
 //! Task files, read at run time: a base plus each task's differences, merged key by key.
 //!
 //! A task file may name the file it builds on with `extends = "<name or path>"`:
-//! - a built-in name, `base`, `straight`, `turn`, `stairs`, `course` or
-//!   `straight_random`: the
+//! - a built-in name, `base`, `straight`, `turn`, `stairs`, `course`,
+//!   `straight_random` or `course_random`: the
 //!   shipped files of `configs/tasks/`, compiled in (so a wheel needs no
 //!   `configs/` directory, and a copied task file still finds its base);
 //! - a path ending in `.toml`, relative to the directory of the file naming it
@@ -22,7 +22,7 @@ use super::{TaskConfig, TaskKind};
 use crate::error::{CoreError, Result};
 
 /// The shipped task files, by the name `extends` gives them.
-const BUILTIN: [(&str, &str); 6] = [
+const BUILTIN: [(&str, &str); 7] = [
     ("base", include_str!("../../../configs/tasks/base.toml")),
     (
         "straight",
@@ -34,6 +34,10 @@ const BUILTIN: [(&str, &str); 6] = [
     (
         "straight_random",
         include_str!("../../../configs/tasks/straight_random.toml"),
+    ),
+    (
+        "course_random",
+        include_str!("../../../configs/tasks/course_random.toml"),
     ),
 ];
 

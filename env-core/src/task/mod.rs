@@ -25,6 +25,7 @@ use std::collections::VecDeque;
 use crate::gait::GaitKind;
 use crate::model::BodyState;
 use crate::robot::kinematics::wrap_angle;
+use crate::terrain::LayoutChange;
 
 /// Reward terms, in the order of the per-term buffers; `info["reward_<term>"]`.
 pub const REWARD_TERMS: [&str; 11] = [
@@ -118,13 +119,19 @@ pub struct EpisodeStart {
     pub top_height_m: Option<f64>,
     /// This episode's commanded forward speed, m/s; None without a command.
     pub command_m_s: Option<f64>,
+    /// How this episode's terrain layout differs from the config's (a drawn
+    /// corner or flight); None: as configured.
+    pub layout: Option<LayoutChange>,
 }
 
 /// Per-episode bookkeeping: progress, speed, heading, height gained, success.
 #[derive(Clone, Debug)]
 pub struct TaskTracker {
     config: TaskConfig,
+    /// This episode's route and target heading per phase (the config's,
+    /// unless the layout was drawn).
     route: Route,
+    headings: Vec<f64>,
     top_height_m: Option<f64>,
     command_m_s: Option<f64>,
     /// The window of the tracked speed: the last steps of this phase.
@@ -154,6 +161,7 @@ impl TaskTracker {
         TaskTracker {
             config: config.clone(),
             route: Route::new(config.route_m.clone()),
+            headings: config.phases.iter().map(|p| p.heading_rad).collect(),
             top_height_m: None,
             command_m_s: None,
             recent: VecDeque::new(),
@@ -178,6 +186,9 @@ impl TaskTracker {
 
     /// Starts an episode from `body` and `episode`; writes the starting metrics.
     pub fn start(&mut self, body: &BodyState, episode: &EpisodeStart, metrics: &mut [f32]) {
+        if let Some(change) = &episode.layout {
+            self.lay_out(change);
+        }
         let position = self.route.locate(body.position_m[0], body.position_m[1]);
         let ground_m = episode.ground_m;
         self.top_height_m = episode.top_height_m;
@@ -204,7 +215,37 @@ impl TaskTracker {
 
     /// Target heading minus the current (unwrapped) heading, rad.
     pub fn heading_error(&self, phase: usize) -> f64 {
-        self.config.phases[phase].heading_rad - self.yaw
+        self.headings[phase] - self.yaw
+    }
+
+    /// This episode's route.
+    pub fn route(&self) -> &Route {
+        &self.route
+    }
+
+    /// This episode's target heading of each phase, rad.
+    pub fn headings(&self) -> &[f64] {
+        &self.headings
+    }
+
+    /// Lays the route and headings out as the terrain is this episode: the
+    /// phases from the first turn on turn with the stairs.
+    fn lay_out(&mut self, change: &LayoutChange) {
+        self.route = Route::laid_out(&self.config.route_m, change);
+        let first_turn = self
+            .config
+            .phases
+            .iter()
+            .position(|p| p.gait == GaitKind::Turn);
+        for (i, (heading, phase)) in self
+            .headings
+            .iter_mut()
+            .zip(&self.config.phases)
+            .enumerate()
+        {
+            let turned = first_turn.is_some_and(|t| i >= t);
+            *heading = phase.heading_rad + if turned { change.turn_rad } else { 0.0 };
+        }
     }
 
     /// The nearest route point of the last update, m ahead of and to the left

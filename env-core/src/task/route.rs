@@ -1,5 +1,7 @@
 //! The route a task follows: a polyline in the world's (x, y) plane.
 
+use crate::terrain::LayoutChange;
+
 /// A polyline of world (x, y) points in m; a single point means "stay here".
 #[derive(Clone, Debug, PartialEq)]
 pub struct Route {
@@ -25,6 +27,38 @@ impl Route {
             "a route needs a point (validated in TaskConfig)"
         );
         Route { points }
+    }
+
+    /// The route through `points` laid out as this episode's terrain is
+    /// ([`crate::terrain::Terrain::randomize_layout`]): the corner (the second
+    /// point) moved `road_shift_m` along the first leg, the later points
+    /// turned `turn_rad` about it and moved with it, and the last leg
+    /// lengthened by `flight_change_m`. A change of zeros gives `points`
+    /// exactly (every step adds or multiplies an exact 0 or 1).
+    pub fn laid_out(points: &[[f64; 2]], change: &LayoutChange) -> Self {
+        let mut out = points.to_vec();
+        if let [a, b, ..] = *points {
+            let shift = along(a, b, change.road_shift_m);
+            let (sin, cos) = change.turn_rad.sin_cos();
+            for (p, q) in out.iter_mut().zip(points).skip(1) {
+                let (dx, dy) = (q[0] - b[0], q[1] - b[1]);
+                *p = [
+                    b[0] + shift[0] + (cos * dx - sin * dy),
+                    b[1] + shift[1] + (sin * dx + cos * dy),
+                ];
+            }
+        }
+        if let [.., a, b] = *out {
+            let more = along(a, b, change.flight_change_m);
+            let last = out.len() - 1;
+            out[last] = [b[0] + more[0], b[1] + more[1]];
+        }
+        Route::new(out)
+    }
+
+    /// The points, world (x, y) in m.
+    pub fn points(&self) -> &[[f64; 2]] {
+        &self.points
     }
 
     /// The nearest point of the route to `(x, y)`: its arc length and distance.
@@ -59,6 +93,16 @@ impl Route {
     }
 }
 
+/// The vector of length `length_m` along the direction from `a` to `b` (0 if they coincide).
+fn along(a: [f64; 2], b: [f64; 2], length_m: f64) -> [f64; 2] {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let norm = dx.hypot(dy);
+    if norm == 0.0 {
+        return [0.0; 2];
+    }
+    [dx / norm * length_m, dy / norm * length_m]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -78,6 +122,27 @@ mod tests {
         let p = route.locate(1.02, 0.5);
         assert!((p.along_m - 1.5).abs() < 1e-12, "{p:?}");
         assert!((p.deviation_m - 0.02).abs() < 1e-12);
+    }
+
+    #[test]
+    fn laid_out_route_moves_the_corner_and_turns_the_rest() {
+        let points = [[0.0, 0.0], [1.14, 0.0], [1.14, 2.6]];
+        assert_eq!(
+            Route::laid_out(&points, &LayoutChange::default()).points(),
+            &points
+        );
+        let change = LayoutChange {
+            road_shift_m: -0.2,
+            turn_rad: -std::f64::consts::FRAC_PI_6,
+            flight_change_m: 0.4,
+        };
+        let route = Route::laid_out(&points, &change);
+        let [p0, p1, p2] = [0, 1, 2].map(|i| route.points()[i]);
+        assert_eq!(p0, [0.0, 0.0]);
+        assert!((p1[0] - 0.94).abs() < 1e-12 && p1[1] == 0.0, "{p1:?}");
+        // 3.0 m at 60 deg from +x.
+        assert!((p2[0] - (0.94 + 1.5)).abs() < 1e-12, "{p2:?}");
+        assert!((p2[1] - 3.0 * 0.75f64.sqrt()).abs() < 1e-12, "{p2:?}");
     }
 
     #[test]

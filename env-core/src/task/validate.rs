@@ -3,6 +3,8 @@
 
 use super::config::{ActionMode, TaskConfig};
 use crate::error::{CoreError, Result};
+use crate::gait::GaitKind;
+use crate::terrain::TerrainConfig;
 use crate::validate::{require_in_range, require_non_negative, require_positive};
 
 impl TaskConfig {
@@ -17,6 +19,7 @@ impl TaskConfig {
         }
         self.validate_route_and_phases()?;
         self.terrain.validate("terrain")?;
+        self.validate_layout()?;
         self.validate_action()?;
         self.validate_observation()?;
         self.validate_rewards()?;
@@ -46,6 +49,29 @@ impl TaskConfig {
                 -10.0,
                 10.0,
             )?;
+        }
+        Ok(())
+    }
+
+    /// A drawn corner moves the route's second point and turns the later
+    /// ones and the phases from the first turn on: those must exist.
+    fn validate_layout(&self) -> Result<()> {
+        let TerrainConfig::Course(course) = &self.terrain else {
+            return Ok(());
+        };
+        let has_turn = self.phases.iter().any(|p| p.gait == GaitKind::Turn);
+        if course.corner_angle_range_rad.is_some() && (self.route_m.len() < 3 || !has_turn) {
+            return Err(CoreError::config(
+                "terrain.corner_angle_range_rad",
+                "needs a route_m of 3 or more points (road, corner, stairs) \
+                 and a phase with gait = \"turn\"",
+            ));
+        }
+        if course.straight_length_range_m.is_some() && self.route_m.len() < 2 {
+            return Err(CoreError::config(
+                "terrain.straight_length_range_m",
+                "needs a route_m of 2 or more points (road, corner)",
+            ));
         }
         Ok(())
     }

@@ -3,6 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::layout::LayoutRanges;
 use super::stairs::{StairsAxis, StairsGeometry};
 use super::{CourseConfig, StairsConfig};
 use crate::error::Result;
@@ -94,17 +95,32 @@ impl TerrainConfig {
         }
     }
 
-    /// The steps' geometry, `None` for flat ground.
-    pub(super) fn stairs_geometry(&self) -> Option<(StairsGeometry, Option<[f64; 2]>)> {
+    /// The steps' geometry as configured, the rise range and the layout
+    /// ranges; `None` for flat ground.
+    pub(super) fn stairs_geometry(
+        &self,
+    ) -> Option<(StairsGeometry, Option<[f64; 2]>, LayoutRanges)> {
         match self {
             TerrainConfig::Flat => None,
             TerrainConfig::Stairs(stairs) => Some((
                 StairsGeometry::new(stairs, [0.0, 0.0], StairsAxis::PlusX),
                 stairs.rise_range_m,
+                LayoutRanges::of_stairs(stairs),
             )),
-            TerrainConfig::Course(course) => {
-                Some((course.stairs_geometry(), course.stairs.rise_range_m))
-            }
+            TerrainConfig::Course(course) => Some((
+                course.stairs_geometry(),
+                course.stairs.rise_range_m,
+                LayoutRanges::of_course(course),
+            )),
+        }
+    }
+
+    /// The most steps any episode has (0 for flat ground).
+    pub(super) fn max_step_count(&self) -> usize {
+        match self {
+            TerrainConfig::Flat => 0,
+            TerrainConfig::Stairs(stairs) => stairs.max_step_count(),
+            TerrainConfig::Course(course) => course.stairs.max_step_count(),
         }
     }
 }

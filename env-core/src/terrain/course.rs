@@ -7,10 +7,12 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::stairs::{whole, StairsAxis, StairsConfig, StairsGeometry};
+use std::f64::consts::PI;
+
+use super::stairs::{require_ordered, whole, StairsAxis, StairsConfig, StairsGeometry};
 use super::GROUND_HALF_SIZE_M;
 use crate::error::{CoreError, Result};
-use crate::validate::{field_name, require_positive};
+use crate::validate::{field_name, require_in_range, require_positive};
 
 /// The whole walking plan's terrain (paper Table 2).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -21,6 +23,22 @@ pub struct CourseConfig {
     /// The phase-3 stairs, rising along +y after the left turn and centred on
     /// `x = straight_length_m`; `stairs.start_m` is the first riser's y.
     pub stairs: StairsConfig,
+    /// Per-episode random road length `[lo, hi]` in m, each > 0, lo <= hi,
+    /// drawn uniformly by [`super::Terrain::randomize_layout`]: the corner, the
+    /// stairs and the route's later points move along the road with it
+    /// (default: absent, `straight_length_m`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub straight_length_range_m: Option<[f64; 2]>,
+    /// Per-episode random direction `[lo, hi]` of the stairs in rad from +x,
+    /// each in [0, pi], lo <= hi, drawn uniformly by
+    /// [`super::Terrain::randomize_layout`] (default: absent, pi/2 = the 90 deg
+    /// left turn). The stairs and the route after the corner turn about the
+    /// corner with it, and the phases from the first turn on take the drawn
+    /// angle's difference from pi/2 on their heading. Ranges far from pi/2 bring
+    /// a wide flight's near side over the road: keep
+    /// `start_m > (width_m / 2) * sin(|angle - pi/2|)` plus the robot's half width.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub corner_angle_range_rad: Option<[f64; 2]>,
 }
 
 impl Default for CourseConfig {
@@ -28,6 +46,8 @@ impl Default for CourseConfig {
         CourseConfig {
             straight_length_m: 1.2,
             stairs: StairsConfig::default(),
+            straight_length_range_m: None,
+            corner_angle_range_rad: None,
         }
     }
 }
@@ -39,13 +59,32 @@ impl CourseConfig {
         let length_field = field_name(prefix, "straight_length_m");
         require_positive(&length_field, self.straight_length_m, "m")?;
         self.stairs.validate(&field_name(prefix, "stairs"))?;
-        let far_side = self.straight_length_m + self.stairs.width_m / 2.0;
+        let mut longest = self.straight_length_m;
+        if let Some([lo, hi]) = self.straight_length_range_m {
+            let name = field_name(prefix, "straight_length_range_m");
+            require_positive(&name, lo, "m")?;
+            require_positive(&name, hi, "m")?;
+            require_ordered(&name, lo, hi)?;
+            longest = longest.max(hi);
+        }
+        if let Some([lo, hi]) = self.corner_angle_range_rad {
+            let name = field_name(prefix, "corner_angle_range_rad");
+            require_in_range(&name, lo, 0.0, PI)?;
+            require_in_range(&name, hi, 0.0, PI)?;
+            require_ordered(&name, lo, hi)?;
+        }
+        // A turned flight may reach as far as its far corner.
+        let reach = match self.corner_angle_range_rad {
+            Some(_) => self.stairs.longest_m().hypot(self.stairs.width_m / 2.0),
+            None => self.stairs.width_m / 2.0,
+        };
+        let far_side = longest + reach;
         if far_side > GROUND_HALF_SIZE_M as f64 {
             return Err(CoreError::config(
                 whole(prefix),
                 format!(
-                    "the stairs reach x = {far_side} m (straight_length_m + stairs.width_m / 2), \
-                     beyond the ground's {GROUND_HALF_SIZE_M} m half size"
+                    "the stairs reach x = {far_side} m (straight_length_m + stairs.width_m / 2, \
+                     or the turned flight's far corner), beyond the ground's {GROUND_HALF_SIZE_M} m half size"
                 ),
             ));
         }

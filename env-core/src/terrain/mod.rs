@@ -19,6 +19,7 @@
 
 mod config;
 mod course;
+mod layout;
 mod stairs;
 #[cfg(test)]
 mod tests;
@@ -27,8 +28,10 @@ use rapier3d::prelude::*;
 
 pub use config::TerrainConfig;
 pub use course::CourseConfig;
+pub use layout::LayoutChange;
 pub use stairs::{StairsConfig, MAX_STEP_COUNT, MAX_STEP_RISE_M};
 
+use layout::{uniform, LayoutRanges};
 use stairs::StairsGeometry;
 
 /// Collision group of every robot collider (body and feet).
@@ -60,12 +63,14 @@ pub struct Terrain {
     stairs: Option<BuiltStairs>,
 }
 
-/// Stairs as built: geometry, one collider per step, and the random-rise range.
+/// Stairs as built: geometry, one collider per step (as many as any episode
+/// has: those beyond this episode's count are parked), and the random ranges.
 #[derive(Clone, Debug)]
 struct BuiltStairs {
     geometry: StairsGeometry,
     colliders: Vec<ColliderHandle>,
     rise_range_m: Option<[f64; 2]>,
+    layout: LayoutRanges,
 }
 
 impl Terrain {
@@ -81,12 +86,14 @@ impl Terrain {
         debug_assert!(config.validate("terrain").is_ok(), "{config:?}");
         let mut world = PhysicsWorld::default();
         let ground = insert_ground(&mut world, friction);
+        let n = config.max_step_count();
         let stairs = config
             .stairs_geometry()
-            .map(|(geometry, rise_range_m)| BuiltStairs {
-                colliders: geometry.insert_colliders(&mut world, friction),
+            .map(|(geometry, rise_range_m, layout)| BuiltStairs {
+                colliders: geometry.insert_colliders(&mut world, friction, n),
                 geometry,
                 rise_range_m,
+                layout,
             });
         world.detect_collisions(&(), &());
         (world, Terrain { ground, stairs })
@@ -115,10 +122,26 @@ impl Terrain {
         self.stairs.as_ref().map(|s| s.geometry.top_height_m())
     }
 
-    /// The step colliders, in step order (empty without steps); the last one
-    /// carries the landing.
+    /// This episode's step colliders, in step order (empty without steps);
+    /// the last one carries the landing. Parked ones (beyond a drawn step
+    /// count) are not listed.
     pub fn step_colliders(&self) -> &[ColliderHandle] {
-        self.stairs.as_ref().map_or(&[], |s| &s.colliders)
+        self.stairs
+            .as_ref()
+            .map_or(&[], |s| &s.colliders[..s.geometry.count])
+    }
+
+    /// This episode's stairs: origin (x, y) in m, direction of rise in rad
+    /// from +x, tread in m and step count; None without steps.
+    pub fn stairs_layout(&self) -> Option<([f64; 2], f64, f64, usize)> {
+        self.stairs.as_ref().map(|s| {
+            let g = &s.geometry;
+            let base = match g.axis {
+                stairs::StairsAxis::PlusX => 0.0,
+                stairs::StairsAxis::PlusY => std::f64::consts::FRAC_PI_2,
+            };
+            (g.origin_m, base + g.turn_rad, g.tread_m, g.count)
+        })
     }
 
     /// The ground slab's collider.
@@ -127,7 +150,8 @@ impl Terrain {
     }
 
     /// Per-episode randomisation: if the config has `rise_range_m`, draw a new
-    /// rise uniformly from it (one `random_range` draw per call) and move/resize
+    /// rise uniformly from it (one `random_range` draw per call, none if lo ==
+    /// hi) and move/resize
     /// the step colliders in `world` in place (no rebuild), keeping
     /// [`Terrain::height_at`] consistent. No-op otherwise (no draw either).
     ///
@@ -144,8 +168,27 @@ impl Terrain {
         let Some([lo, hi]) = stairs.rise_range_m else {
             return;
         };
-        stairs.geometry.rise_m = rng.random_range(lo..=hi);
+        stairs.geometry.rise_m = uniform(rng, [lo, hi]);
         stairs.geometry.update_colliders(world, &stairs.colliders);
+    }
+
+    /// Per-episode layout: if the config has any of `straight_length_range_m`,
+    /// `corner_angle_range_rad`, `stairs.step_count_range` or
+    /// `stairs.step_tread_range_m`, draws them (in that order, each only if
+    /// set and lo < hi) and moves the step colliders in `world` there, as
+    /// [`Terrain::randomize`] does. Returns how the layout changed, for the
+    /// task's route and headings; None (and no draw) without such ranges.
+    ///
+    /// Call it on the configured layout, once per episode (after a reset's clone).
+    pub fn randomize_layout(
+        &mut self,
+        world: &mut PhysicsWorld,
+        rng: &mut impl rand::Rng,
+    ) -> Option<LayoutChange> {
+        let stairs = self.stairs.as_mut().filter(|s| s.layout.is_active())?;
+        let change = stairs.layout.draw(&mut stairs.geometry, rng);
+        stairs.geometry.update_colliders(world, &stairs.colliders);
+        Some(change)
     }
 }
 

@@ -49,6 +49,17 @@ pub struct StairsConfig {
     /// `step_rise_m`). The terrain is built with `step_rise_m` until the first draw.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rise_range_m: Option<[f64; 2]>,
+    /// Per-episode random number of steps `[lo, hi]`, integers in [1, 100],
+    /// lo <= hi, drawn uniformly by [`super::Terrain::randomize_layout`]
+    /// (default: absent, `step_count` steps). `hi` step colliders are built;
+    /// those beyond the drawn count lie parked under the ground.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_count_range: Option<[usize; 2]>,
+    /// Per-episode random tread `[lo, hi]` in m, each > 0, lo <= hi, drawn
+    /// uniformly by [`super::Terrain::randomize_layout`] (default: absent,
+    /// `step_tread_m`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_tread_range_m: Option<[f64; 2]>,
 }
 
 impl Default for StairsConfig {
@@ -61,6 +72,8 @@ impl Default for StairsConfig {
             width_m: 1.0,
             top_length_m: 0.5,
             rise_range_m: None,
+            step_count_range: None,
+            step_tread_range_m: None,
         }
     }
 }
@@ -87,14 +100,25 @@ impl StairsConfig {
             let name = field("rise_range_m");
             require_rise(&name, lo)?;
             require_rise(&name, hi)?;
-            if lo > hi {
+            require_ordered(&name, lo, hi)?;
+        }
+        if let Some([lo, hi]) = self.step_count_range {
+            let name = field("step_count_range");
+            if lo < 1 || hi > MAX_STEP_COUNT {
                 return Err(CoreError::config(
                     name,
-                    format!("must be [lo, hi] with lo <= hi (got [{lo}, {hi}])"),
+                    format!("must be integers in [1, {MAX_STEP_COUNT}] (got [{lo}, {hi}])"),
                 ));
             }
+            require_ordered(&name, lo as f64, hi as f64)?;
         }
-        let end = self.length_m();
+        if let Some([lo, hi]) = self.step_tread_range_m {
+            let name = field("step_tread_range_m");
+            require_positive(&name, lo, "m")?;
+            require_positive(&name, hi, "m")?;
+            require_ordered(&name, lo, hi)?;
+        }
+        let end = self.longest_m();
         if end > GROUND_HALF_SIZE_M as f64 {
             return Err(CoreError::config(
                 whole(prefix),
@@ -119,9 +143,36 @@ impl StairsConfig {
     }
 
     /// Distance in m from the stairs' origin to the far end of the landing.
+    #[cfg(test)]
     pub(crate) fn length_m(&self) -> f64 {
         self.start_m + self.step_count as f64 * self.step_tread_m + self.top_length_m
     }
+
+    /// The most steps any episode has (`step_count_range`'s hi, or `step_count`).
+    pub(crate) fn max_step_count(&self) -> usize {
+        self.step_count_range
+            .map_or(self.step_count, |[_, hi]| hi.max(self.step_count))
+    }
+
+    /// [`Self::length_m`] of the longest flight any episode draws.
+    pub(crate) fn longest_m(&self) -> f64 {
+        let tread = self
+            .step_tread_range_m
+            .map_or(self.step_tread_m, |[_, hi]| hi);
+        let tread = tread.max(self.step_tread_m);
+        self.start_m + self.max_step_count() as f64 * tread + self.top_length_m
+    }
+}
+
+/// Err unless the range `[lo, hi]` has lo <= hi.
+pub(crate) fn require_ordered(field: &str, lo: f64, hi: f64) -> Result<()> {
+    if lo <= hi {
+        return Ok(());
+    }
+    Err(CoreError::config(
+        field,
+        format!("must be [lo, hi] with lo <= hi (got [{lo}, {hi}])"),
+    ))
 }
 
 /// The name of the whole stairs section in errors about several fields.
@@ -167,6 +218,9 @@ pub(crate) struct StairsGeometry {
     pub top_length_m: f64,
     /// The rise currently built, m.
     pub rise_m: f64,
+    /// The flight turned counter-clockwise about `origin_m` from `axis`, rad
+    /// (0 as built; a randomised corner angle turns it).
+    pub turn_rad: f64,
 }
 
 impl StairsGeometry {
@@ -181,7 +235,13 @@ impl StairsGeometry {
             width_m: config.width_m,
             top_length_m: config.top_length_m,
             rise_m: config.step_rise_m,
+            turn_rad: 0.0,
         }
+    }
+
+    /// Distance in m from the first riser to the landing's far end.
+    pub fn flight_length_m(&self) -> f64 {
+        self.count as f64 * self.tread_m + self.top_length_m
     }
 
     /// Height in m of the landing, `count * rise`.
@@ -191,8 +251,10 @@ impl StairsGeometry {
 
     /// (along, across) in m: world (x, y) in the stairs' own frame.
     fn local(&self, x: f64, y: f64) -> (f64, f64) {
-        let dx = x - self.origin_m[0];
-        let dy = y - self.origin_m[1];
+        // Undo the turn first; at no turn this is exact (x 1, + 0).
+        let (sin, cos) = self.turn_rad.sin_cos();
+        let (ex, ey) = (x - self.origin_m[0], y - self.origin_m[1]);
+        let (dx, dy) = (cos * ex + sin * ey, -sin * ex + cos * ey);
         match self.axis {
             StairsAxis::PlusX => (dx, dy),
             StairsAxis::PlusY => (dy, -dx),
@@ -223,6 +285,9 @@ impl StairsGeometry {
     /// box, where they are hidden: in f32, abutting boxes could leave a hair's
     /// gap at a riser through which a ray would reach the ground below.
     fn step_box(&self, k: usize) -> (Vector, Vector) {
+        if k >= self.count {
+            return self.parked_box();
+        }
         let s0 = self.start_m + k as f64 * self.tread_m;
         let mut s1 = s0 + self.tread_m;
         if k + 1 == self.count {
@@ -239,23 +304,44 @@ impl StairsGeometry {
         let half_z = (top - bottom) / 2.0;
         let [ox, oy] = self.origin_m;
         let (centre, half) = match self.axis {
-            StairsAxis::PlusX => (
-                [ox + centre_along, oy, centre_z],
-                [half_along, half_across, half_z],
-            ),
-            StairsAxis::PlusY => (
-                [ox, oy + centre_along, centre_z],
-                [half_across, half_along, half_z],
-            ),
+            StairsAxis::PlusX => ([centre_along, 0.0], [half_along, half_across, half_z]),
+            StairsAxis::PlusY => ([0.0, centre_along], [half_across, half_along, half_z]),
         };
-        let v = |a: [f64; 3]| Vector::new(a[0] as Real, a[1] as Real, a[2] as Real);
-        (v(centre), v(half))
+        // Turned about the origin; at no turn this is exact (x 1, - 0).
+        let (sin, cos) = self.turn_rad.sin_cos();
+        let [cx, cy] = centre;
+        let centre = [
+            ox + (cos * cx - sin * cy),
+            oy + (sin * cx + cos * cy),
+            centre_z,
+        ];
+        (to_vector(centre), to_vector(half))
     }
 
-    /// One fixed cuboid collider per step, standalone (no parent body, which
-    /// rapier treats as fixed), inserted into `world`; handles in step order.
-    pub fn insert_colliders(&self, world: &mut PhysicsWorld, friction: f64) -> Vec<ColliderHandle> {
-        (0..self.count)
+    /// A step collider not in use this episode: a 1 mm cube 1 m below the
+    /// ground slab, which neither a foot nor a downward ray from above reaches.
+    fn parked_box(&self) -> (Vector, Vector) {
+        let [ox, oy] = self.origin_m;
+        let z = -(GROUND_THICKNESS_M as f64) - 1.0;
+        (to_vector([ox, oy, z]), to_vector([5e-4; 3]))
+    }
+
+    /// The boxes' rotation: the turn about z (identity at no turn).
+    fn rotation(&self) -> Rotation {
+        Rotation::from_rotation_z(self.turn_rad as Real)
+    }
+
+    /// `n` fixed cuboid colliders, standalone (no parent body, which rapier
+    /// treats as fixed), inserted into `world`: one per step, then parked ones
+    /// (for episodes with more steps); handles in step order.
+    pub fn insert_colliders(
+        &self,
+        world: &mut PhysicsWorld,
+        friction: f64,
+        n: usize,
+    ) -> Vec<ColliderHandle> {
+        debug_assert!(n >= self.count && self.turn_rad == 0.0);
+        (0..n)
             .map(|k| {
                 let (centre, half) = self.step_box(k);
                 let collider = ColliderBuilder::cuboid(half.x, half.y, half.z)
@@ -270,8 +356,9 @@ impl StairsGeometry {
     /// Moves and resizes the step colliders `handles` (from
     /// [`Self::insert_colliders`]) to this geometry, and refreshes their leaves
     /// in the broad phase so scene queries see them at once.
+    /// Steps beyond `count` are parked.
     pub fn update_colliders(&self, world: &mut PhysicsWorld, handles: &[ColliderHandle]) {
-        debug_assert_eq!(handles.len(), self.count);
+        debug_assert!(handles.len() >= self.count);
         let PhysicsWorld {
             integration_parameters,
             broad_phase,
@@ -286,120 +373,17 @@ impl StairsGeometry {
             };
             let (centre, half) = self.step_box(k);
             collider.set_shape(SharedShape::cuboid(half.x, half.y, half.z));
-            collider.set_translation(centre);
+            collider.set_position(Pose::from_parts(centre, self.rotation()));
             let aabb = collider.compute_broad_phase_aabb(integration_parameters, bodies);
             broad_phase.set_aabb(integration_parameters, handle, aabb);
         }
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn geometry(axis: StairsAxis) -> StairsGeometry {
-        StairsGeometry::new(&StairsConfig::default(), [1.0, -2.0], axis)
-    }
-
-    #[test]
-    fn defaults_match_table_2() {
-        let c = StairsConfig::default();
-        assert_eq!(c.step_count as f64 * c.step_tread_m, 1.6);
-        assert_eq!(c.step_rise_m, 0.02);
-        assert!(c.validate("terrain").is_ok());
-    }
-
-    #[test]
-    fn height_steps_up_by_one_rise_per_tread() {
-        let g = geometry(StairsAxis::PlusX);
-        let x0 = 1.0 + 0.35;
-        assert_eq!(g.height_at(x0 - 1e-6, -2.0), None);
-        for k in 0..8 {
-            let mid = x0 + (k as f64 + 0.5) * 0.2;
-            let h = g.height_at(mid, -2.0).unwrap();
-            assert!((h - 0.02 * (k + 1) as f64).abs() < 1e-12, "step {k}: {h}");
-        }
-        let landing = x0 + 1.6 + 0.25;
-        assert!((g.height_at(landing, -2.0).unwrap() - 0.16).abs() < 1e-12);
-        assert_eq!(g.height_at(x0 + 2.1 + 1e-6, -2.0), None);
-        assert_eq!(g.height_at(x0 + 0.1, -2.0 + 0.5 + 1e-6), None);
-        assert!((g.top_height_m() - 0.16).abs() < 1e-12);
-    }
-
-    #[test]
-    fn turned_stairs_rise_along_y() {
-        let g = geometry(StairsAxis::PlusY);
-        let y0 = -2.0 + 0.35;
-        assert_eq!(g.height_at(1.0, y0 - 0.01), None);
-        assert!((g.height_at(1.0, y0 + 0.01).unwrap() - 0.02).abs() < 1e-12);
-        assert!((g.height_at(1.4, y0 + 0.21).unwrap() - 0.04).abs() < 1e-12);
-        assert_eq!(g.height_at(1.51, y0 + 0.21), None);
-        assert_eq!(g.height_at(0.49, y0 + 0.21), None);
-    }
-
-    #[test]
-    fn step_boxes_cover_the_treads_and_reach_below_the_ground() {
-        let g = geometry(StairsAxis::PlusX);
-        let mut along_end = 1.0 + 0.35;
-        for k in 0..8 {
-            let (c, h) = g.step_box(k);
-            assert!((c.x - h.x - along_end as f32).abs() < 1e-6);
-            along_end = (c.x + h.x) as f64 - if k < 7 { STEP_OVERLAP_M } else { 0.0 };
-            assert!((c.z + h.z - 0.02 * (k + 1) as f32).abs() < 1e-6);
-            assert!((c.z - h.z + GROUND_THICKNESS_M).abs() < 1e-6);
-            assert!((c.y + 2.0).abs() < 1e-6 && (h.y - 0.5).abs() < 1e-6);
-        }
-        assert!((along_end - (1.0 + 0.35 + 1.6 + 0.5)).abs() < 1e-6);
-    }
-
-    #[test]
-    fn validate_names_the_field() {
-        let err = |f: fn(&mut StairsConfig)| {
-            let mut c = StairsConfig::default();
-            f(&mut c);
-            c.validate("terrain").unwrap_err().to_string()
-        };
-        type Change = fn(&mut StairsConfig);
-        let cases: [(Change, &str); 12] = [
-            (|c| c.start_m = -0.1, "terrain.start_m: must be >= 0"),
-            (|c| c.step_rise_m = 0.0, "terrain.step_rise_m: must be > 0"),
-            (|c| c.step_rise_m = 0.11, "terrain.step_rise_m: must be > 0"),
-            (|c| c.step_rise_m = f64::NAN, "terrain.step_rise_m: must be"),
-            (
-                |c| c.step_tread_m = 0.0,
-                "terrain.step_tread_m: must be > 0",
-            ),
-            (
-                |c| c.step_count = 0,
-                "terrain.step_count: must be in [1, 100]",
-            ),
-            (
-                |c| c.step_count = 101,
-                "terrain.step_count: must be in [1, 100]",
-            ),
-            (|c| c.width_m = -1.0, "terrain.width_m: must be > 0"),
-            (
-                |c| c.top_length_m = -0.5,
-                "terrain.top_length_m: must be >= 0",
-            ),
-            (
-                |c| c.rise_range_m = Some([0.0, 0.02]),
-                "terrain.rise_range_m: must be > 0",
-            ),
-            (
-                |c| c.rise_range_m = Some([0.03, 0.01]),
-                "terrain.rise_range_m: must be [lo, hi] with lo <= hi",
-            ),
-            (|c| c.step_tread_m = 3.0, "terrain: the stairs end"),
-        ];
-        for (change, expected) in cases {
-            let message = err(change);
-            assert!(message.starts_with(expected), "{message}");
-        }
-        let c = StairsConfig {
-            rise_range_m: Some([0.01, 0.1]),
-            ..Default::default()
-        };
-        assert!(c.validate("terrain").is_ok());
-    }
+fn to_vector(a: [f64; 3]) -> Vector {
+    Vector::new(a[0] as Real, a[1] as Real, a[2] as Real)
 }
+
+#[cfg(test)]
+#[path = "stairs_tests.rs"]
+mod tests;
