@@ -308,8 +308,9 @@ def test_every_face_takes_the_knobs_as_keywords_and_pickles_them(face: str) -> N
 def test_doc_durations_match_the_registered_episode_lengths() -> None:
     section = doc_section("Episode End")
     steps = [Config(task).max_episode_steps for task in hexapod_gym.TASKS]
-    assert steps == [600, 300, 1100, 2000, 600]
-    assert "(600, 300, 1100 and\n2000 steps of 0.04 s; `straight_random` 24 s)" in section
+    assert steps == [600, 300, 1100, 2000, 600, 2000]
+    durations = "(600, 300, 1100 and\n2000 steps of 0.04 s; `straight_random` 24 s, `course_random` 80 s)"
+    assert durations in section
 
 
 def test_a_task_file_of_ones_own_is_read_at_run_time_by_every_face(tmp_path) -> None:
@@ -369,3 +370,19 @@ def test_straight_random_modulates_the_gait_and_commands_a_speed_in_every_face()
     assert len(commands) == 4, "each seed its own command"
     for face in (env, venv, vec):
         face.close()
+
+
+def test_course_random_modulates_the_gait_and_draws_each_episodes_course() -> None:
+    venv = HexapodVectorEnv(4, task="course_random", seed=10_000)
+    assert venv.single_action_space.shape == (22,)
+    assert "route_offset" in venv.obs_slices
+    obs, _ = venv.reset(seed=10_000)
+    heading_error = venv.obs_slices["command"].start + 1
+    assert np.all(obs[:, heading_error] == obs[0, heading_error])  # all walk along +x
+    actions = np.zeros((4, 22), dtype=np.float32)
+    for _ in range(601):  # into the turn: its target heading is each episode's draw
+        obs, *_, info = venv.step(actions)
+    targets = obs[:, heading_error] + info["yaw"]
+    assert np.all((np.radians(70) <= targets) & (targets <= np.radians(110))), targets
+    assert len(set(np.round(targets, 4))) == 4, targets
+    venv.close()

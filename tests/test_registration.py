@@ -12,8 +12,19 @@ from gymnasium.wrappers import TimeLimit
 import hexapod_gym
 from hexapod_gym import ENV_IDS, Config, HexapodEnv, HexapodVectorEnv
 
-STEPS = {"straight": 600, "turn": 300, "stairs": 1100, "course": 2000, "straight_random": 600}
-IDS = {"straight_random": "hexapod_gym/StraightRandom-v1"}
+STEPS = {
+    "straight": 600,
+    "turn": 300,
+    "stairs": 1100,
+    "course": 2000,
+    "straight_random": 600,
+    "course_random": 2000,
+}
+IDS = {
+    "straight_random": "hexapod_gym/StraightRandom-v1",
+    "course_random": "hexapod_gym/CourseRandom-v1",
+}
+KINDS = {"straight_random": "straight", "course_random": "course"}
 
 
 def test_every_task_has_an_id_with_its_episode_length(task: str) -> None:
@@ -28,7 +39,7 @@ def test_every_task_has_an_id_with_its_episode_length(task: str) -> None:
     assert isinstance(env, TimeLimit)
     assert isinstance(env.unwrapped, HexapodEnv)
     # The kind of task its file declares: straight_random is a straight walk.
-    assert env.unwrapped.task == {"straight_random": "straight"}.get(task, task)
+    assert env.unwrapped.task == KINDS.get(task, task)
     assert env.spec is not None and env.spec.max_episode_steps == STEPS[task]
 
 
@@ -41,6 +52,7 @@ def test_the_ids_are_exactly_the_shipped_tasks() -> None:
             "hexapod_gym/Stairs-v1",
             "hexapod_gym/Course-v1",
             "hexapod_gym/StraightRandom-v1",
+            "hexapod_gym/CourseRandom-v1",
         ]
     )
 

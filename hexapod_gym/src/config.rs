@@ -85,7 +85,8 @@ impl PyConfig {
     }
 
     /// The kind of task, the `task` key of its file: `straight`, `turn`,
-    /// `stairs` or `course` (`straight_random` is a `straight`).
+    /// `stairs` or `course` (`straight_random` is a `straight`, `course_random`
+    /// a `course`).
     #[getter]
     fn task(&self) -> &'static str {
         self.inner.task.task.name()

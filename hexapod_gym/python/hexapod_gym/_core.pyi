@@ -160,7 +160,8 @@ class Config:
     def task(self) -> builtins.str:
         r"""
         The kind of task, the `task` key of its file: `straight`, `turn`,
-        `stairs` or `course` (`straight_random` is a `straight`).
+        `stairs` or `course` (`straight_random` is a `straight`, `course_random`
+        a `course`).
         """
     @property
     def dt(self) -> builtins.float:

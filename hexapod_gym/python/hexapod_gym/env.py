@@ -41,7 +41,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     frame: z up, x along the straight road, y to the left; body frame: x forward.
 
     There are four tasks, the phases of the paper's walking plan (Table 2), and
-    a randomised variant of the first:
+    randomised variants of the first and of the whole plan:
 
     | Task | Id | Terrain | Goal | Duration |
     |---|---|---|---|---|
@@ -50,6 +50,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     | `stairs` | `hexapod_gym/Stairs-v1` | 8 steps of 20 mm | climb 1600 mm of steps | 44 s |
     | `course` | `hexapod_gym/Course-v1` | the paper's course | all three phases in order | 80 s |
     | `straight_random` | `hexapod_gym/StraightRandom-v1` | sloped | walk at a set speed | 24 s |
+    | `course_random` | `hexapod_gym/CourseRandom-v1` | the course, drawn per episode | all three phases in order | 80 s |
 
     `straight_random` draws per episode the friction (x0.4-1.2), body mass
     (x0.8-1.5) and motor strength (x0.7-1.2), a slope of up to 0.1 rad rising
@@ -60,6 +61,16 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     and its actions modulate the gait (22 actions, below). The paper's gait,
     open loop, succeeds in 61 of 100 held-out episodes at its own speed
     (docs/RESULTS.md).
+
+    `course_random` is `course` with its geometry drawn per episode: the road
+    0.8-1.6 m long (the corner), the stairs rising 70-110 deg from +x (the turn's
+    target heading and the climb's), 4-10 steps of 15-25 mm rise and 150-250 mm
+    tread, starting 0.45 m from the corner, 0.8 m wide. The phases keep their
+    times (24 + 12 + 44 s), the route and the headings follow the draw, its
+    observation has the route offset and its actions modulate the gait (22
+    actions). The paper's gait, open loop, succeeds in 17 of 100 held-out
+    episodes (seeds 10000-10099: it misses the corner, ends off heading, or
+    walks off the flight's side).
 
     This class is the Rust vector core (:class:`hexapod_gym._core.VecCore`) with
     one environment: :class:`hexapod_gym.HexapodVectorEnv` and
@@ -159,8 +170,8 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
 
     ### Gait modulation (PMTG)
 
-    With `task.action.modulation.enabled` (on in `straight_random`, off
-    elsewhere; not with `joint_absolute`), four more actions change the
+    With `task.action.modulation.enabled` (on in `straight_random` and
+    `course_random`, off elsewhere; not with `joint_absolute`), four more actions change the
     analytic gait under either residual, as in Iscen et al.'s policies
     modulating trajectory generators (2018): walking faster or stepping higher
     is a change of the paper's gait, not a fight against it. Action 0 is the
@@ -344,19 +355,19 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     swings within each stance) and c the command; defaults per
     task:
 
-    | Term | Formula per step | straight | turn | stairs | course | straight_random |
-    |---|---|---|---|---|---|---|
-    | `progress` | w x (metres gained along the route) | 10 | 0 | 10 | 10 | 0 |
-    | `speed` | w x exp(-((v - c) / (0.25 c))^2) x dt, walking with a command | 0 | 0 | 0 | 0 | 1 |
-    | `lateral` | -w x (distance from the route, m) x dt | 1 | 5 | 1 | 1 | 1 |
-    | `heading` | w x (heading error removed, rad) | 1 | 5 | 1 | 5 | 1 |
-    | `height` | w x (terrain height gained under the body, m) | 0 | 0 | 20 | 20 | 0 |
-    | `attitude` | -w x (roll^2 + pitch^2) x dt | 1 | 1 | 1 | 1 | 1 |
-    | `energy` | -w x sum abs(torque x speed) dt (J) | 0.005 | 0.005 | 0.005 | 0.005 | 0.005 |
-    | `action` | -w x mean(a^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
-    | `action_rate` | -w x mean((a - a')^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
-    | `alive` | w x dt | 0 | 0 | 0 | 0 | 0 |
-    | `termination` | -w on the step of a fall or body contact | 60 | 30 | 110 | 300 | 60 |
+    | Term | Formula per step | straight | turn | stairs | course | straight_random | course_random |
+    |---|---|---|---|---|---|---|---|
+    | `progress` | w x (metres gained along the route) | 10 | 0 | 10 | 10 | 0 | 10 |
+    | `speed` | w x exp(-((v - c) / (0.25 c))^2) x dt, walking with a command | 0 | 0 | 0 | 0 | 1 | 0 |
+    | `lateral` | -w x (distance from the route, m) x dt | 1 | 5 | 1 | 1 | 1 | 1 |
+    | `heading` | w x (heading error removed, rad) | 1 | 5 | 1 | 5 | 1 | 5 |
+    | `height` | w x (terrain height gained under the body, m) | 0 | 0 | 20 | 20 | 0 | 20 |
+    | `attitude` | -w x (roll^2 + pitch^2) x dt | 1 | 1 | 1 | 1 | 1 | 1 |
+    | `energy` | -w x sum abs(torque x speed) dt (J) | 0.005 | 0.005 | 0.005 | 0.005 | 0.005 | 0.005 |
+    | `action` | -w x mean(a^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
+    | `action_rate` | -w x mean((a - a')^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
+    | `alive` | w x dt | 0 | 0 | 0 | 0 | 0 | 0 |
+    | `termination` | -w on the step of a fall or body contact | 60 | 30 | 110 | 300 | 60 | 300 |
 
     The termination penalty is more than twice the worst rest of an episode
     measured under flailing actions that fall and go on (9, 10, 40 and 80;
@@ -424,16 +435,17 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     - `turn`: at the end, within 10 deg of the target heading (90 deg left) and
       within 0.06 m of the start;
     - `stairs`: standing on the top, within 0.2 m of the route, for 1 s;
-    - `course`: at the end, standing on the top of the stairs, within 0.2 m of
-      the route.
+    - `course` and `course_random`: at the end, standing on the top of the
+      stairs, within 0.2 m of the route (`course_random`: the episode's drawn
+      stairs and route).
 
     ### Truncation
 
     After `duration_s` of simulated time: 24, 12, 44 and 80 s (600, 300, 1100 and
-    2000 steps of 0.04 s; `straight_random` 24 s). The registered ids set
-    `max_episode_steps` to the same number; when you shorten or lengthen
-    `duration_s` through `gymnasium.make`,
-    pass `max_episode_steps` too (the shorter of the two ends the episode).
+    2000 steps of 0.04 s; `straight_random` 24 s, `course_random` 80 s).
+    The registered ids set `max_episode_steps` to the same number; when you
+    shorten or lengthen `duration_s` through `gymnasium.make`, pass
+    `max_episode_steps` too (the shorter of the two ends the episode).
 
     A physics fault truncates the episode too (the simulator failed, not the
     robot: no terminal state, no penalty, no success), with
@@ -569,6 +581,13 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
       and `speed_error` metrics); slopes and pushes (`randomization.slope_rad`,
       `push_*`). The reward has eleven terms (`speed` is new, 0 unless a
       task has a command).
+      Randomised course (same v1, package 0.2.1; the other tasks' episodes
+      unchanged): the task `course_random` (`CourseRandom-v1`); per-episode
+      ranges of the course's road length and corner angle
+      (`terrain.straight_length_range_m`, `terrain.corner_angle_range_rad`) and
+      of the stairs' count and tread (`stairs.step_count_range`,
+      `stairs.step_tread_range_m`); the route and the target headings follow the
+      drawn course.
     * v0: initial version: four tasks of Table 2, three action modes, named
       observation layout and reward terms, Rust vector core.
       Rendering (same v0): `render_mode="rgb_array"` with `width`, `height` and
@@ -588,7 +607,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
 
     Args:
         task: a task name (``"straight"``, ``"turn"``, ``"stairs"``, ``"course"``,
-            ``"straight_random"``), or the path of a
+            ``"straight_random"``, ``"course_random"``), or the path of a
             task file (``.toml``, read at run time; see ``configs/tasks/base.toml``).
         render_mode: ``None`` (no rendering) or ``"rgb_array"`` (``render()`` returns frames).
         width: image width in pixels (``render_mode="rgb_array"``).
