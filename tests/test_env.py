@@ -309,7 +309,9 @@ def test_doc_durations_match_the_registered_episode_lengths() -> None:
     section = doc_section("Episode End")
     steps = [Config(task).max_episode_steps for task in hexapod_gym.TASKS]
     assert steps == [600, 300, 1100, 2000, 600, 2000]
-    durations = "(600, 300, 1100 and\n2000 steps of 0.04 s; `straight_random` 24 s, `course_random` 80 s)"
+    durations = (
+        "(600, 300, 1100 and\n2000 steps of 0.04 s; `straight_random` 24 s, `course_random` 80 s)"
+    )
     assert durations in section
 
 
@@ -376,9 +378,10 @@ def test_course_random_modulates_the_gait_and_draws_each_episodes_course() -> No
     venv = HexapodVectorEnv(4, task="course_random", seed=10_000)
     assert venv.single_action_space.shape == (22,)
     assert "route_offset" in venv.obs_slices
-    obs, _ = venv.reset(seed=10_000)
+    obs, info = venv.reset(seed=10_000)
     heading_error = venv.obs_slices["command"].start + 1
-    assert np.all(obs[:, heading_error] == obs[0, heading_error])  # all walk along +x
+    # All walk along +x first (their headings differ by the reset noise alone).
+    np.testing.assert_allclose(obs[:, heading_error] + info["yaw"], 0.0, atol=1e-6)
     actions = np.zeros((4, 22), dtype=np.float32)
     for _ in range(601):  # into the turn: its target heading is each episode's draw
         obs, *_, info = venv.step(actions)

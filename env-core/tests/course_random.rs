@@ -57,7 +57,10 @@ fn draws_follow_the_seed_and_differ_between_seeds() {
     // Every draw within its range, over 40 seeds, and the counts vary.
     let draws: Vec<Draw> = (0..40).map(|s| draw_of(&course_random(s))).collect();
     for d in &draws {
-        assert!((0.8..=1.6).contains(&d.origin_m[0]) && d.origin_m[1] == 0.0, "{d:?}");
+        assert!(
+            (0.8..=1.6).contains(&d.origin_m[0]) && d.origin_m[1] == 0.0,
+            "{d:?}"
+        );
         assert!((70f64.to_radians()..=110f64.to_radians()).contains(&d.angle_rad));
         assert!((4..=10).contains(&d.count) && (0.15..=0.25).contains(&d.tread_m));
         assert!((0.015..=0.025).contains(&d.rise_m), "{d:?}");
@@ -78,23 +81,38 @@ fn step_colliders_are_where_the_draw_says() {
             let x = d.origin_m[0] + cos * along - sin * across;
             let y = d.origin_m[1] + sin * along + cos * across;
             let by_ray = ground_height_by_ray(world, x, y, 1.0).unwrap();
-            assert!((by_ray - env.terrain().height_at(x, y)).abs() < 1e-4, "{x} {y}");
+            assert!(
+                (by_ray - env.terrain().height_at(x, y)).abs() < 1e-4,
+                "{x} {y}"
+            );
             by_ray
         };
         let start = 0.45;
         for across in [-0.3, 0.0, 0.3] {
-            assert!(height(start - 0.02, across).abs() < 1e-4, "seed {seed}: before the flight");
+            assert!(
+                height(start - 0.02, across).abs() < 1e-4,
+                "seed {seed}: before the flight"
+            );
             for k in 0..d.count {
                 let along = start + (k as f64 + 0.5) * d.tread_m;
                 let expected = (k + 1) as f64 * d.rise_m;
                 let h = height(along, across);
-                assert!((h - expected).abs() < 1e-4, "seed {seed} step {k}: {h} vs {expected}");
+                assert!(
+                    (h - expected).abs() < 1e-4,
+                    "seed {seed} step {k}: {h} vs {expected}"
+                );
             }
             let top = d.count as f64 * d.rise_m;
             let landing = start + d.count as f64 * d.tread_m + 0.25;
-            assert!((height(landing, across) - top).abs() < 1e-4, "seed {seed}: landing");
+            assert!(
+                (height(landing, across) - top).abs() < 1e-4,
+                "seed {seed}: landing"
+            );
             // Past the landing: the ground (no parked step shows there).
-            assert!(height(landing + 0.3, across).abs() < 1e-4, "seed {seed}: past it");
+            assert!(
+                height(landing + 0.3, across).abs() < 1e-4,
+                "seed {seed}: past it"
+            );
         }
         // Beside the 0.8 m wide flight: the ground.
         assert!(height(start + 0.5 * d.tread_m, 0.45).abs() < 1e-4);

@@ -274,3 +274,48 @@ fn a_camera_below_the_ground_or_looking_up_still_renders() {
         );
     }
 }
+
+#[test]
+fn turned_and_counted_stairs_are_drawn_where_their_colliders_are() {
+    use crate::terrain::CourseConfig;
+    use rand::SeedableRng;
+    use rapier3d::prelude::PhysicsWorld;
+    let mut course = CourseConfig::default();
+    course.straight_length_range_m = Some([0.8, 1.6]);
+    course.corner_angle_range_rad = Some([1.2, 1.9]);
+    course.stairs.step_count_range = Some([4, 10]);
+    course.stairs.step_tread_range_m = Some([0.15, 0.25]);
+    let config = TerrainConfig::Course(course.clone());
+    let (mut world, built) = Terrain::build(&config, 0.7);
+    let light = Light::default();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let steps_of = |terrain: &Terrain, world: &PhysicsWorld| {
+        let mut tris = Vec::new();
+        scene::terrain_triangles(terrain, world, &light, &mut tris);
+        // The ground's face reaches 20 m out; every other triangle is a step's.
+        tris.retain(|t| {
+            t.points
+                .iter()
+                .all(|p| p.x.abs() < 19.0 && p.y.abs() < 19.0)
+        });
+        tris
+    };
+    let per_box = steps_of(&built, &world).len() / 8;
+    for _ in 0..5 {
+        let mut terrain = built.clone();
+        terrain.randomize_layout(&mut world, &mut rng).unwrap();
+        let (origin, angle, tread, count) = terrain.stairs_layout().unwrap();
+        let tris = steps_of(&terrain, &world);
+        assert_eq!(tris.len(), per_box * count);
+        let (sin, cos) = angle.sin_cos();
+        let s = &course.stairs;
+        let end = s.start_m + count as f64 * tread + s.top_length_m;
+        for p in tris.iter().flat_map(|t| t.points) {
+            let (dx, dy) = (p.x as f64 - origin[0], p.y as f64 - origin[1]);
+            let (along, across) = (cos * dx + sin * dy, -sin * dx + cos * dy);
+            assert!((s.start_m - 1e-3..=end + 2e-3).contains(&along), "{along}");
+            assert!(across.abs() <= s.width_m / 2.0 + 1e-3, "{across}");
+            assert!(p.z >= -1e-4 && p.z as f64 <= count as f64 * 0.02 + 1e-4);
+        }
+    }
+}

@@ -50,7 +50,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     | `stairs` | `hexapod_gym/Stairs-v1` | 8 steps of 20 mm | climb 1600 mm of steps | 44 s |
     | `course` | `hexapod_gym/Course-v1` | the paper's course | all three phases in order | 80 s |
     | `straight_random` | `hexapod_gym/StraightRandom-v1` | sloped | walk at a set speed | 24 s |
-    | `course_random` | `hexapod_gym/CourseRandom-v1` | the course, drawn per episode | all three phases in order | 80 s |
+    | `course_random` | `hexapod_gym/CourseRandom-v1` | drawn course | all three phases | 80 s |
 
     `straight_random` draws per episode the friction (x0.4-1.2), body mass
     (x0.8-1.5) and motor strength (x0.7-1.2), a slope of up to 0.1 rad rising
@@ -355,15 +355,15 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     swings within each stance) and c the command; defaults per
     task:
 
-    | Term | Formula per step | straight | turn | stairs | course | straight_random | course_random |
+    | Term | Per step | straight | turn | stairs | course | straight_random | course_random |
     |---|---|---|---|---|---|---|---|
     | `progress` | w x (metres gained along the route) | 10 | 0 | 10 | 10 | 0 | 10 |
-    | `speed` | w x exp(-((v - c) / (0.25 c))^2) x dt, walking with a command | 0 | 0 | 0 | 0 | 1 | 0 |
+    | `speed` | w x exp(-((v - c) / (0.25 c))^2) x dt (walking, commanded) | 0 | 0 | 0 | 0 | 1 | 0 |
     | `lateral` | -w x (distance from the route, m) x dt | 1 | 5 | 1 | 1 | 1 | 1 |
     | `heading` | w x (heading error removed, rad) | 1 | 5 | 1 | 5 | 1 | 5 |
     | `height` | w x (terrain height gained under the body, m) | 0 | 0 | 20 | 20 | 0 | 20 |
     | `attitude` | -w x (roll^2 + pitch^2) x dt | 1 | 1 | 1 | 1 | 1 | 1 |
-    | `energy` | -w x sum abs(torque x speed) dt (J) | 0.005 | 0.005 | 0.005 | 0.005 | 0.005 | 0.005 |
+    | `energy` | -w x sum abs(torque speed) dt (J) | 0.005 | 0.005 | 0.005 | 0.005 | 0.005 | 0.005 |
     | `action` | -w x mean(a^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
     | `action_rate` | -w x mean((a - a')^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
     | `alive` | w x dt | 0 | 0 | 0 | 0 | 0 | 0 |
