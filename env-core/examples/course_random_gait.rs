@@ -127,7 +127,7 @@ fn main() -> ExitCode {
             None => counts.push((e.outcome.as_str(), 1)),
         }
     }
-    counts.sort_by(|a, b| b.1.cmp(&a.1));
+    counts.sort_by_key(|&(_, count)| std::cmp::Reverse(count));
     println!("{n} episodes (seeds {first}-{}):", first + n - 1);
     for (outcome, count) in counts {
         println!("  {outcome}: {count}");

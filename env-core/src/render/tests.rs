@@ -280,9 +280,11 @@ fn turned_and_counted_stairs_are_drawn_where_their_colliders_are() {
     use crate::terrain::CourseConfig;
     use rand::SeedableRng;
     use rapier3d::prelude::PhysicsWorld;
-    let mut course = CourseConfig::default();
-    course.straight_length_range_m = Some([0.8, 1.6]);
-    course.corner_angle_range_rad = Some([1.2, 1.9]);
+    let mut course = CourseConfig {
+        straight_length_range_m: Some([0.8, 1.6]),
+        corner_angle_range_rad: Some([1.2, 1.9]),
+        ..Default::default()
+    };
     course.stairs.step_count_range = Some([4, 10]);
     course.stairs.step_tread_range_m = Some([0.15, 0.25]);
     let config = TerrainConfig::Course(course.clone());
