@@ -14,6 +14,9 @@ turn), and each episode's speed error beside its command:
 Each checkpoint is read with the VecNormalize statistics saved beside it.
 `--feed-forward` adds a scripted reference: stride and period set from the
 observed command alone (no feedback), the speed a policy could learn first.
+`--steering` adds the same with a proportional steering rule on the turn
+action, read from the route offset and the heading error: what feedback alone
+can do against the task's slopes and pushes.
 """
 
 from __future__ import annotations
@@ -31,6 +34,8 @@ from hexapod_gym.sb3 import HexapodVecEnv
 from train_ppo import load_config, vecnormalize_beside
 
 GAIT_SPEED_M_S = 0.0475
+STEERING_LOOKAHEAD_M = 0.3
+SCRIPTED = ("feed-forward", "steering")
 AT_THE_END = ("deviation", "yaw", "energy", "speed_error", "success", "command_speed")
 
 
@@ -50,11 +55,26 @@ def feed_forward(obs: np.ndarray, command: slice, dim: int) -> np.ndarray:
     return action
 
 
+def steering(obs: np.ndarray, slices: dict[str, slice], dim: int) -> np.ndarray:
+    """:func:`feed_forward` with the turn action steering back to the road.
+
+    It aims at the road 0.3 m ahead: the turn action is the heading error plus
+    the bearing of the nearest route point that far ahead (rad, gain 1,
+    clipped to the action's bounds; +1 turns left at the default bound).
+    """
+    action = feed_forward(obs, slices["command"], dim)
+    heading_error = obs[:, slices["command"]][:, 1]
+    left_m = obs[:, slices["route_offset"]][:, 1]
+    bearing = np.arctan2(left_m, STEERING_LOOKAHEAD_M)
+    action[:, ACTION_DIM + 3] = np.clip(heading_error + bearing, -1.0, 1.0)
+    return action
+
+
 def first_episodes(
     model: Path | str | None, task: str, overrides: dict[str, Any], episodes: int, seed: int
 ) -> dict[str, Any]:
     """Each environment's first episode under `model`: a checkpoint, None for the
-    zero action (the gait), or "feed-forward" for :func:`feed_forward`."""
+    zero action (the gait), or "feed-forward" / "steering" for the scripted references."""
     env = HexapodVecEnv(num_envs=episodes, task=task, seed=seed, **overrides)
     env.seed(seed)
     obs = env.reset()
@@ -71,6 +91,8 @@ def first_episodes(
     while not ended.all():
         if model == "feed-forward":
             action = feed_forward(obs, command, env.action_space.shape[0])
+        elif model == "steering":
+            action = steering(obs, env.obs_slices, env.action_space.shape[0])
         elif policy is None or norm is None:
             action = np.zeros((episodes, *env.action_space.shape), dtype=np.float32)
         else:
@@ -122,11 +144,13 @@ def main() -> None:
     parser.add_argument("--config", type=Path, required=True, help="configs/train TOML")
     parser.add_argument("--episodes", type=int, default=16)
     parser.add_argument("--seed", type=int, default=10_000, help="first held-out seed")
-    parser.add_argument("--feed-forward", action="store_true", help="the scripted reference too")
+    parser.add_argument("--feed-forward", action="store_true", help="the speed reference too")
+    parser.add_argument("--steering", action="store_true", help="the steering reference too")
     args = parser.parse_args()
     config = load_config(args.config)
     task, overrides = config["task"], dict(config.get("env", {}))
-    scripted: list[str] = ["feed-forward"] if args.feed_forward else []
+    wanted = {"feed-forward": args.feed_forward, "steering": args.steering}
+    scripted = [name for name in SCRIPTED if wanted[name]]
     for model in [None, *scripted, *args.models]:
         run = first_episodes(model, task, overrides, args.episodes, args.seed)
         report("analytic gait" if model is None else str(model), run)

@@ -2,6 +2,7 @@
 
 import json
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -406,3 +407,19 @@ def test_reward_terms_splits_the_gaits_return_by_term():
     assert float(total) == pytest.approx(sum(terms.values()), abs=0.02)
     assert "modulation actions: mean [0. 0. 0. 0.]" in out and "mean |a| 0.000" in out
     assert out.count("x:") == 2  # each episode's command and speed error
+
+
+def test_reward_terms_steering_reference_holds_the_road_the_gait_leaves():
+    command = [
+        sys.executable,
+        str(BASELINES / "reward_terms.py"),
+        "--config", str(BASELINES.parent / "configs" / "train" / "straight_random.toml"),
+        "--episodes", "2",
+        "--steering",
+    ]  # fmt: skip
+    out = subprocess.run(command, check=True, capture_output=True, text=True, timeout=240).stdout
+    gait, steering = out.split("\nsteering\n")
+    off_road = [float(re.search(r"([0-9.]+) m off the road", part)[1]) for part in (gait, steering)]
+    assert off_road[1] < 0.5 * off_road[0], out
+    turn_std = float(re.search(r"std \[[^]]*? ([0-9.]+)\]", steering)[1])
+    assert turn_std > 0.01, out  # it steers: the turn action moves

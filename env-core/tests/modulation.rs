@@ -228,7 +228,8 @@ fn the_speed_reward_tracks_the_command_not_the_distance() {
 
 #[test]
 fn pushes_move_the_walk_off_the_road_follow_the_seed_and_are_off_by_default() {
-    // straight_random's pushes alone, over the 24 s episode.
+    // Pushes alone, over the 24 s episode: stronger than straight_random's
+    // 0.4 m/s, so that four seeds tell them from the walk's own drift.
     let plain = EnvConfig::builtin(TaskKind::Straight);
     let mut pushed = plain.clone();
     pushed.task.randomization.push_speed_m_s = 0.6;

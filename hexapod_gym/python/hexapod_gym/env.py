@@ -54,13 +54,14 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
 
     `straight_random` draws per episode the friction (x0.4-1.2), body mass
     (x0.8-1.5) and motor strength (x0.7-1.2), a slope of up to 0.1 rad rising
-    in a random direction, and a forward-speed command of 0.5-2 x the gait's
-    47.5 mm/s; every 3 s the body is pushed (up to 0.6 m/s in a random
-    horizontal direction and 2 rad/s of yaw rate). Its reward tracks the
-    command instead of paying distance, its observation has the route offset,
-    and its actions modulate the gait (22 actions, below). The paper's gait,
-    open loop, succeeds in 61 of 100 held-out episodes at its own speed
-    (docs/RESULTS.md).
+    in a random direction, a start heading up to 0.1 rad off the road's, and a
+    forward-speed command of 0.5-2 x the gait's 47.5 mm/s; every 3 s the body
+    is pushed (up to 0.4 m/s in a random horizontal direction and 2 rad/s of
+    yaw rate). Its reward tracks the command instead of paying distance, its
+    observation has the route offset and the tracked speed, and its actions
+    modulate the gait (22 actions, below). The paper's gait, open loop,
+    succeeds in 57 of 100 held-out episodes at its own speed; a scripted
+    steering rule on the route offset in 98 (docs/RESULTS.md).
 
     `course_random` is `course` with its geometry drawn per episode: the road
     0.8-1.6 m long (the corner), the stairs rising 70-110 deg from +x (the turn's
