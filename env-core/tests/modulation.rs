@@ -414,3 +414,29 @@ fn the_tracked_speed_counts_whole_gait_periods_at_any_period_factor() {
     );
     assert!(swing < 0.05, "steady within 5 %: {swing}");
 }
+
+#[test]
+fn a_phase_that_ends_modulated_hands_over_without_slamming_the_servos() {
+    // The course's walk at period x1.3 ends 4.6 of its periods in, mid-stride,
+    // when the turn starts at 24 s. Jumping from there to the turn's start
+    // pose drove the joints at the servos' 6 rad/s; from the real pose, each
+    // leg holds until its first swing and blends in, as the paper's own does.
+    let config = with_modulation(EnvConfig::paper_reproduction(TaskKind::Course));
+    let speeds = config.obs_layout().range("joint_velocities").unwrap();
+    let fastest = |e: &Episode, steps: std::ops::Range<usize>| {
+        e.records[steps]
+            .iter()
+            .flat_map(|r| r.obs[speeds.clone()].iter())
+            .fold(0.0f32, |m, w| m.max(w.abs()))
+    };
+    for period in [0.3, -0.4] {
+        let episode = run(config.clone(), 0, &modulated([0.0, 0.0, period, 0.0]), 700);
+        assert_eq!(episode.records.len(), 700, "period {period}: no fall");
+        let (walking, switching) = (fastest(&episode, 500..600), fastest(&episode, 600..700));
+        eprintln!("period {period}: fastest joint {walking} rad/s walking, {switching} after");
+        assert!(
+            switching < 1.5 * walking.max(1.0),
+            "period {period}: {switching} rad/s after the switch, {walking} before"
+        );
+    }
+}

@@ -5,7 +5,7 @@ use std::f64::consts::PI;
 
 use rand::Rng;
 
-use super::Env;
+use super::{Env, NO_MODULATION};
 use crate::gait::Modulation;
 use crate::model::LegAngles;
 use crate::robot::kinematics::{forward_kinematics, inverse_kinematics};
@@ -90,7 +90,15 @@ impl Env {
         let t = self.hexapod.time_s();
         let phase = self.schedule.phase_at(t);
         if phase != self.gait_clock_phase {
-            // A new phase starts on the episode's time, its gait from its own start.
+            // A new phase starts on the episode's time, its gait from its own
+            // start. The paper's phases end on whole periods, on the plan's
+            // start pose; a modulated gait can end mid-stride, and jumping
+            // from there to the new gait's start drove the servos at 6 rad/s
+            // (the course's turn, period x1.3). From its real pose instead,
+            // each leg holds until its first swing and blends in during it.
+            let modulated =
+                self.gait_clock_offset_s != 0.0 || self.modulation_in_use != NO_MODULATION;
+            self.phase_start_pose = modulated.then_some(self.last_gait_targets);
             self.gait_clock_phase = phase;
             self.gait_clock_offset_s = 0.0;
         }
@@ -107,9 +115,14 @@ impl Env {
                 })
             });
         }
-        let gait = self
-            .schedule
-            .modulated_joint_targets(t, self.gait_clock_offset_s, modulation);
+        let offset = self.gait_clock_offset_s;
+        let gait = match &self.phase_start_pose {
+            Some(from) => self
+                .schedule
+                .modulated_joint_targets_from(t, offset, modulation, from),
+            None => self.schedule.modulated_joint_targets(t, offset, modulation),
+        };
+        self.last_gait_targets = gait;
         match act.mode {
             ActionMode::JointResidual => std::array::from_fn(|leg| {
                 std::array::from_fn(|j| gait[leg][j] + act.residual_scale_rad * a(leg, j))

@@ -16,7 +16,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::error::{CoreError, Result};
 use crate::gait::{GaitSchedule, Modulation};
-use crate::model::{BodyState, Hexapod};
+use crate::model::{BodyState, Hexapod, LegAngles};
 use crate::robot::mount::NUM_LEGS;
 use crate::task::{
     ObsLayout, StepEvidence, TaskTracker, JOINT_ACTIONS, METRICS, MODULATION_ACTIONS, REWARD_TERMS,
@@ -77,6 +77,12 @@ pub struct Env {
     /// episode's within the current phase (0 without modulation), and that phase.
     gait_clock_offset_s: f64,
     gait_clock_phase: usize,
+    /// The gait's last targets (before the residual): where a phase that
+    /// ends modulated left the legs.
+    last_gait_targets: LegAngles,
+    /// The current phase's start pose when the previous one ended modulated
+    /// (None: the plan's, which the paper's whole periods end on exactly).
+    phase_start_pose: Option<LegAngles>,
     /// Gait modulation's factors in use, which follow the action's smoothly:
     /// stride, lift and period factors and the turn ([`NO_MODULATION`] at a reset).
     modulation_in_use: [f64; MODULATION_ACTIONS],
@@ -124,6 +130,8 @@ impl Env {
             previous_action: vec![0.0; config.action_dim()],
             gait_clock_offset_s: 0.0,
             gait_clock_phase: 0,
+            last_gait_targets: initial,
+            phase_start_pose: None,
             modulation_in_use: NO_MODULATION,
             command_m_s: None,
             gravity_direction: DOWN,
@@ -200,6 +208,8 @@ impl Env {
         self.previous_action.fill(0.0);
         self.gait_clock_offset_s = 0.0;
         self.gait_clock_phase = 0;
+        self.last_gait_targets = self.schedule.initial_pose();
+        self.phase_start_pose = None;
         self.modulation_in_use = NO_MODULATION;
         let body = self.hexapod.body_state();
         let ground = self.ground_under(&body);

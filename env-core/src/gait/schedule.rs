@@ -97,8 +97,21 @@ impl GaitSchedule {
         clock_offset_s: f64,
         m: &Modulation,
     ) -> LegAngles {
-        let index = self.phase_at(t);
-        let phase = &self.phases[index];
+        let from = &self.phases[self.phase_at(t)].start_pose;
+        self.modulated_joint_targets_from(t, clock_offset_s, m, from)
+    }
+
+    /// [`Self::modulated_joint_targets`], the current phase started from
+    /// `start_pose` instead of the plan's: where a modulated gait really left
+    /// the legs, which the plan's unmodulated pose need not be.
+    pub fn modulated_joint_targets_from(
+        &self,
+        t: f64,
+        clock_offset_s: f64,
+        m: &Modulation,
+        start_pose: &LegAngles,
+    ) -> LegAngles {
+        let phase = &self.phases[self.phase_at(t)];
         let tau = t - phase.start_s + clock_offset_s;
         let gait = &phase.gait;
         let now = gait.modulated_joint_targets(tau, m).angles;
@@ -106,7 +119,7 @@ impl GaitSchedule {
         // question: the paper's gait, not the modulated one, decides.
         let start = gait.joint_targets(0.0).angles;
         std::array::from_fn(|leg| {
-            let from = phase.start_pose[leg];
+            let from = start_pose[leg];
             if same_pose(from, start[leg]) {
                 return now[leg];
             }

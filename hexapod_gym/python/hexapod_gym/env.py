@@ -197,7 +197,11 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     cost 70 times the gait's energy (docs/RESULTS.md).
 
     The gait's clock restarts with each phase of the walking plan, whose
-    phases still end on the episode's time. Held for 12 s from the start,
+    phases still end on the episode's time. A phase that ends modulated can
+    end mid-stride; the next one starts from that pose, as the paper's turn
+    starts from the walk's (each leg holds until its first swing and blends
+    in during it), not with a jump to its own start pose (which drove the
+    joints at the servos' 6 rad/s). Held for 12 s from the start,
     stride +1 walks 1.39 times the paper's distance, period -1 1.96 times,
     period +1 0.50 times, and turn +1 and -1 yaw 65 and 64 deg
     (env-core/tests/modulation.rs).
