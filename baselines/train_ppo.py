@@ -81,6 +81,9 @@ class PPOArgs:
     log_std_init_modulation: float | None = None
     use_sde: bool = False
     sde_sample_freq: int = -1
+    target_kl: float | None = None
+    """stop an update's epochs once the approximate KL to the rollout's policy passes
+    1.5 x this (SB3's early stop; None: every epoch runs)."""
 
 
 @dataclass

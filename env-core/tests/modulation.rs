@@ -318,6 +318,10 @@ fn bad_modulation_and_command_settings_are_named() {
     let zero = commanded([0.0, 0.05]);
     let err = zero.validate().unwrap_err();
     assert_eq!(err.field(), Some("command.forward_speed_m_s"), "{err}");
+    let mut behind = EnvConfig::builtin(TaskKind::Straight);
+    behind.task.reward.heading_lookahead_m = -0.3;
+    let err = behind.validate().unwrap_err();
+    assert_eq!(err.field(), Some("reward.heading_lookahead_m"), "{err}");
     let mut env = Env::new(with_modulation(EnvConfig::builtin(TaskKind::Straight)), 0).unwrap();
     let mut record = StepRecord::new(env.obs_layout().dim());
     let err = env.step(&[0.0; 18], record.buffers()).unwrap_err();
@@ -439,4 +443,56 @@ fn a_phase_that_ends_modulated_hands_over_without_slamming_the_servos() {
             "period {period}: {switching} rad/s after the switch, {walking} before"
         );
     }
+}
+
+#[test]
+fn a_heading_lookahead_pays_a_walk_for_turning_back_to_the_road() {
+    // straight_random's floor and pushes, the gait steering left throughout:
+    // it leaves the road, and with a lookahead the heading term counts that.
+    let mut config = EnvConfig::from_task("straight_random").unwrap();
+    config.task.reward.heading = 1.0;
+    let mut aiming = config.clone();
+    aiming.task.reward.heading_lookahead_m = 0.3;
+    let left = modulated([0.0, 0.0, 0.0, 1.0]);
+    let (plain, aimed) = (
+        run(config.clone(), 7, &left, 300),
+        run(aiming, 7, &left, 300),
+    );
+    let poses = |e: &Episode| e.records.iter().map(|r| r.pose).collect::<Vec<_>>();
+    assert_eq!(
+        poses(&plain),
+        poses(&aimed),
+        "a reward term does not move the robot"
+    );
+    // Each step pays the change in |heading error + atan(road's left offset / 0.3 m)|,
+    // both read from the observation.
+    let layout = config.obs_layout();
+    let (command, offset) = (
+        layout.range("command").unwrap(),
+        layout.range("route_offset").unwrap(),
+    );
+    let aim = |r: &StepRecord| {
+        let heading_error = r.obs[command.start + 1] as f64;
+        heading_error + (r.obs[offset.start + 1] as f64).atan2(0.3)
+    };
+    for k in 1..aimed.records.len() {
+        let (before, now) = (&aimed.records[k - 1], &aimed.records[k]);
+        let paid = now.terms[term("heading")] as f64;
+        let expected = aim(before).abs() - aim(now).abs();
+        assert!(
+            (paid - expected).abs() < 1e-5,
+            "step {k}: {paid} vs {expected}"
+        );
+    }
+    let sum = |e: &Episode| {
+        e.records
+            .iter()
+            .map(|r| r.terms[term("heading")] as f64)
+            .sum::<f64>()
+    };
+    let (turned, left_road) = (sum(&plain), sum(&aimed));
+    let off_road = aimed.last().metrics[metric("deviation")];
+    eprintln!("heading term over 12 s: {turned} plain, {left_road} aimed; {off_road} m off");
+    assert!(off_road > 0.05, "the walk left the road: {off_road} m");
+    assert!(left_road < turned - 0.1, "{left_road} vs {turned}");
 }

@@ -254,6 +254,12 @@ pub struct RewardWeights {
     pub lateral: f64,
     /// Per rad of heading error removed (`reward_heading`).
     pub heading: f64,
+    /// Not a weight: with a length > 0, m, the `heading` term aims a walk at
+    /// the road this far ahead (the heading error plus the bearing of the
+    /// nearest route point from this far behind it), so that turning back
+    /// towards the road pays, not only turning parallel to it. Default `0`.
+    #[serde(default)]
+    pub heading_lookahead_m: f64,
     /// Per m of terrain height gained under the body (`reward_height`).
     pub height: f64,
     /// Per rad^2 s of roll^2 + pitch^2 (`reward_attitude`, a penalty).

@@ -149,6 +149,8 @@ pub struct TaskTracker {
     last_along_m: f64,
     last_nearest_m: [f64; 2],
     last_heading_error: f64,
+    /// The heading error the `heading` term removes ([`Self::steering_error`]).
+    last_steering_error: f64,
     last_ground_m: f64,
     yaw: f64,
     last_raw_yaw: f64,
@@ -178,6 +180,7 @@ impl TaskTracker {
             last_along_m: 0.0,
             last_nearest_m: [0.0; 2],
             last_heading_error: 0.0,
+            last_steering_error: 0.0,
             last_ground_m: 0.0,
             yaw: 0.0,
             last_raw_yaw: 0.0,
@@ -213,6 +216,8 @@ impl TaskTracker {
         self.last_along_m = position.along_m;
         self.last_nearest_m = position.nearest_m;
         self.last_heading_error = self.heading_error(0);
+        self.last_steering_error =
+            self.steering_error(0, self.last_heading_error, body, position.nearest_m);
         self.energy_j = 0.0;
         self.held_s = 0.0;
         self.success = false;
@@ -263,11 +268,28 @@ impl TaskTracker {
     /// The nearest route point of the last update, m ahead of and to the left
     /// of `body` in its heading frame (yaw only: it stays level on a slope).
     pub fn route_offset_m(&self, body: &BodyState) -> [f64; 2] {
-        let [x, y, _] = body.position_m;
-        let [nx, ny] = self.last_nearest_m;
-        let (dx, dy) = (nx - x, ny - y);
-        let (sin, cos) = body.rpy_rad[2].sin_cos();
-        [cos * dx + sin * dy, -sin * dx + cos * dy]
+        in_heading_frame(body, self.last_nearest_m)
+    }
+
+    /// The heading error the `heading` term pays to remove: `heading_error`,
+    /// or with `reward.heading_lookahead_m` > 0 in a walking phase, the
+    /// heading error plus the bearing of the road that far ahead (`nearest_m`
+    /// the nearest route point): a walk pushed off the road is paid for
+    /// turning back to it, as a steering rule would.
+    fn steering_error(
+        &self,
+        phase: usize,
+        heading_error: f64,
+        body: &BodyState,
+        nearest_m: [f64; 2],
+    ) -> f64 {
+        let lookahead_m = self.config.reward.heading_lookahead_m;
+        let walking = self.config.phases[phase].gait == GaitKind::Straight;
+        if lookahead_m <= 0.0 || !walking {
+            return heading_error;
+        }
+        let [_, left_m] = in_heading_frame(body, nearest_m);
+        heading_error + left_m.atan2(lookahead_m)
     }
 
     /// Accounts one step: writes the unweighted-times-weight reward terms into
@@ -280,6 +302,8 @@ impl TaskTracker {
         self.energy_j += step.work_j;
         let position = self.route.locate(body.position_m[0], body.position_m[1]);
         let heading_error = self.heading_error(step.phase);
+        let steering_error =
+            self.steering_error(step.phase, heading_error, body, position.nearest_m);
         let tracking = self.track_speed(position.along_m, step);
         let w = &self.config.reward;
         let [roll, pitch, _] = body.rpy_rad;
@@ -287,7 +311,7 @@ impl TaskTracker {
             w.progress * (position.along_m - self.last_along_m),
             w.speed * tracking * step.dt_s,
             -w.lateral * position.deviation_m * step.dt_s,
-            w.heading * (self.last_heading_error.abs() - heading_error.abs()),
+            w.heading * (self.last_steering_error.abs() - steering_error.abs()),
             w.height * (step.ground_m - self.last_ground_m),
             -w.attitude * (roll * roll + pitch * pitch) * step.dt_s,
             -w.energy * step.work_j,
@@ -309,6 +333,7 @@ impl TaskTracker {
         self.last_along_m = position.along_m;
         self.last_nearest_m = position.nearest_m;
         self.last_heading_error = heading_error;
+        self.last_steering_error = steering_error;
         self.last_ground_m = step.ground_m;
         let achieved = self.is_achieved(&position, heading_error, step.ground_m);
         self.held_s = if achieved {
@@ -463,4 +488,13 @@ const SUCCESS: usize = 6;
 fn mean_square(values: impl ExactSizeIterator<Item = f64>) -> f64 {
     let n = values.len().max(1) as f64;
     values.map(|v| v * v).sum::<f64>() / n
+}
+
+/// `point` as m ahead of and to the left of `body` in its heading frame (yaw
+/// only: it stays level on a slope).
+fn in_heading_frame(body: &BodyState, [px, py]: [f64; 2]) -> [f64; 2] {
+    let [x, y, _] = body.position_m;
+    let (dx, dy) = (px - x, py - y);
+    let (sin, cos) = body.rpy_rad[2].sin_cos();
+    [cos * dx + sin * dy, -sin * dx + cos * dy]
 }

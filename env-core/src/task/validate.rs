@@ -169,7 +169,7 @@ impl TaskConfig {
         for (name, weight) in weights {
             require_non_negative(&format!("reward.{name}"), weight, "")?;
         }
-        Ok(())
+        require_non_negative("reward.heading_lookahead_m", w.heading_lookahead_m, "m")
     }
 
     fn validate_termination(&self) -> Result<()> {

@@ -383,6 +383,13 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     measured under flailing actions that fall and go on (9, 10, 40 and 80;
     env-core/tests/credibility.rs), so that ending an episode early never pays.
 
+    With `task.reward.heading_lookahead_m` > 0 (0, off, in every built-in task), the
+    `heading` term of a walking phase removes the heading error plus the bearing
+    of the road that far ahead, atan(route offset to the left / lookahead): a
+    walk pushed off the road is paid for turning back to it, as a steering rule
+    would be, not only for turning parallel to it. Success still judges the
+    heading itself.
+
     `info` also carries the body pose, `x_position`, `y_position`, `z_position`
     (m, world frame), `roll`, `pitch` and `yaw` (rad; yaw is the heading,
     unwrapped, so a full turn reads 2 pi), the task metrics `distance` (m along the
