@@ -391,14 +391,20 @@ def test_action_noise_measures_what_exploration_costs_the_gait():
     assert noisy > 3 * gait > 0, out
 
 
-def test_reward_terms_splits_the_gaits_return_by_term():
+def reward_terms_on_straight_random(*options: str) -> str:
+    """baselines/reward_terms.py's report on 2 held-out episodes of the training config."""
     command = [
         sys.executable,
         str(BASELINES / "reward_terms.py"),
         "--config", str(BASELINES.parent / "configs" / "train" / "straight_random.toml"),
         "--episodes", "2",
+        *options,
     ]  # fmt: skip
-    out = subprocess.run(command, check=True, capture_output=True, text=True, timeout=240).stdout
+    return subprocess.run(command, check=True, capture_output=True, text=True, timeout=240).stdout
+
+
+def test_reward_terms_splits_the_gaits_return_by_term():
+    out = reward_terms_on_straight_random()
     lines = out.splitlines()
     assert lines[0] == "analytic gait", out
     total, _, paid = lines[1].removeprefix("  return ").partition(": ")
@@ -410,14 +416,7 @@ def test_reward_terms_splits_the_gaits_return_by_term():
 
 
 def test_reward_terms_steering_reference_holds_the_road_the_gait_leaves():
-    command = [
-        sys.executable,
-        str(BASELINES / "reward_terms.py"),
-        "--config", str(BASELINES.parent / "configs" / "train" / "straight_random.toml"),
-        "--episodes", "2",
-        "--steering",
-    ]  # fmt: skip
-    out = subprocess.run(command, check=True, capture_output=True, text=True, timeout=240).stdout
+    out = reward_terms_on_straight_random("--steering")
     gait, steering = out.split("\nsteering\n")
     off_road = [float(re.search(r"([0-9.]+) m off the road", part)[1]) for part in (gait, steering)]
     assert off_road[1] < 0.5 * off_road[0], out
