@@ -148,7 +148,6 @@ pub struct TaskTracker {
     start_ground_m: f64,
     last_along_m: f64,
     last_nearest_m: [f64; 2],
-    last_heading_error: f64,
     /// The heading error the `heading` term removes ([`Self::steering_error`]).
     last_steering_error: f64,
     last_ground_m: f64,
@@ -179,7 +178,6 @@ impl TaskTracker {
             start_ground_m: 0.0,
             last_along_m: 0.0,
             last_nearest_m: [0.0; 2],
-            last_heading_error: 0.0,
             last_steering_error: 0.0,
             last_ground_m: 0.0,
             yaw: 0.0,
@@ -215,9 +213,8 @@ impl TaskTracker {
         self.last_ground_m = ground_m;
         self.last_along_m = position.along_m;
         self.last_nearest_m = position.nearest_m;
-        self.last_heading_error = self.heading_error(0);
         self.last_steering_error =
-            self.steering_error(0, self.last_heading_error, body, position.nearest_m);
+            self.steering_error(0, self.heading_error(0), body, position.nearest_m);
         self.energy_j = 0.0;
         self.held_s = 0.0;
         self.success = false;
@@ -332,7 +329,6 @@ impl TaskTracker {
         }
         self.last_along_m = position.along_m;
         self.last_nearest_m = position.nearest_m;
-        self.last_heading_error = heading_error;
         self.last_steering_error = steering_error;
         self.last_ground_m = step.ground_m;
         let achieved = self.is_achieved(&position, heading_error, step.ground_m);
