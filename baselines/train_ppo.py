@@ -351,7 +351,14 @@ class UpdateThreads(BaseCallback):
 
 
 def vecnormalize_beside(checkpoint: Path) -> Path:
-    """``ppo_vecnormalize_<steps>_steps.pkl`` for ``ppo_<steps>_steps.zip`` (CheckpointCallback)."""
+    """The observation statistics saved with ``checkpoint``.
+
+    ``best_vecnormalize.pkl`` for ``best_model.zip``, ``vecnormalize.pkl`` for
+    ``model.zip`` (this script's), ``ppo_vecnormalize_<steps>_steps.pkl`` for
+    ``ppo_<steps>_steps.zip`` (CheckpointCallback's).
+    """
+    if checkpoint.stem in ("model", "best_model"):
+        return checkpoint.with_name(checkpoint.stem.replace("model", "vecnormalize") + ".pkl")
     prefix, _, rest = checkpoint.stem.partition("_")
     return checkpoint.with_name(f"{prefix}_vecnormalize_{rest}.pkl")
 

@@ -168,7 +168,7 @@ def test_evaluate_reports_several_models_and_each_episode_is_its_seeds(tmp_path)
     assert "1 --vecnormalize for 2 --model" in result.stderr
 
 
-def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path):
+def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path, monkeypatch):
     train = [
         sys.executable,
         str(BASELINES / "train_ppo.py"),
@@ -210,6 +210,12 @@ def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path):
     assert (tmp_path / "s.png").stat().st_size > 1000
     checkpoint = out / "checkpoints" / "ppo_512_steps.zip"
     assert (out / "checkpoints" / "ppo_vecnormalize_512_steps.pkl").exists()
+    # Every model the run wrote has its statistics where reward_terms.py and --resume look.
+    monkeypatch.syspath_prepend(str(BASELINES))
+    from train_ppo import vecnormalize_beside
+
+    for model in [out / "model.zip", out / "best_model.zip", checkpoint]:
+        assert vecnormalize_beside(model).exists(), model
 
     # Resuming continues the step count from the checkpoint's 512.
     resumed = [*train, "--total-timesteps", "1536", "--resume", str(checkpoint)]
