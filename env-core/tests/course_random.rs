@@ -144,8 +144,73 @@ fn route_and_headings_follow_the_draw() {
     }
 }
 
+/// Each phase's command, m/s (None: no command in that phase).
+fn commands_of(env: &Env) -> Vec<Option<f64>> {
+    (0..3).map(|p| env.tracker().command_in(p)).collect()
+}
+
+#[test]
+fn the_paced_command_is_the_route_each_phase_walks_over_its_time() {
+    // The paper's course: 1.14 m to the route's corner in 24 s is the gait's
+    // 47.5 mm/s; the climb, from the corner to the landing's middle (0.25 m
+    // + 8 x 0.2 m + 0.25 m = 2.1 m along the route) in 44 s, nearly so.
+    let mut paced = EnvConfig::from_task("course").unwrap();
+    paced.task.command.paced_by_route = true;
+    let commands = commands_of(&Env::new(paced, 0).unwrap());
+    assert!(
+        (commands[0].unwrap() - 1.14 / 24.0).abs() < 1e-12,
+        "{commands:?}"
+    );
+    assert_eq!(commands[1], None, "a turn in place has no command");
+    assert!(
+        (commands[2].unwrap() - 2.1 / 44.0).abs() < 1e-12,
+        "{commands:?}"
+    );
+    // The drawn course: the route's corner over 24 s, then the drawn flight's
+    // landing over 44 s; observed in the phase and reported as a metric.
+    for seed in [3, 10_000, 10_042] {
+        let mut env = course_random(seed);
+        let d = draw_of(&env);
+        let commands = commands_of(&env);
+        let corner_m = d.route_m[1][0];
+        assert!(
+            (commands[0].unwrap() - corner_m / 24.0).abs() < 1e-12,
+            "{d:?}"
+        );
+        let climb_m = 0.45 + d.count as f64 * d.tread_m + 0.25;
+        // The landing's middle projected on the route: the route's corner is
+        // 0.06 m short of the stairs' origin, so the climb is cos(angle) less or more.
+        let along_m = climb_m + 0.06 * d.angle_rad.cos();
+        assert!(
+            (commands[2].unwrap() - along_m / 44.0).abs() < 1e-9,
+            "{commands:?} {d:?}"
+        );
+        let command_obs = env.obs_layout().range("command").unwrap().start;
+        let mut record = StepRecord::new(env.obs_layout().dim());
+        env.step(&vec![0.0; env.action_dim()], record.buffers())
+            .unwrap();
+        assert_eq!(record.obs[command_obs], commands[0].unwrap() as f32);
+        assert_eq!(record.metrics[7], commands[0].unwrap() as f32);
+    }
+    // Over 100 seeds: within what the stride and period modulation reach
+    // (about 0.6-1.5 x the gait's speed), and spread across it.
+    let walks: Vec<f64> = (10_000..10_100)
+        .flat_map(|seed| {
+            let c = commands_of(&course_random(seed));
+            [c[0].unwrap(), c[2].unwrap()]
+        })
+        .map(|c| c / 0.0475)
+        .collect();
+    let (lo, hi) = walks
+        .iter()
+        .fold((f64::MAX, 0.0f64), |(lo, hi), &r| (lo.min(r), hi.max(r)));
+    eprintln!("paced commands over seeds 10000-10099: {lo:.2}-{hi:.2} x the gait's speed");
+    assert!(lo > 0.55 && hi < 1.6 && hi - lo > 0.6, "{lo} {hi}");
+}
+
 /// `course_random` with every range collapsed to the paper's value and the
-/// rest as in `course` (stairs' start and width, no modulation, no route offset).
+/// rest as in `course` (stairs' start and width; no modulation, route offset,
+/// tracked speed or paced command; course's progress and speed weights).
 fn collapsed_course_random() -> EnvConfig {
     let mut config = EnvConfig::from_task("course_random").unwrap();
     let TerrainConfig::Course(course) = &mut config.task.terrain else {
@@ -160,6 +225,10 @@ fn collapsed_course_random() -> EnvConfig {
     course.stairs.width_m = 1.0;
     config.task.action.modulation.enabled = false;
     config.task.observation.route_offset = false;
+    config.task.observation.tracked_speed = false;
+    config.task.command.paced_by_route = false;
+    config.task.reward.progress = 10.0;
+    config.task.reward.speed = 0.0;
     config
 }
 
@@ -246,6 +315,14 @@ fn bad_ranges_are_errors_naming_the_key() {
         (
             "[[phases]]\ngait = \"straight\"\nduration_s = 80.0\nheading_rad = 0.0\n",
             "terrain.corner_angle_range_rad: needs a route_m of 3 or more points",
+        ),
+        (
+            "[command]\nforward_speed_m_s = [0.03, 0.06]\n",
+            "command.paced_by_route: paces the command by the route: it cannot be set with",
+        ),
+        (
+            "[command]\nspeed_kernel = \"cauchy\"\n",
+            "command.speed_kernel: unknown variant `cauchy`, expected `gaussian` or `laplacian`",
         ),
     ];
     for (table, expected) in cases {

@@ -2,7 +2,7 @@
 //! measured in distance, yaw and the reported metrics.
 
 use env_core::env::{Env, EnvConfig, StepOutcome, StepRecord};
-use env_core::task::{TaskKind, METRICS, REWARD_TERMS};
+use env_core::task::{SpeedKernel, TaskKind, METRICS, REWARD_TERMS};
 
 fn metric(name: &str) -> usize {
     METRICS.iter().position(|m| *m == name).unwrap()
@@ -224,6 +224,48 @@ fn the_speed_reward_tracks_the_command_not_the_distance() {
     assert!(a.outcomes.last().unwrap().truncated);
     assert_eq!(a.last().metrics[metric("success")], 1.0);
     assert_eq!(b.last().metrics[metric("success")], 0.0);
+}
+
+#[test]
+fn the_laplacian_kernel_charges_the_last_percent_that_the_gaussian_does_not() {
+    // The same walk (the gait, a command 10 % above its speed) under both
+    // kernels: the action is the same, so is the trajectory; only the pay differs.
+    let mut gaussian = commanded([0.05225, 0.05225]);
+    gaussian.task.reward.progress = 0.0;
+    let mut laplacian = gaussian.clone();
+    laplacian.task.command.speed_kernel = SpeedKernel::Laplacian;
+    laplacian.task.command.speed_tolerance = 0.15;
+    let g = run(gaussian, 0, &[0.0; 18], 600);
+    let l = run(laplacian, 0, &[0.0; 18], 600);
+    let dt = 0.04;
+    let mut paid = [0.0; 2];
+    for (k, (rg, rl)) in g.records.iter().zip(&l.records).enumerate().skip(100) {
+        assert_eq!(rg.pose, rl.pose, "step {k}");
+        let speed = rg.metrics[metric("speed")] as f64;
+        let error = speed / 0.05225 - 1.0;
+        let expected = [
+            (-(error / 0.25).powi(2)).exp(),
+            (-(error / 0.15).abs()).exp(),
+        ];
+        for (i, r) in [rg, rl].into_iter().enumerate() {
+            let pay = r.terms[term("speed")] as f64 / dt;
+            assert!(
+                (pay - expected[i]).abs() < 1e-4,
+                "step {k}: {pay} vs {expected:?}"
+            );
+            paid[i] += pay / 500.0;
+        }
+    }
+    eprintln!(
+        "mean pay at a 10 % slow walk: gaussian 0.25 {:.3}, laplacian 0.15 {:.3}",
+        paid[0], paid[1]
+    );
+    assert!(
+        paid[0] > 0.75,
+        "the Gaussian barely minds 10 %: {}",
+        paid[0]
+    );
+    assert!(paid[1] < 0.65, "the Laplacian does: {}", paid[1]);
 }
 
 #[test]

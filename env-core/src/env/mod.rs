@@ -218,6 +218,7 @@ impl Env {
             ground_m: ground,
             top_height_m: top,
             command_m_s: self.command_m_s,
+            goal_m: self.terrain.landing_middle_m(),
             layout,
         };
         self.tracker.start(&body, &episode, &mut self.last_metrics);

@@ -187,6 +187,42 @@ pub struct CommandConfig {
     /// Width of the `speed` reward's kernel as a fraction of the command
     /// (default `0.25`): exp(-((speed - command) / (width * command))^2).
     pub speed_tolerance: f64,
+    /// Shape of the `speed` reward's kernel (default `gaussian`).
+    pub speed_kernel: SpeedKernel,
+    /// Instead of a drawn command, pace each walking phase by its route
+    /// (default `false`): its command is the route it has to walk over its
+    /// duration. A walking phase before a turn walks to the route point where
+    /// that turn stands (the k-th turn at the k-th corner), the last one to
+    /// the goal (the stairs' landing's middle, else the route's end), each from
+    /// where the phase before it was to end. A policy that tracks the command
+    /// arrives where each phase ends, when it ends.
+    pub paced_by_route: bool,
+}
+
+/// How the `speed` reward pays a relative speed error e = (speed - command) /
+/// command, at width w ([`CommandConfig::speed_tolerance`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SpeedKernel {
+    /// exp(-(e / w)^2): flat at its peak, so the last few percent of error
+    /// earn almost nothing (0.85 of the most at e = w / 2.5).
+    #[default]
+    Gaussian,
+    /// exp(-|e| / w): as steep near e = 0 as anywhere, so every percent of
+    /// error costs; at w = 0.15 its tail at e = 0.5 pays about what the
+    /// Gaussian of width 0.25 does (0.036 and 0.018), so a walk far off the
+    /// command still learns which way to go.
+    Laplacian,
+}
+
+impl SpeedKernel {
+    /// What the kernel pays for relative error `error` at width `width`, in (0, 1].
+    pub fn pay(self, error: f64, width: f64) -> f64 {
+        match self {
+            SpeedKernel::Gaussian => (-(error / width).powi(2)).exp(),
+            SpeedKernel::Laplacian => (-(error / width).abs()).exp(),
+        }
+    }
 }
 
 impl Default for CommandConfig {
@@ -195,6 +231,8 @@ impl Default for CommandConfig {
             forward_speed_m_s: None,
             speed_window_s: 4.0,
             speed_tolerance: 0.25,
+            speed_kernel: SpeedKernel::Gaussian,
+            paced_by_route: false,
         }
     }
 }

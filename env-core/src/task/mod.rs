@@ -13,8 +13,8 @@ mod validate;
 
 pub use config::{
     ActionConfig, ActionMode, CommandConfig, ModulationConfig, ObservationConfig, PhaseConfig,
-    RandomizationConfig, ResetConfig, RewardWeights, SuccessConfig, TaskConfig, TaskKind,
-    TerminationConfig, JOINT_ACTIONS, MODULATION_ACTIONS, MODULATION_NAMES,
+    RandomizationConfig, ResetConfig, RewardWeights, SpeedKernel, SuccessConfig, TaskConfig,
+    TaskKind, TerminationConfig, JOINT_ACTIONS, MODULATION_ACTIONS, MODULATION_NAMES,
 };
 pub use file::{builtin_text, task_names};
 pub use observation::{ObsGroup, ObsLayout, ObsOptions};
@@ -119,6 +119,9 @@ pub struct EpisodeStart {
     pub top_height_m: Option<f64>,
     /// This episode's commanded forward speed, m/s; None without a command.
     pub command_m_s: Option<f64>,
+    /// World (x, y) in m where the last walking phase ends, if not at the
+    /// route's end (the stairs' landing's middle); for `command.paced_by_route`.
+    pub goal_m: Option<[f64; 2]>,
     /// How this episode's terrain layout differs from the config's (a drawn
     /// corner or flight); None: as configured.
     pub layout: Option<LayoutChange>,
@@ -135,7 +138,8 @@ pub struct TaskTracker {
     /// Whether an episode's drawn layout replaced the config's route.
     laid_out: bool,
     top_height_m: Option<f64>,
-    command_m_s: Option<f64>,
+    /// The command of each phase, m/s (None: a phase without one).
+    commands_m_s: Vec<Option<f64>>,
     /// The window of the tracked speed: the last steps of this phase.
     recent: VecDeque<Sample>,
     /// Control steps and gait-clock time since the start, s.
@@ -167,7 +171,7 @@ impl TaskTracker {
             headings: config.phases.iter().map(|p| p.heading_rad).collect(),
             laid_out: false,
             top_height_m: None,
-            command_m_s: None,
+            commands_m_s: vec![None; config.phases.len()],
             recent: VecDeque::new(),
             steps: 0,
             gait_clock_s: 0.0,
@@ -199,7 +203,11 @@ impl TaskTracker {
         let position = self.route.locate(body.position_m[0], body.position_m[1]);
         let ground_m = episode.ground_m;
         self.top_height_m = episode.top_height_m;
-        self.command_m_s = episode.command_m_s;
+        self.commands_m_s = if self.config.command.paced_by_route {
+            self.paced_commands(episode.goal_m)
+        } else {
+            self.drawn_commands(episode.command_m_s)
+        };
         self.steps = 0;
         self.gait_clock_s = 0.0;
         self.last_phase = 0;
@@ -343,11 +351,58 @@ impl TaskTracker {
         self.write_metrics(&position, step.phase, step.ground_m, metrics);
     }
 
-    /// The command in effect in `phase`: the episode's, in a walking phase
-    /// (a command is for walking: a turn in place or a stand has none).
+    /// The command in effect in `phase`: the episode's, or with
+    /// `command.paced_by_route` the phase's own; only in a walking phase (a
+    /// command is for walking: a turn in place or a stand has none).
     pub fn command_in(&self, phase: usize) -> Option<f64> {
-        let walking = self.config.phases[phase].gait == GaitKind::Straight;
-        self.command_m_s.filter(|_| walking)
+        self.commands_m_s[phase]
+    }
+
+    /// Whether this episode has a command (in some phase).
+    fn has_command(&self) -> bool {
+        self.commands_m_s.iter().any(Option::is_some)
+    }
+
+    fn is_walking(&self, phase: usize) -> bool {
+        self.config.phases[phase].gait == GaitKind::Straight
+    }
+
+    /// The drawn `command` in every walking phase.
+    fn drawn_commands(&self, command_m_s: Option<f64>) -> Vec<Option<f64>> {
+        (0..self.config.phases.len())
+            .map(|phase| command_m_s.filter(|_| self.is_walking(phase)))
+            .collect()
+    }
+
+    /// Each walking phase's route length over its duration
+    /// ([`CommandConfig::paced_by_route`]), on this episode's route; the last
+    /// walking phase ends at `goal_m` (projected on the route), else at the
+    /// route's end.
+    fn paced_commands(&self, goal_m: Option<[f64; 2]>) -> Vec<Option<f64>> {
+        let corners_m = self.route.vertex_arc_lengths_m();
+        let last_walk = (0..self.config.phases.len()).rfind(|&p| self.is_walking(p));
+        let mut turns = 0;
+        let mut from_m = 0.0;
+        let mut commands = vec![None; self.config.phases.len()];
+        for (phase, config) in self.config.phases.iter().enumerate() {
+            if config.gait == GaitKind::Turn {
+                turns += 1;
+            }
+            if !self.is_walking(phase) {
+                continue;
+            }
+            let to_m = if Some(phase) == last_walk {
+                goal_m.map_or(corners_m[corners_m.len() - 1], |[x, y]| {
+                    self.route.locate(x, y).along_m
+                })
+            } else {
+                corners_m[(turns + 1).min(corners_m.len() - 1)]
+            };
+            // A phase with nothing to walk has no command (it is relative).
+            commands[phase] = Some((to_m - from_m) / config.duration_s).filter(|&c| c > 0.0);
+            from_m = to_m;
+        }
+        commands
     }
 
     /// Starts the tracked speed's window afresh at progress `along_m`.
@@ -361,7 +416,7 @@ impl TaskTracker {
     }
 
     /// Updates the tracked speed with this step's progress `along_m` and
-    /// returns the tracking kernel exp(-(error / width)^2), 0 without a command.
+    /// returns what the tracking kernel ([`SpeedKernel`]) pays, 0 without a command.
     ///
     /// The window is `speed_window_s` of the gait's clock, not of the
     /// episode's: the body's speed swings within each gait period, so only a
@@ -400,8 +455,8 @@ impl TaskTracker {
             self.speed_error_sq_sum += error * error;
             self.speed_error_steps += 1;
         }
-        let width = self.config.command.speed_tolerance;
-        (-(error / width).powi(2)).exp()
+        let c = &self.config.command;
+        c.speed_kernel.pay(error, c.speed_tolerance)
     }
 
     /// RMS of (speed - command) / command over the walking steps with a full
@@ -461,10 +516,10 @@ impl TaskTracker {
         let s = &self.config.success;
         let on_route = position.deviation_m <= s.max_deviation_m;
         let heading_held = heading_error.abs() <= s.heading_tolerance_rad;
-        let walked = match self.command_m_s {
+        let walked = match self.has_command() {
             // The speed tracked, over a full window at least.
-            Some(_) => self.speed_error_steps > 0 && self.speed_error() <= s.max_speed_error,
-            None => position.along_m >= s.distance_m,
+            true => self.speed_error_steps > 0 && self.speed_error() <= s.max_speed_error,
+            false => position.along_m >= s.distance_m,
         };
         let goal = match self.config.task {
             TaskKind::Straight => walked && heading_held,

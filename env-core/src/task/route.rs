@@ -61,6 +61,17 @@ impl Route {
         &self.points
     }
 
+    /// Arc length in m of each point along the route (the first is 0).
+    pub fn vertex_arc_lengths_m(&self) -> Vec<f64> {
+        let mut at_m = 0.0;
+        let mut lengths = vec![0.0];
+        for pair in self.points.windows(2) {
+            at_m += (pair[1][0] - pair[0][0]).hypot(pair[1][1] - pair[0][1]);
+            lengths.push(at_m);
+        }
+        lengths
+    }
+
     /// The nearest point of the route to `(x, y)`: its arc length and distance.
     pub fn locate(&self, x: f64, y: f64) -> RoutePosition {
         let first = self.points[0];

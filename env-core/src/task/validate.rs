@@ -252,6 +252,12 @@ impl TaskConfig {
             require_in_range("command.forward_speed_m_s", lo, 0.001, 0.5)?;
             require_in_range("command.forward_speed_m_s", hi, lo, 0.5)?;
         }
+        if c.paced_by_route && c.forward_speed_m_s.is_some() {
+            return Err(CoreError::config(
+                "command.paced_by_route",
+                "paces the command by the route: it cannot be set with command.forward_speed_m_s",
+            ));
+        }
         require_in_range("command.speed_window_s", c.speed_window_s, 0.04, 60.0)?;
         require_in_range("command.speed_tolerance", c.speed_tolerance, 0.01, 10.0)
     }

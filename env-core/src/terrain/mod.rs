@@ -122,6 +122,11 @@ impl Terrain {
         self.stairs.as_ref().map(|s| s.geometry.top_height_m())
     }
 
+    /// World (x, y) in m of this episode's landing's middle, None without steps.
+    pub fn landing_middle_m(&self) -> Option<[f64; 2]> {
+        self.stairs.as_ref().map(|s| s.geometry.landing_middle_m())
+    }
+
     /// This episode's step colliders, in step order (empty without steps);
     /// the last one carries the landing. Parked ones (beyond a drawn step
     /// count) are not listed.

@@ -68,10 +68,15 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     target heading and the climb's), 4-10 steps of 15-25 mm rise and 150-250 mm
     tread, starting 0.45 m from the corner, 0.8 m wide. The phases keep their
     times (24 + 12 + 44 s), the route and the headings follow the draw, its
-    observation has the route offset and its actions modulate the gait (22
-    actions). The paper's gait, open loop, succeeds in 17 of 100 held-out
-    episodes (seeds 10000-10099: it misses the corner, ends off heading, or
-    walks off the flight's side).
+    observation has the route offset and the tracked speed, and its actions
+    modulate the gait (22 actions). Its command is paced by the drawn route
+    (`task.command.paced_by_route`): in each walking phase, the route that phase
+    walks over its duration (the corner's distance over 24 s; the landing's
+    middle's over the 44 s climb; 0.6-1.5 x the gait's speed), so that a walk
+    tracking it is at the corner when the turn begins and on the landing at the
+    end; the reward tracks it instead of paying distance. The paper's gait,
+    open loop, succeeds in 17 of 100 held-out episodes (seeds 10000-10099: it
+    misses the corner, ends off heading, or walks off the flight's side).
 
     This class is the Rust vector core (:class:`hexapod_gym._core.VecCore`) with
     one environment: :class:`hexapod_gym.HexapodVectorEnv` and
@@ -323,11 +328,11 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     later entry moves up by 4, and the group `gait_modulation` comes last: the
     factors in use, `gait_modulation_stride`, `_step_height`, `_period` (x the
     paper's S, H, T) and `_turn` (k). With `task.observation.tracked_speed`
-    (on in `straight_random`), the group `tracked_speed` follows, last: the
-    `speed` metric in m/s, route progress over the last gait period, which the
-    speed reward compares with the command (a robot's odometry knows it; the
-    policy cannot work it out from one step's state, for the body's speed swings
-    within each stance).
+    (on in `straight_random` and `course_random`), the group `tracked_speed`
+    follows, last: the `speed` metric in m/s, route progress over the last gait
+    period, which the speed reward compares with the command (a robot's odometry
+    knows it; the policy cannot work it out from one step's state, for the
+    body's speed swings within each stance).
 
     ## Physics
 
@@ -367,8 +372,8 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
 
     | Term | Per step | straight | turn | stairs | course | straight_random | course_random |
     |---|---|---|---|---|---|---|---|
-    | `progress` | w x (metres gained along the route) | 10 | 0 | 10 | 10 | 0 | 10 |
-    | `speed` | w x exp(-((v - c) / (0.25 c))^2) x dt (walking, commanded) | 0 | 0 | 0 | 0 | 1 | 0 |
+    | `progress` | w x (metres gained along the route) | 10 | 0 | 10 | 10 | 0 | 0 |
+    | `speed` | w x exp(-((v - c) / (0.25 c))^2) x dt (walking, commanded) | 0 | 0 | 0 | 0 | 1 | 1 |
     | `lateral` | -w x (distance from the route, m) x dt | 1 | 5 | 1 | 1 | 1 | 1 |
     | `heading` | w x (heading error removed, rad) | 1 | 5 | 1 | 5 | 1 | 5 |
     | `height` | w x (terrain height gained under the body, m) | 0 | 0 | 20 | 20 | 0 | 20 |
@@ -389,6 +394,12 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     walk pushed off the road is paid for turning back to it, as a steering rule
     would be, not only for turning parallel to it. Success still judges the
     heading itself.
+
+    The `speed` kernel's width is `task.command.speed_tolerance` (0.25 of the
+    command); `task.command.speed_kernel = "laplacian"` (default `"gaussian"`)
+    pays exp(-|v - c| / (w c)) instead: the Gaussian is flat at its peak (0.85 of
+    its most at a 10 % error), the Laplacian as steep there as anywhere, so each
+    last percent of error costs.
 
     `info` also carries the body pose, `x_position`, `y_position`, `z_position`
     (m, world frame), `roll`, `pitch` and `yaw` (rad; yaw is the heading,
@@ -606,7 +617,10 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
       (`terrain.straight_length_range_m`, `terrain.corner_angle_range_rad`) and
       of the stairs' count and tread (`stairs.step_count_range`,
       `stairs.step_tread_range_m`); the route and the target headings follow the
-      drawn course.
+      drawn course. Its command is paced by the drawn route
+      (`command.paced_by_route`), tracked by the `speed` term (progress 0,
+      speed 1) and observed with the tracked speed. The `speed` kernel's shape
+      is a choice (`command.speed_kernel`, `"gaussian"` by default).
     * v0: initial version: four tasks of Table 2, three action modes, named
       observation layout and reward terms, Rust vector core.
       Rendering (same v0): `render_mode="rgb_array"` with `width`, `height` and
