@@ -84,6 +84,9 @@ class PPOArgs:
     target_kl: float | None = None
     """stop an update's epochs once the approximate KL to the rollout's policy passes
     1.5 x this (SB3's early stop; None: every epoch runs)."""
+    anneal_lr: bool = False
+    """the learning rate falls linearly from learning_rate to 0 over the run (cleanrl's
+    anneal_lr): the last updates move the policy less, so its last checkpoints differ less."""
 
 
 @dataclass
@@ -385,6 +388,9 @@ def new_model(
     ppo = dataclasses.asdict(args.ppo)
     policy_kwargs = {"net_arch": list(ppo.pop("net_arch")), "log_std_init": ppo.pop("log_std_init")}
     modulation_log_std = ppo.pop("log_std_init_modulation")
+    if ppo.pop("anneal_lr"):
+        start = ppo["learning_rate"]
+        ppo["learning_rate"] = lambda progress_remaining: start * progress_remaining
     model = PPO(
         "MlpPolicy",
         norm,

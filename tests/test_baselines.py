@@ -428,3 +428,23 @@ def test_reward_terms_steering_reference_holds_the_road_the_gait_leaves():
     assert off_road[1] < 0.5 * off_road[0], out
     turn_std = float(re.search(r"std \[[^]]*? ([0-9.]+)\]", steering)[1])
     assert turn_std > 0.01, out  # it steers: the turn action moves
+
+
+def test_anneal_lr_takes_the_learning_rate_linearly_to_zero(tmp_path, monkeypatch):
+    monkeypatch.syspath_prepend(str(BASELINES))
+    import train_ppo
+
+    config = tmp_path / "anneal.toml"
+    config.write_text(
+        'task = "straight"\n[ppo]\nlearning_rate = 4e-4\nanneal_lr = true\nbatch_size = 512\n'
+    )
+    args = train_ppo.parse_args(["--config", str(config), "--num-envs", "2"])
+    venv = HexapodVecEnv(num_envs=2, task="straight", seed=0, duration_s=1.0)
+    annealed, _ = train_ppo.new_model(args, venv)
+    # SB3 calls the schedule with the share of the run still to go: 1 at the start.
+    rates = [annealed.lr_schedule(left) for left in (1.0, 0.5, 0.0)]
+    assert rates == pytest.approx([4e-4, 2e-4, 0.0])
+    args.ppo.anneal_lr = False
+    constant, _ = train_ppo.new_model(args, venv)
+    assert [constant.lr_schedule(left) for left in (1.0, 0.0)] == pytest.approx([4e-4, 4e-4])
+    venv.close()

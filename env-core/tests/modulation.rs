@@ -269,6 +269,30 @@ fn the_laplacian_kernel_charges_the_last_percent_that_the_gaussian_does_not() {
 }
 
 #[test]
+fn a_reference_speed_charges_the_energy_per_commanded_metre() {
+    // The same walk (the gait) under three commands: with a reference speed of
+    // the gait's, each J costs reference / command, so twice the command pays
+    // half per J; without one, every J costs the same. The walk is the same.
+    for (command, scale) in [(0.095, 0.5), (0.0475, 1.0), (0.02375, 2.0)] {
+        let mut plain = commanded([command, command]);
+        plain.task.reward.energy = 0.6;
+        let mut per_metre = plain.clone();
+        per_metre.task.reward.energy_reference_speed_m_s = 0.0475;
+        let a = run(plain, 0, &[0.0; 18], 150);
+        let b = run(per_metre, 0, &[0.0; 18], 150);
+        for (k, (ra, rb)) in a.records.iter().zip(&b.records).enumerate() {
+            assert_eq!(ra.pose, rb.pose, "step {k}");
+            let (ea, eb) = (ra.terms[term("energy")], rb.terms[term("energy")]);
+            assert!(ea < 0.0 || k == 0, "step {k}: the gait does work: {ea}");
+            assert!(
+                (eb - scale * ea).abs() <= 1e-6 * ea.abs(),
+                "step {k}: {eb} vs {scale} x {ea}"
+            );
+        }
+    }
+}
+
+#[test]
 fn pushes_move_the_walk_off_the_road_follow_the_seed_and_are_off_by_default() {
     // Pushes alone, over the 24 s episode: stronger than straight_random's
     // 0.4 m/s, so that four seeds tell them from the walk's own drift.

@@ -304,6 +304,12 @@ pub struct RewardWeights {
     pub attitude: f64,
     /// Per J of mechanical work sum |torque * joint speed| dt (`reward_energy`, a penalty).
     pub energy: f64,
+    /// Not a weight: with a speed > 0, m/s, a commanded walk's `energy` term
+    /// charges each J times this speed over the command, so that a walk pays
+    /// the same per metre at any command (the cost of transport, J/m, is what
+    /// is judged): at twice this speed a J costs half. Default `0`, off.
+    #[serde(default)]
+    pub energy_reference_speed_m_s: f64,
     /// Per s of mean squared action (`reward_action`, a penalty).
     pub action: f64,
     /// Per s of mean squared action change (`reward_action_rate`, a penalty).

@@ -319,7 +319,7 @@ impl TaskTracker {
             w.heading * (self.last_steering_error.abs() - steering_error.abs()),
             w.height * (step.ground_m - self.last_ground_m),
             -w.attitude * (roll * roll + pitch * pitch) * step.dt_s,
-            -w.energy * step.work_j,
+            -w.energy * step.work_j * self.energy_scale(step.phase),
             -w.action * mean_square(step.action.iter().map(|&a| a as f64)) * step.dt_s,
             -w.action_rate
                 * mean_square(
@@ -349,6 +349,16 @@ impl TaskTracker {
         // A small tolerance: the held time is a sum of control periods.
         self.success = achieved && self.held_s >= hold_s - 1e-9;
         self.write_metrics(&position, step.phase, step.ground_m, metrics);
+    }
+
+    /// What a J costs in `phase`, times the `energy` weight: 1, or with
+    /// `reward.energy_reference_speed_m_s` and a command, that speed over it.
+    fn energy_scale(&self, phase: usize) -> f64 {
+        let reference = self.config.reward.energy_reference_speed_m_s;
+        match self.command_in(phase) {
+            Some(command) if reference > 0.0 => reference / command,
+            _ => 1.0,
+        }
     }
 
     /// The command in effect in `phase`: the episode's, or with

@@ -169,7 +169,13 @@ impl TaskConfig {
         for (name, weight) in weights {
             require_non_negative(&format!("reward.{name}"), weight, "")?;
         }
-        require_non_negative("reward.heading_lookahead_m", w.heading_lookahead_m, "m")
+        require_non_negative("reward.heading_lookahead_m", w.heading_lookahead_m, "m")?;
+        require_in_range(
+            "reward.energy_reference_speed_m_s",
+            w.energy_reference_speed_m_s,
+            0.0,
+            0.5,
+        )
     }
 
     fn validate_termination(&self) -> Result<()> {

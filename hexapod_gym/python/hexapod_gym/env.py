@@ -401,6 +401,11 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     its most at a 10 % error), the Laplacian as steep there as anywhere, so each
     last percent of error costs.
 
+    With `task.reward.energy_reference_speed_m_s` > 0 (0, off, in every built-in
+    task), a commanded walk's `energy` term charges each J times that speed over
+    the command: the same per metre at any command, as the cost of transport
+    (J/m) is judged, so that a fast command is not walked slowly to save energy.
+
     `info` also carries the body pose, `x_position`, `y_position`, `z_position`
     (m, world frame), `roll`, `pitch` and `yaw` (rad; yaw is the heading,
     unwrapped, so a full turn reads 2 pi), the task metrics `distance` (m along the
@@ -620,7 +625,9 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
       drawn course. Its command is paced by the drawn route
       (`command.paced_by_route`), tracked by the `speed` term (progress 0,
       speed 1) and observed with the tracked speed. The `speed` kernel's shape
-      is a choice (`command.speed_kernel`, `"gaussian"` by default).
+      is a choice (`command.speed_kernel`, `"gaussian"` by default), and the
+      `energy` term can charge per commanded metre
+      (`reward.energy_reference_speed_m_s`, off by default).
     * v0: initial version: four tasks of Table 2, three action modes, named
       observation layout and reward terms, Rust vector core.
       Rendering (same v0): `render_mode="rgb_array"` with `width`, `height` and
