@@ -2,7 +2,8 @@
 
 A Gaussian policy starts as the zero action plus its exploration noise. This
 measures that starting point on held-out episodes, with the noise on every
-action, on the 18 joint actions only, or on gait modulation's 4 only:
+action, on the 18 joint actions only, on gait modulation's 4 only, or on one
+of those (``stride``, ``lift``, ``period``, ``turn``):
 
     python baselines/action_noise.py --task straight_random --std 0.37 0.135 \\
         --env task.action.residual_scale_rad=0.1
@@ -23,7 +24,23 @@ from evaluate import env_override
 from hexapod_gym import HexapodVectorEnv
 from hexapod_gym._core import ACTION_DIM
 
-GROUPS = ("all", "joints", "modulation")
+# The modulation's actions, in order after the 18 joints' (HexapodEnv's Action Space).
+MODULATION = ("stride", "lift", "period", "turn")
+GROUPS = ("all", "joints", "modulation", *MODULATION)
+
+
+def noisy(group: str, dim: int) -> np.ndarray:
+    """Which of ``dim`` actions ``group`` puts noise on."""
+    if group not in ("all", "joints") and dim <= ACTION_DIM:
+        raise SystemExit(f"--groups {group} needs task.action.modulation.enabled: {dim} actions")
+    mask = np.zeros(dim, dtype=bool)
+    if group in ("all", "joints"):
+        mask[: dim if group == "all" else ACTION_DIM] = True
+    elif group == "modulation":
+        mask[ACTION_DIM:] = True
+    else:
+        mask[ACTION_DIM + MODULATION.index(group)] = True
+    return mask
 
 
 def noisy_episodes(
@@ -38,12 +55,10 @@ def noisy_episodes(
     last: dict[str, np.ndarray] = {
         key: np.zeros(episodes) for key in ("energy", "deviation", "yaw", "speed_error")
     }
+    quiet = ~noisy(group, dim)
     while not ended.all():
         actions = rng.normal(0.0, std, (episodes, dim)).astype(np.float32)
-        if group == "joints":
-            actions[:, ACTION_DIM:] = 0.0
-        elif group == "modulation":
-            actions[:, :ACTION_DIM] = 0.0
+        actions[:, quiet] = 0.0
         _, _, terminated, truncated, info = env.step(actions)
         # Each environment's first episode, read on the step it ends (a fall included).
         now = (terminated | truncated) & ~ended

@@ -386,15 +386,23 @@ def test_action_noise_measures_what_exploration_costs_the_gait():
         str(BASELINES / "action_noise.py"),
         "--task", "straight_random",
         "--std", "0.37",
-        "--groups", "joints",
+        "--groups", "joints", "stride",
         "--episodes", "2",
         "--env", "duration_s=2",
     ]  # fmt: skip
     out = subprocess.run(command, check=True, capture_output=True, text=True, timeout=240).stdout
     rows = [line.split("|")[1:-1] for line in out.splitlines() if line.startswith("| ")][1:]
-    assert [r[0].strip() for r in rows] == ["nothing (the gait)", "joints, 0.37"]
-    gait, noisy = (float(r[1]) for r in rows)
+    names = [r[0].strip() for r in rows]
+    assert names == ["nothing (the gait)", "joints, 0.37", "stride, 0.37"]
+    gait, noisy, stride = (float(r[1]) for r in rows)
     assert noisy > 3 * gait > 0, out
+    # Noise on the stride alone, through the factors' lag: less, but still more than the gait.
+    assert noisy > stride > gait, out
+    # One modulation action of a task without modulation: an error that says so.
+    no_modulation = [*command[:3], "turn", *command[4:6], "--groups", "stride"]
+    failed = subprocess.run(no_modulation, capture_output=True, text=True, timeout=240)
+    assert failed.returncode != 0
+    assert "--groups stride needs task.action.modulation.enabled" in failed.stderr
 
 
 def reward_terms_on_straight_random(*options: str) -> str:
