@@ -526,10 +526,11 @@ impl TaskTracker {
         let s = &self.config.success;
         let on_route = position.deviation_m <= s.max_deviation_m;
         let heading_held = heading_error.abs() <= s.heading_tolerance_rad;
-        let walked = match self.has_command() {
+        let walked = if self.has_command() {
             // The speed tracked, over a full window at least.
-            true => self.speed_error_steps > 0 && self.speed_error() <= s.max_speed_error,
-            false => position.along_m >= s.distance_m,
+            self.speed_error_steps > 0 && self.speed_error() <= s.max_speed_error
+        } else {
+            position.along_m >= s.distance_m
         };
         let goal = match self.config.task {
             TaskKind::Straight => walked && heading_held,
