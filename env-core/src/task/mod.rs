@@ -289,8 +289,7 @@ impl TaskTracker {
         nearest_m: [f64; 2],
     ) -> f64 {
         let lookahead_m = self.config.reward.heading_lookahead_m;
-        let walking = self.config.phases[phase].gait == GaitKind::Straight;
-        if lookahead_m <= 0.0 || !walking {
+        if lookahead_m <= 0.0 || !self.is_walking(phase) {
             return heading_error;
         }
         let [_, left_m] = in_heading_frame(body, nearest_m);

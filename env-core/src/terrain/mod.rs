@@ -141,11 +141,7 @@ impl Terrain {
     pub fn stairs_layout(&self) -> Option<([f64; 2], f64, f64, usize)> {
         self.stairs.as_ref().map(|s| {
             let g = &s.geometry;
-            let base = match g.axis {
-                stairs::StairsAxis::PlusX => 0.0,
-                stairs::StairsAxis::PlusY => std::f64::consts::FRAC_PI_2,
-            };
-            (g.origin_m, base + g.turn_rad, g.tread_m, g.count)
+            (g.origin_m, g.rise_direction_rad(), g.tread_m, g.count)
         })
     }
 

@@ -249,14 +249,19 @@ impl StairsGeometry {
         self.count as f64 * self.rise_m
     }
 
-    /// World (x, y) in m of the landing's middle: where a climb ends.
-    pub fn landing_middle_m(&self) -> [f64; 2] {
-        let along = self.start_m + self.count as f64 * self.tread_m + self.top_length_m / 2.0;
+    /// Direction in which the flight rises, rad from +x (its axis, turned).
+    pub fn rise_direction_rad(&self) -> f64 {
         let base = match self.axis {
             StairsAxis::PlusX => 0.0,
             StairsAxis::PlusY => std::f64::consts::FRAC_PI_2,
         };
-        let (sin, cos) = (base + self.turn_rad).sin_cos();
+        base + self.turn_rad
+    }
+
+    /// World (x, y) in m of the landing's middle: where a climb ends.
+    pub fn landing_middle_m(&self) -> [f64; 2] {
+        let along = self.start_m + self.count as f64 * self.tread_m + self.top_length_m / 2.0;
+        let (sin, cos) = self.rise_direction_rad().sin_cos();
         [
             self.origin_m[0] + along * cos,
             self.origin_m[1] + along * sin,
