@@ -64,6 +64,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from eval_gait import video_writer
 from hexapod_gym import Config
 from hexapod_gym.sb3 import HexapodVecEnv
+from references import REFERENCES, ScriptedPolicy
 from train_ppo import load_config
 
 
@@ -377,6 +378,10 @@ def main() -> None:
         "--vecnormalize", type=Path, action="append", default=[],
         help="its VecNormalize .pkl: none, or one per --model, in the same order",
     )  # fmt: skip
+    parser.add_argument(
+        "--reference", action="append", default=[], choices=sorted(REFERENCES),
+        help="a scripted reference to evaluate beside them (baselines/references.py)",
+    )  # fmt: skip
     parser.add_argument("--episodes", type=int, default=20, help="held-out episodes per policy")
     parser.add_argument("--seed", type=int, default=10_000, help="first held-out seed")
     parser.add_argument("--name", default="evaluate", help="folder under --runs")
@@ -410,6 +415,11 @@ def main() -> None:
     out = args.runs / args.name
     out.mkdir(parents=True, exist_ok=True)
     policies: dict[str, Predictor | None] = {"analytic gait": None}
+    for name in args.reference:
+        probe = make_env(args.task, args.seed, 1, False, args.overrides)
+        slices, dim = probe.obs_slices, probe.action_space.shape[0]
+        probe.close()
+        policies[f"{name} rule (scripted)"] = ScriptedPolicy(name, slices, dim)
     statistics: dict[str, Path] = {}
     for k, (name, model) in enumerate(zip(model_names(args.model), args.model, strict=True)):
         policies[name] = PPO.load(model, device="cpu")

@@ -31,43 +31,11 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from hexapod_gym import ACTION_DIM
 from hexapod_gym.sb3 import HexapodVecEnv
+from references import GAIT_SPEED_M_S, REFERENCES
 from train_ppo import load_config, vecnormalize_beside
 
-GAIT_SPEED_M_S = 0.0475
-STEERING_LOOKAHEAD_M = 0.3
 SCRIPTED = ("feed-forward", "steering")
 AT_THE_END = ("deviation", "yaw", "energy", "speed_error", "success", "command_speed")
-
-
-def feed_forward(obs: np.ndarray, command: slice, dim: int) -> np.ndarray:
-    """Stride and period actions that walk the gait at the observed command, r x its speed.
-
-    The speed is S / T: stride x r up to its 1.5 bound, then the period x 1.5 / r
-    (task.action.modulation's default bounds: an action of -1..0 gives x0.5..1
-    for both, 0..1 gives stride x1..1.5).
-    """
-    r = obs[:, command][:, 0] / GAIT_SPEED_M_S
-    stride = np.clip(r, 0.5, 1.5)
-    period = np.minimum(1.5 / r, 1.0)
-    action = np.zeros((len(obs), dim), dtype=np.float32)
-    action[:, ACTION_DIM] = (stride - 1.0) / 0.5
-    action[:, ACTION_DIM + 2] = (period - 1.0) / 0.5
-    return action
-
-
-def steering(obs: np.ndarray, slices: dict[str, slice], dim: int) -> np.ndarray:
-    """:func:`feed_forward` with the turn action steering back to the road.
-
-    It aims at the road 0.3 m ahead: the turn action is the heading error plus
-    the bearing of the nearest route point that far ahead (rad, gain 1,
-    clipped to the action's bounds; +1 turns left at the default bound).
-    """
-    action = feed_forward(obs, slices["command"], dim)
-    heading_error = obs[:, slices["command"]][:, 1]
-    left_m = obs[:, slices["route_offset"]][:, 1]
-    bearing = np.arctan2(left_m, STEERING_LOOKAHEAD_M)
-    action[:, ACTION_DIM + 3] = np.clip(heading_error + bearing, -1.0, 1.0)
-    return action
 
 
 def first_episodes(
@@ -83,16 +51,13 @@ def first_episodes(
     norm = (
         None if checkpoint is None else VecNormalize.load(str(vecnormalize_beside(checkpoint)), env)
     )
-    command = env.obs_slices["command"]
     terms: dict[str, np.ndarray] = {}
     last = {key: np.zeros(episodes) for key in AT_THE_END}
     ended = np.zeros(episodes, dtype=bool)
     actions = []
     while not ended.all():
-        if model == "feed-forward":
-            action = feed_forward(obs, command, env.action_space.shape[0])
-        elif model == "steering":
-            action = steering(obs, env.obs_slices, env.action_space.shape[0])
+        if isinstance(model, str):
+            action = REFERENCES[model](obs, env.obs_slices, env.action_space.shape[0])
         elif policy is None or norm is None:
             action = np.zeros((episodes, *env.action_space.shape), dtype=np.float32)
         else:

@@ -52,6 +52,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
 from hexapod_gym import ACTION_DIM
 from hexapod_gym.sb3 import HexapodVecEnv
+from pretrain import PretrainArgs, clone_reference
 
 CONFIGS = Path(__file__).resolve().parent.parent / "configs" / "train"
 
@@ -134,8 +135,10 @@ class Args:
     ppo: PPOArgs = field(default_factory=PPOArgs)
     eval: EvalArgs = field(default_factory=EvalArgs)
     checkpoint: CheckpointArgs = field(default_factory=CheckpointArgs)
+    pretrain: PretrainArgs = field(default_factory=PretrainArgs)
     resume: Path | None = None
-    """a checkpoint .zip to continue from (its ppo_vecnormalize_<steps>_steps.pkl beside it)."""
+    """a checkpoint .zip to continue from (its ppo_vecnormalize_<steps>_steps.pkl beside it;
+    [pretrain] is then skipped: the checkpoint has it)."""
     progress_bar: bool = True
     tensorboard: bool = True
 
@@ -149,7 +152,12 @@ def load_config(path: Path) -> dict[str, Any]:
     with path.open("rb") as f:
         data = tomllib.load(f)
     known = {f.name: f for f in dataclasses.fields(Args)}
-    sections = {"ppo": PPOArgs, "eval": EvalArgs, "checkpoint": CheckpointArgs}
+    sections = {
+        "ppo": PPOArgs,
+        "eval": EvalArgs,
+        "checkpoint": CheckpointArgs,
+        "pretrain": PretrainArgs,
+    }
     for key, value in data.items():
         if key not in known:
             raise SystemExit(f"{path}: unknown key {key!r}; options: {', '.join(known)}")
@@ -255,6 +263,7 @@ class GaitComparison(BaseCallback):
             raise SystemExit(f'eval.select must be "return" or "success", got {args.eval.select!r}')
         self.best: tuple[float, ...] = (-np.inf,)
         self.start = time.perf_counter()
+        self.wall_before_s = 0.0  # time spent before learn(): the clone's (pretrain.py)
         self.history: list[dict[str, float]] = []
         eval_base = make_venv(args, args.eval.episodes, args.eval.seed, evaluation=True)
         self.gait = first_episodes(eval_base, None, args.eval.seed)
@@ -274,11 +283,8 @@ class GaitComparison(BaseCallback):
     def evaluate(self) -> dict[str, float]:
         train_norm = self.model.get_vec_normalize_env()
         assert train_norm is not None, "training runs under VecNormalize"
-        self.venv.obs_rms = train_norm.obs_rms.copy()
-        result = first_episodes(self.venv, self.model, self.args.eval.seed)
-        result["timesteps"] = self.num_timesteps
-        result["wall_s"] = time.perf_counter() - self.start
-        self.history.append(result)
+        result = self.judge(self.model, train_norm, self.num_timesteps)
+        result["wall_s"] += time.perf_counter() - self.start
         for key in ("return", "success_rate", "distance_m"):
             self.logger.record(f"eval/{key}", result[key])
             self.logger.record(f"eval/gait_{key}", self.gait[key])
@@ -289,13 +295,41 @@ class GaitComparison(BaseCallback):
             f"{result['wall_s'] / 60:.1f} min",
             flush=True,
         )
+        self.keep_if_best(self.model, train_norm, result)
+        return result
+
+    def judge(self, model: PPO, norm: VecNormalize, timesteps: int) -> dict[str, float]:
+        """`model` on the evaluation seeds, under `norm`'s observation statistics."""
+        self.venv.obs_rms = norm.obs_rms.copy()
+        result = first_episodes(self.venv, model, self.args.eval.seed)
+        result["timesteps"] = timesteps
+        result["wall_s"] = self.wall_before_s
+        self.history.append(result)
+        return result
+
+    def keep_if_best(self, model: PPO, norm: VecNormalize, result: dict[str, float]) -> None:
         score = (result["return"],)
         if self.args.eval.select == "success":
             score = (result["success_rate"], result["return"])
         if score > self.best:
             self.best = score
-            self.model.save(self.out / "best_model.zip")
-            train_norm.save(str(self.out / "best_vecnormalize.pkl"))
+            model.save(self.out / "best_model.zip")
+            norm.save(str(self.out / "best_vecnormalize.pkl"))
+
+    def start_from_clone(self, model: PPO, norm: VecNormalize, wall_s: float) -> dict[str, float]:
+        """The clone judged as the policy at 0 PPO steps, and saved as its checkpoint."""
+        self.wall_before_s = wall_s
+        result = self.judge(model, norm, 0)
+        print(
+            f"eval of the clone: return {result['return']:8.2f} (gait {self.gait['return']:.2f}), "
+            f"success {result['success_rate']:.0%} (gait {self.gait['success_rate']:.0%})",
+            flush=True,
+        )
+        folder = self.out / "checkpoints"  # CheckpointCallback's, created by learn() otherwise
+        folder.mkdir(parents=True, exist_ok=True)
+        model.save(folder / "ppo_0_steps.zip")
+        norm.save(str(folder / "ppo_vecnormalize_0_steps.pkl"))
+        self.keep_if_best(model, norm, result)
         return result
 
 
@@ -426,6 +460,12 @@ def train(args: Args) -> dict[str, Any]:
     venv = make_venv(args, args.num_envs, args.seed)
     model, norm = build_model(args, venv, out)
     comparison = GaitComparison(args, out)
+    pretrained = None
+    if args.pretrain.reference is not None and args.resume is None:
+        torch.set_num_threads(args.update_threads or args.torch_threads)
+        pretrained = clone_reference(model, norm, args.pretrain, args.seed)
+        pretrained["eval"] = comparison.start_from_clone(model, norm, pretrained["wall_s"])
+        torch.set_num_threads(args.torch_threads)
     checkpoints = CheckpointCallback(
         save_freq=max(args.checkpoint.every_steps // args.num_envs, 1),
         save_path=str(out / "checkpoints"),
@@ -457,6 +497,7 @@ def train(args: Args) -> dict[str, Any]:
         "update_threads": threads.update,
         "final": final,
         "gait": comparison.gait,
+        "pretrain": pretrained,
         "history": comparison.history,
     }
     (out / "train.json").write_text(json.dumps(summary, indent=2))

@@ -7,9 +7,10 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from stable_baselines3 import PPO
-from stable_baselines3.common.vec_env import VecNormalize
+from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 
 from hexapod_gym import Config
 from hexapod_gym.sb3 import HexapodVecEnv
@@ -456,3 +457,116 @@ def test_anneal_lr_takes_the_learning_rate_linearly_to_zero(tmp_path, monkeypatc
     constant, _ = train_ppo.new_model(args, venv)
     assert [constant.lr_schedule(left) for left in (1.0, 0.0)] == pytest.approx([4e-4, 4e-4])
     venv.close()
+
+
+def test_pretrain_clones_the_steering_reference_on_the_clones_own_walk(tmp_path, monkeypatch):
+    monkeypatch.syspath_prepend(str(BASELINES))
+    import pretrain
+    import train_ppo
+    from references import steering
+
+    config = tmp_path / "clone.toml"
+    config.write_text(
+        'task = "straight_random"\nnum_envs = 16\n[env]\nduration_s = 4.0\n'
+        "[ppo]\nn_steps = 64\nbatch_size = 256\n"
+        '[pretrain]\nreference = "steering"\nrounds = 2\nsteps_per_round = 100\n'
+        "epochs = 30\nbatch_size = 128\n"
+    )
+    args = train_ppo.parse_args(["--config", str(config)])
+    model, norm = train_ppo.new_model(args, VecMonitor(train_ppo.make_venv(args, 16, 0)))
+    slices, dim = norm.unwrapped.obs_slices, norm.action_space.shape[0]
+
+    def action_mse() -> float:
+        """The policy's deterministic action against the reference's, on a fresh walk of it."""
+        walk = pretrain.record(model, norm, steering, use_reference=False, steps=100)
+        obs = walk.obs.reshape(-1, walk.obs.shape[-1])
+        ours = model.predict(norm.normalize_obs(obs), deterministic=True)[0]
+        assert np.array_equal(walk.labels.reshape(len(obs), -1), steering(obs, slices, dim))
+        return float(((ours - steering(obs, slices, dim)) ** 2).mean())
+
+    before = action_mse()
+    summary = pretrain.clone_reference(model, norm, args.pretrain, seed=0)
+    after = action_mse()
+    # The fresh walk's 16 commands are none of the 32 it was fitted on.
+    assert after < 0.1 * before, (before, after)
+    assert [r["walker"] for r in summary["rounds"]] == ["reference", "clone"]
+    assert summary["env_steps"] == 2 * 100 * 16
+    assert all(r["episodes"] == 16 for r in summary["rounds"])  # one 4 s episode each
+    norm.close()
+
+
+def test_discounted_returns_stop_at_a_fall_and_go_on_past_the_time_limit(monkeypatch):
+    monkeypatch.syspath_prepend(str(BASELINES))
+    from pretrain import Walk, discounted_returns
+
+    steps, gamma = 4, 0.5
+    rewards = np.ones((steps, 2))
+    rewards[1, 1] = 3.0  # the round's mean reward is 1.25: the rest, for ever, 2.5
+    fell, timed_out = np.zeros((steps, 2), dtype=bool), np.zeros((steps, 2), dtype=bool)
+    fell[1, 0] = True  # env 0 falls at step 1, then a new episode runs to the round's end
+    timed_out[1, 1] = True  # env 1's episode reaches its time limit at step 1, then another
+    walk = Walk(np.zeros((steps, 2, 1)), np.zeros((steps, 2, 1)), rewards, fell, timed_out, [])
+    returns = discounted_returns(rewards, walk, gamma)
+    assert returns[:, 0] == pytest.approx([1.5, 1.0, 2.125, 2.25])
+    assert returns[:, 1] == pytest.approx([3.125, 4.25, 2.125, 2.25])
+
+
+def test_pretrain_names_what_its_reference_needs(monkeypatch):
+    monkeypatch.syspath_prepend(str(BASELINES))
+    from references import reference_named
+
+    straight = HexapodVecEnv(num_envs=1, task="straight", seed=0)
+    with pytest.raises(SystemExit, match="needs the observation group"):
+        reference_named("steering", straight.obs_slices, straight.action_space.shape[0])
+    with pytest.raises(SystemExit, match="modulation"):
+        reference_named("feed-forward", straight.obs_slices, straight.action_space.shape[0])
+    with pytest.raises(SystemExit, match="unknown reference 'steer'; known: feed-forward"):
+        reference_named("steer", straight.obs_slices, straight.action_space.shape[0])
+    straight.close()
+
+
+def test_train_ppo_with_pretrain_judges_and_saves_the_clone_as_step_0(tmp_path, monkeypatch):
+    monkeypatch.syspath_prepend(str(BASELINES))
+    import train_ppo
+
+    config = tmp_path / "clone.toml"
+    config.write_text(
+        'task = "straight_random"\nnum_envs = 4\ntotal_timesteps = 256\n[env]\nduration_s = 2.0\n'
+        "[ppo]\nn_steps = 64\nbatch_size = 256\n[eval]\nepisodes = 2\nevery_steps = 1_000_000\n"
+        '[pretrain]\nreference = "steering"\nrounds = 1\nsteps_per_round = 50\nepochs = 2\n'
+    )
+    args = train_ppo.parse_args(["--config", str(config), "--runs", str(tmp_path)])
+    args.progress_bar = args.tensorboard = False
+    summary = train_ppo.train(args)
+    assert summary["pretrain"]["env_steps"] == 50 * 4
+    assert summary["history"][0]["timesteps"] == 0  # the clone, judged before PPO's first step
+    assert summary["history"][0] == summary["pretrain"]["eval"]
+    assert (tmp_path / "clone" / "checkpoints" / "ppo_0_steps.zip").exists()
+    assert (tmp_path / "clone" / "checkpoints" / "ppo_vecnormalize_0_steps.pkl").exists()
+
+
+def test_evaluate_reports_a_scripted_reference_beside_the_gait(tmp_path):
+    command = [
+        sys.executable,
+        str(BASELINES / "evaluate.py"),
+        "--config",
+        "configs/train/straight_random.toml",
+        "--reference",
+        "steering",
+        "--episodes",
+        "2",
+        "--duration-s",
+        "8",
+        "--env",
+        "task.command.forward_speed_m_s=[0.07125,0.07125]",  # 1.5 x the gait's speed
+        "--runs",
+        str(tmp_path),
+    ]
+    subprocess.run(command, check=True, capture_output=True, timeout=240)
+    policies = json.loads((tmp_path / "evaluate" / "evaluate.json").read_text())["policies"]
+    gait, rule = policies["analytic gait"], policies["steering rule (scripted)"]
+    assert len(rule["episodes"]) == 2
+    # The rule's stride walks the command; the gait walks its own 47.5 mm/s, a third short.
+    assert gait["speed_error_mean"] > 0.25 and rule["speed_error_mean"] < 0.1, (gait, rule)
+    bad = subprocess.run([*command[:4], "--reference", "steer"], capture_output=True, text=True)
+    assert bad.returncode != 0 and "invalid choice: 'steer'" in bad.stderr
