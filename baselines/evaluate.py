@@ -428,9 +428,12 @@ def main() -> None:
     report_against_the_gait(policies, args, out, statistics)
 
 
-def over_models(summaries: dict[str, dict[str, Any]]) -> dict[str, Any] | None:
-    """Mean and spread over the trained policies (training seeds), the gait left out."""
-    trained = {n: s for n, s in summaries.items() if n != "analytic gait"}
+def over_models(
+    summaries: dict[str, dict[str, Any]], trained_names: list[str]
+) -> dict[str, Any] | None:
+    """Mean and spread over the trained policies (training seeds): not the gait, nor a
+    scripted reference."""
+    trained = {n: s for n, s in summaries.items() if n in trained_names}
     if len(trained) < 2:
         return None
     result: dict[str, Any] = {"policies": len(trained)}
@@ -443,6 +446,10 @@ def over_models(summaries: dict[str, dict[str, Any]]) -> dict[str, Any] | None:
             f"{key}_each": values,
         }
     return result
+
+
+def is_trained(policy: Predictor | None) -> bool:
+    return policy is not None and not isinstance(policy, ScriptedPolicy)
 
 
 def over_models_line(over: dict[str, Any]) -> str:
@@ -472,7 +479,7 @@ def report_against_the_gait(
         name: summarise(evaluate(name, args, out, p, statistics.get(name)))
         for name, p in policies.items()
     }
-    over = over_models(summaries)
+    over = over_models(summaries, [n for n, p in policies.items() if is_trained(p)])
     bar_chart(summaries, out / "evaluate.png")
     report = out / "evaluate.md"
     heading = f"# `{args.task}`: {args.episodes} held-out episodes from seed {args.seed}"

@@ -82,18 +82,20 @@ def clone_reference(
         walk = record(model, norm, reference, index == 0, args.steps_per_round, args.noise, rng)
         walks.append(walk)
         loss = fit_actor(model, norm, walks, args, rng)
+        walker = "reference" if index == 0 else "clone"
+        success = float(np.mean(walk.successes)) if walk.successes else None
         rounds.append(
             {
-                "walker": "reference" if index == 0 else "clone",
-                "success_rate": float(np.mean(walk.successes)) if walk.successes else None,
+                "walker": walker,
+                "success_rate": success,
                 "episodes": len(walk.successes),
                 "action_mse": loss,
             }
         )
+        judged = "no episode ended" if success is None else f"success {success:.0%}"
         print(
-            f"pretrain round {index}: walked the {rounds[-1]['walker']}, "
-            f"success {rounds[-1]['success_rate']} over {len(walk.successes)} episodes; "
-            f"the clone's action MSE {loss:.5f}",
+            f"pretrain round {index}: walked the {walker}, {judged} over "
+            f"{len(walk.successes)} episodes; the clone's action MSE {loss:.5f}",
             flush=True,
         )
     value_mse = fit_value(model, norm, walks, args, rng)

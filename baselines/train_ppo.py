@@ -24,6 +24,11 @@ Usage::
     python baselines/train_ppo.py --resume runs/straight/checkpoints/ppo_500000_steps.zip
     python baselines/train_ppo.py --help                      # every option
 
+With ``[pretrain] reference = "steering"``, the policy starts as a clone of that
+scripted rule (baselines/pretrain.py: DAgger, the value function fitted too),
+judged on the evaluation seeds and saved as ``checkpoints/ppo_0_steps.zip``
+before PPO's first step; ``train.json``'s ``pretrain`` has what it measured.
+
 Rayon steps the worlds on ``num_threads`` threads and torch runs the MLP on
 ``torch_threads`` in the rollout: on two cores, one torch thread and two rayon
 threads keep both cores busy without the two pools fighting. The rollout and

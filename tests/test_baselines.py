@@ -563,8 +563,9 @@ def test_evaluate_reports_a_scripted_reference_beside_the_gait(tmp_path):
         str(tmp_path),
     ]
     subprocess.run(command, check=True, capture_output=True, timeout=240)
-    policies = json.loads((tmp_path / "evaluate" / "evaluate.json").read_text())["policies"]
-    gait, rule = policies["analytic gait"], policies["steering rule (scripted)"]
+    report = json.loads((tmp_path / "evaluate" / "evaluate.json").read_text())
+    gait, rule = report["policies"]["analytic gait"], report["policies"]["steering rule (scripted)"]
+    assert "over_models" not in report  # a rule is not a training seed
     assert len(rule["episodes"]) == 2
     # The rule's stride walks the command; the gait walks its own 47.5 mm/s, a third short.
     assert gait["speed_error_mean"] > 0.25 and rule["speed_error_mean"] < 0.1, (gait, rule)
