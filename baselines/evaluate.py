@@ -31,6 +31,8 @@ Usage::
     python baselines/evaluate.py --config configs/train/straight.toml \\
         --model runs/s0/best_model.zip --vecnormalize runs/s0/best_vecnormalize.pkl \\
         --model runs/s1/best_model.zip --vecnormalize runs/s1/best_vecnormalize.pkl
+    python baselines/evaluate.py --config configs/train/straight_random.toml \\
+        --reference steering          # a scripted rule (baselines/references.py) beside the gait
 
 ``--config`` evaluates on the task and the ``[env]`` overrides of a training
 config (baselines/train_ppo.py), i.e. on the episodes the policy was trained for,
@@ -449,6 +451,7 @@ def over_models(
 
 
 def is_trained(policy: Predictor | None) -> bool:
+    """A trained policy (a training seed's), not the gait nor a scripted reference."""
     return policy is not None and not isinstance(policy, ScriptedPolicy)
 
 

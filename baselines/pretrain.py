@@ -27,6 +27,7 @@ PPO's; train.json reports them beside PPO's (``pretrain.env_steps``).
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -35,7 +36,7 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
-from references import reference_named
+from references import Reference, reference_named
 
 
 @dataclass
@@ -69,9 +70,13 @@ class Walk:
 
 
 def clone_reference(
-    model: PPO, norm: VecNormalize, args: PretrainArgs, seed: int
+    model: PPO, norm: VecNormalize, args: PretrainArgs, seed: int, fit_threads: int = 1
 ) -> dict[str, Any]:
-    """Fits `model`'s policy to the reference on `norm`'s environments; returns what it measured."""
+    """Fits `model`'s policy to the reference on `norm`'s environments; returns what it measured.
+
+    The walks run on the caller's torch threads (beside rayon's); the fits, while
+    rayon sleeps, on `fit_threads`.
+    """
     base = norm.unwrapped
     reference = reference_named(args.reference or "", base.obs_slices, base.action_space.shape[0])
     rng = np.random.default_rng(seed)
@@ -81,7 +86,7 @@ def clone_reference(
     for index in range(args.rounds):
         walk = record(model, norm, reference, index == 0, args.steps_per_round, args.noise, rng)
         walks.append(walk)
-        loss = fit_actor(model, norm, walks, args, rng)
+        loss = fit_actor(model, norm, walks, args, rng, fit_threads)
         walker = "reference" if index == 0 else "clone"
         success = float(np.mean(walk.successes)) if walk.successes else None
         rounds.append(
@@ -98,7 +103,7 @@ def clone_reference(
             f"{len(walk.successes)} episodes; the clone's action MSE {loss:.5f}",
             flush=True,
         )
-    value_mse = fit_value(model, norm, walks, args, rng)
+    value_mse = fit_value(model, norm, walks, args, rng, fit_threads)
     print(f"pretrain: value fitted (MSE {value_mse:.4f}), {time.perf_counter() - start:.0f} s")
     return {
         "reference": args.reference,
@@ -112,7 +117,7 @@ def clone_reference(
 def record(
     model: PPO,
     norm: VecNormalize,
-    reference: Any,
+    reference: Reference,
     use_reference: bool,
     steps: int,
     noise: float = 0.0,
@@ -145,21 +150,31 @@ def record(
 
 
 def fit_actor(
-    model: PPO, norm: VecNormalize, walks: list[Walk], args: PretrainArgs, rng: np.random.Generator
+    model: PPO,
+    norm: VecNormalize,
+    walks: list[Walk],
+    args: PretrainArgs,
+    rng: np.random.Generator,
+    threads: int,
 ) -> float:
     """The policy's mean action fitted to every label so far; the last epoch's mean MSE."""
-    obs = np.concatenate([norm.normalize_obs(w.obs.reshape(-1, w.obs.shape[-1])) for w in walks])
+    obs = normalised_obs(norm, walks)
     labels = np.concatenate([w.labels.reshape(-1, w.labels.shape[-1]) for w in walks])
 
     def loss(batch: np.ndarray) -> torch.Tensor:
         mean = model.policy.get_distribution(torch.as_tensor(obs[batch])).distribution.mean
         return torch.nn.functional.mse_loss(mean, torch.as_tensor(labels[batch]))
 
-    return descend(model, loss, len(obs), args, rng)
+    return descend(model, loss, len(obs), args, rng, threads)
 
 
 def fit_value(
-    model: PPO, norm: VecNormalize, walks: list[Walk], args: PretrainArgs, rng: np.random.Generator
+    model: PPO,
+    norm: VecNormalize,
+    walks: list[Walk],
+    args: PretrainArgs,
+    rng: np.random.Generator,
+    threads: int,
 ) -> float:
     """The value function fitted to the walks' discounted, normalised returns; the last MSE.
 
@@ -167,14 +182,19 @@ def fit_value(
     and on those few a critic learns each episode's return by its command.
     """
     returns = [discounted_returns(norm.normalize_reward(w.rewards), w, model.gamma) for w in walks]
-    obs = np.concatenate([norm.normalize_obs(w.obs.reshape(-1, w.obs.shape[-1])) for w in walks])
+    obs = normalised_obs(norm, walks)
     targets = np.concatenate([r.reshape(-1, 1) for r in returns]).astype(np.float32)
 
     def loss(batch: np.ndarray) -> torch.Tensor:
         values = model.policy.predict_values(torch.as_tensor(obs[batch]))
         return torch.nn.functional.mse_loss(values, torch.as_tensor(targets[batch]))
 
-    return descend(model, loss, len(obs), args, rng)
+    return descend(model, loss, len(obs), args, rng, threads)
+
+
+def normalised_obs(norm: VecNormalize, walks: list[Walk]) -> np.ndarray:
+    """Every walk's raw observations, one row a step, under `norm`'s statistics now."""
+    return np.concatenate([norm.normalize_obs(w.obs.reshape(-1, w.obs.shape[-1])) for w in walks])
 
 
 def discounted_returns(rewards: np.ndarray, walk: Walk, gamma: float) -> np.ndarray:
@@ -195,11 +215,20 @@ def discounted_returns(rewards: np.ndarray, walk: Walk, gamma: float) -> np.ndar
     return returns
 
 
-def descend(model: PPO, loss: Any, n: int, args: PretrainArgs, rng: np.random.Generator) -> float:
+def descend(
+    model: PPO,
+    loss: Callable[[np.ndarray], torch.Tensor],
+    n: int,
+    args: PretrainArgs,
+    rng: np.random.Generator,
+    threads: int,
+) -> float:
     """`args.epochs` passes of Adam over `n` samples in shuffled batches; the last pass's mean."""
     optimizer = torch.optim.Adam(model.policy.parameters(), lr=args.learning_rate)
+    walking_threads = torch.get_num_threads()
+    torch.set_num_threads(threads)
     model.policy.set_training_mode(True)
-    last = []
+    last: list[float] = []
     for _ in range(args.epochs):
         order = rng.permutation(n)
         last = []
@@ -210,4 +239,5 @@ def descend(model: PPO, loss: Any, n: int, args: PretrainArgs, rng: np.random.Ge
             optimizer.step()
             last.append(value.item())
     model.policy.set_training_mode(False)
+    torch.set_num_threads(walking_threads)
     return float(np.mean(last))

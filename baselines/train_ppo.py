@@ -467,10 +467,9 @@ def train(args: Args) -> dict[str, Any]:
     comparison = GaitComparison(args, out)
     pretrained = None
     if args.pretrain.reference is not None and args.resume is None:
-        torch.set_num_threads(args.update_threads or args.torch_threads)
-        pretrained = clone_reference(model, norm, args.pretrain, args.seed)
+        fit_threads = args.update_threads or args.torch_threads
+        pretrained = clone_reference(model, norm, args.pretrain, args.seed, fit_threads)
         pretrained["eval"] = comparison.start_from_clone(model, norm, pretrained["wall_s"])
-        torch.set_num_threads(args.torch_threads)
     checkpoints = CheckpointCallback(
         save_freq=max(args.checkpoint.every_steps // args.num_envs, 1),
         save_path=str(out / "checkpoints"),
