@@ -44,7 +44,7 @@ class PretrainArgs:
     """``[pretrain]``: clone a scripted reference before PPO (off unless ``reference`` is set)."""
 
     reference: str | None = None
-    """"steering" or "feed-forward" (baselines/references.py); None: PPO from scratch."""
+    """"steering", "feed-forward" or "course" (baselines/references.py); None: PPO from scratch."""
     rounds: int = 3
     """walks to record: the reference's, then the clone's (DAgger), each fitted after."""
     steps_per_round: int = 600

@@ -522,6 +522,34 @@ def test_pretrain_names_what_its_reference_needs(monkeypatch):
     with pytest.raises(SystemExit, match="unknown reference 'steer'; known: feed-forward"):
         reference_named("steer", straight.obs_slices, straight.action_space.shape[0])
     straight.close()
+    blind = HexapodVecEnv(
+        num_envs=1, task="course_random", seed=0, **{"task.observation.phase_time_left": False}
+    )
+    with pytest.raises(SystemExit, match=r"'course' needs the observation group\(s\) \['phase_t"):
+        reference_named("course", blind.obs_slices, blind.action_space.shape[0])
+    blind.close()
+
+
+def test_the_course_rule_paces_the_turn_by_the_time_left_where_steering_overshoots(monkeypatch):
+    monkeypatch.syspath_prepend(str(BASELINES))
+    from references import course, steering
+
+    def heading_error_at_the_turns_end(rule) -> np.ndarray:
+        env = HexapodVecEnv(num_envs=8, task="course_random", seed=20)
+        obs = env.reset()
+        for _ in range(899):  # to 35.96 s: the last observation of the 24 + 12 s
+            obs, *_ = env.step(rule(obs, env.obs_slices, env.action_space.shape[0]))
+        env.close()
+        return np.degrees(np.abs(obs[:, env.obs_slices["command"]][:, 1]))
+
+    # Drawn corners of 70-110 deg: the turning gait turns at least half its rate
+    # at any action, so a rule blind to the time left turns on past the angle.
+    paced, memoryless = (
+        heading_error_at_the_turns_end(course),
+        heading_error_at_the_turns_end(steering),
+    )
+    assert paced.max() < 6.0, paced
+    assert memoryless.min() > 12.0, memoryless
 
 
 def test_train_ppo_with_pretrain_judges_and_saves_the_clone_as_step_0(tmp_path, monkeypatch):

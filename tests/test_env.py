@@ -263,6 +263,29 @@ def test_the_tracked_speed_is_observed_as_the_speed_metric() -> None:
     assert list(Config("straight_random").obs_groups[-1][:1]) == ["tracked_speed"]
 
 
+def test_the_time_left_in_the_phase_counts_down_each_phase_of_the_plan() -> None:
+    env = HexapodEnv(task="course_random")
+    obs, _ = env.reset(seed=5)
+    left = env.unwrapped.obs_slices["phase_time_left"]
+    assert list(Config("course_random").obs_groups[-1][:1]) == ["phase_time_left"]
+    # Table 2's plan: 24 s straight, 12 s turn, 44 s climb; 25 Hz control.
+    seen = {0: obs[left][0]}
+    zero = np.zeros(env.action_space.shape, dtype=np.float32)
+    for step in range(1, 951):
+        obs, *_ = env.step(zero)
+        seen[step] = obs[left][0]
+    assert seen[0] == pytest.approx(24.0)
+    assert seen[300] == pytest.approx(12.0, abs=1e-4)
+    assert seen[600] == pytest.approx(12.0, abs=1e-4)  # the turn begins
+    assert seen[601] == pytest.approx(12.0 - env.unwrapped.dt, abs=1e-4)
+    assert seen[900] == pytest.approx(44.0, abs=1e-4)  # the climb begins
+    assert seen[950] == pytest.approx(42.0, abs=1e-4)
+    # One phase (the straight task's gait, for ever): it ends with the episode.
+    straight = HexapodEnv(task="straight", **{"task.observation.phase_time_left": True})
+    obs, _ = straight.reset(seed=0)
+    assert obs[straight.unwrapped.obs_slices["phase_time_left"]][0] == pytest.approx(24.0)
+
+
 def test_doc_arguments_tables_match_the_signature_and_the_shorthands() -> None:
     rows = table_rows(doc_section("Arguments"))
     split = next(i for i, row in enumerate(rows) if row[0] == "Keyword")

@@ -226,6 +226,7 @@ fn collapsed_course_random() -> EnvConfig {
     config.task.action.modulation.enabled = false;
     config.task.observation.route_offset = false;
     config.task.observation.tracked_speed = false;
+    config.task.observation.phase_time_left = false;
     config.task.command.paced_by_route = false;
     config.task.reward.progress = 10.0;
     config.task.reward.speed = 0.0;

@@ -78,6 +78,7 @@ impl EnvConfig {
             scan_points: points,
             modulation: self.task.action.modulation.enabled,
             tracked_speed: o.tracked_speed,
+            phase_time_left: o.phase_time_left,
         })
     }
 

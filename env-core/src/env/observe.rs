@@ -75,7 +75,27 @@ impl Env {
         if o.tracked_speed {
             out.push(self.tracker.speed_m_s());
         }
+        if o.phase_time_left {
+            out.push(self.phase_time_left_s());
+        }
         debug_assert_eq!(out.next, out.obs.len(), "observation matches its layout");
+    }
+}
+
+impl Env {
+    /// Time in s until the plan's current phase ends, on the physics clock
+    /// (the plan's: gait modulation runs only the gait's clock faster or
+    /// slower). The last phase ends with the episode.
+    fn phase_time_left_s(&self) -> f64 {
+        let task = &self.config.task;
+        let t = self.hexapod.time_s();
+        let phase = self.schedule.phase_at(t);
+        let end_s = if phase + 1 == task.phases.len() {
+            task.duration_s
+        } else {
+            task.phases[..=phase].iter().map(|p| p.duration_s).sum()
+        };
+        (end_s.min(task.duration_s) - t).max(0.0)
     }
 }
 

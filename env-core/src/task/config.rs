@@ -264,6 +264,11 @@ pub struct ObservationConfig {
     /// without it that reward depends on a window the policy cannot see.
     #[serde(default)]
     pub tracked_speed: bool,
+    /// Append the time left in the plan's current phase, s (default `false`):
+    /// the plan runs on the clock, so how much of a turn or a climb is left is
+    /// part of the task's state, which one step's observation cannot tell.
+    #[serde(default)]
+    pub phase_time_left: bool,
     /// Scan points along the body's heading, m ahead of the body centre.
     pub scan_forward_m: Vec<f64>,
     /// Scan points across the heading, m to the left of the body centre.

@@ -46,12 +46,14 @@ pub struct ObsOptions {
     pub modulation: bool,
     /// The tracked speed (1 entry).
     pub tracked_speed: bool,
+    /// The time left in the plan's phase (1 entry).
+    pub phase_time_left: bool,
 }
 
 impl ObsLayout {
     /// The layout with, at the end, the route offset, the terrain heights,
-    /// the factors in use of gait modulation and the tracked speed, each when
-    /// `options` asks for it; with modulation, the previous action has its 4
+    /// the factors in use of gait modulation, the tracked speed and the time
+    /// left in the phase, each when `options` asks for it; with modulation, the previous action has its 4
     /// entries too.
     pub fn new(options: &ObsOptions) -> Self {
         let &ObsOptions {
@@ -59,6 +61,7 @@ impl ObsLayout {
             scan_points,
             modulation,
             tracked_speed,
+            phase_time_left,
         } = options;
         let mut previous_action = per_joint("previous_action");
         if modulation {
@@ -114,6 +117,9 @@ impl ObsLayout {
         }
         if tracked_speed {
             groups.push(("tracked_speed", "m/s", vec!["tracked_speed".into()]));
+        }
+        if phase_time_left {
+            groups.push(("phase_time_left", "s", vec!["phase_time_left".into()]));
         }
         let mut layout = ObsLayout {
             groups: Vec::new(),
@@ -223,5 +229,22 @@ mod tests {
         });
         assert_eq!(layout.range("tracked_speed"), Some(82..83));
         assert_eq!(layout.names()[82], "tracked_speed");
+    }
+
+    #[test]
+    fn the_time_left_in_the_phase_follows_the_tracked_speed() {
+        let layout = ObsLayout::new(&ObsOptions {
+            modulation: true,
+            tracked_speed: true,
+            phase_time_left: true,
+            ..ObsOptions::default()
+        });
+        assert_eq!(layout.range("phase_time_left"), Some(83..84));
+        assert_eq!(layout.dim(), 84);
+        let alone = ObsLayout::new(&ObsOptions {
+            phase_time_left: true,
+            ..ObsOptions::default()
+        });
+        assert_eq!(alone.range("phase_time_left"), Some(74..75));
     }
 }

@@ -214,9 +214,10 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     ## Observation Space
 
     `Box(-inf, inf, (74,), float32)` (76 with the route offset, 86 with the height
-    scan, 88 with both; 8 more with gait modulation, 1 more with the tracked
-    speed), in groups whose names and slices are exported: `env.unwrapped.obs_names`
-    (one name per entry) and `env.unwrapped.obs_slices` (`{group: slice}`).
+    scan, 88 with both; 8 more with gait modulation, 1 more each with the tracked
+    speed and the time left in the phase), in groups whose names and slices are
+    exported: `env.unwrapped.obs_names` (one name per entry) and
+    `env.unwrapped.obs_slices` (`{group: slice}`).
 
     | Group | Entries | Unit | Description |
     |---|---|---|---|
@@ -332,7 +333,13 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     follows, last: the `speed` metric in m/s, route progress over the last gait
     period, which the speed reward compares with the command (a robot's odometry
     knows it; the policy cannot work it out from one step's state, for the
-    body's speed swings within each stance).
+    body's speed swings within each stance). With
+    `task.observation.phase_time_left` (on in `course_random`), the group
+    `phase_time_left` comes after it, last: the time in s until the walking
+    plan's current phase ends (the last phase ends with the episode), on the
+    episode's clock. The plan is on the clock, so how much of a turn or a climb
+    is left is part of the task's state; in `course_random` it is what paces
+    the turn (the turning gait turns at least half its rate at any action).
 
     ## Physics
 
@@ -628,6 +635,10 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
       is a choice (`command.speed_kernel`, `"gaussian"` by default), and the
       `energy` term can charge per commanded metre
       (`reward.energy_reference_speed_m_s`, off by default).
+      The time left in the phase (same v1, package 0.2.1; episodes unchanged):
+      `task.observation.phase_time_left` appends it (the group
+      `phase_time_left`, last; on in `course_random`, whose observation has one
+      more entry).
     * v0: initial version: four tasks of Table 2, three action modes, named
       observation layout and reward terms, Rust vector core.
       Rendering (same v0): `render_mode="rgb_array"` with `width`, `height` and
