@@ -23,6 +23,10 @@ TURN_RATE_RAD_S = (np.pi / 2) / 12.0
 COURSE_LIFT = 0.67
 #: The least time left the turn is paced over, s (the turn's last steps still turn).
 COURSE_MIN_TIME_LEFT_S = 0.5
+#: The time before a walking phase ends when the course rule lowers its step again, s:
+#: the gait's lift follows its action with a 0.5 s lag, and a higher step carried into
+#: the turn's first tripod toppled the walk.
+COURSE_SETTLE_S = 1.0
 
 Reference = Callable[[np.ndarray, dict[str, slice], int], np.ndarray]
 
@@ -69,8 +73,9 @@ def course(obs: np.ndarray, slices: dict[str, slice], dim: int) -> np.ndarray:
       stride grows: on the stairs, strides over 1 x land the feet on the step
       noses and the walk falls (on 64 design seeds, 13 falls at stride-first,
       3 at period-first).
-    - **Lift x1.67 while walking** (42 mm over 15-25 mm risers); not in the turn,
-      where the action also scales the turn's lift and the walk fell.
+    - **Lift x1.67 while walking** (42 mm over 15-25 mm risers), back to x1 in
+      a walking phase's last :data:`COURSE_SETTLE_S`; not in the turn, where the
+      action also scales the turn's lift and the walk fell.
     - **The turn paced by the time left.** In the turn (command 0) the turn
       action asks for the rate that turns the heading error in the time left in
       the phase: A (1 + k) turns at (1 + k) x the gait's 90 deg per 12 s.
@@ -78,14 +83,15 @@ def course(obs: np.ndarray, slices: dict[str, slice], dim: int) -> np.ndarray:
     command = obs[:, slices["command"]]
     r = command[:, 0] / GAIT_SPEED_M_S
     walking = r > 0
+    time_left = obs[:, slices["phase_time_left"]][:, 0]
+    stepping_high = walking & (time_left >= COURSE_SETTLE_S)
     safe_r = np.maximum(r, 1e-6)
     period = np.clip(1.0 / safe_r, 0.5, 1.0)
     stride = np.clip(r * period, 0.5, 1.5)
-    time_left = np.maximum(obs[:, slices["phase_time_left"]][:, 0], COURSE_MIN_TIME_LEFT_S)
-    rate = command[:, 1] / time_left / TURN_RATE_RAD_S
+    rate = command[:, 1] / np.maximum(time_left, COURSE_MIN_TIME_LEFT_S) / TURN_RATE_RAD_S
     action = np.zeros((len(obs), dim), dtype=np.float32)
     action[:, ACTION_DIM] = np.where(walking, (stride - 1.0) / 0.5, 0.0)
-    action[:, ACTION_DIM + 1] = np.where(walking, COURSE_LIFT, 0.0)
+    action[:, ACTION_DIM + 1] = np.where(stepping_high, COURSE_LIFT, 0.0)
     action[:, ACTION_DIM + 2] = np.where(walking, (period - 1.0) / 0.5, 0.0)
     action[:, ACTION_DIM + 3] = np.where(
         walking, steering_action(obs, slices), np.clip((rate - 1.0) / 0.5, -1.0, 1.0)

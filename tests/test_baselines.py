@@ -552,6 +552,32 @@ def test_the_course_rule_paces_the_turn_by_the_time_left_where_steering_overshoo
     assert memoryless.min() > 12.0, memoryless
 
 
+def test_the_course_rule_lowers_its_step_before_the_turn_and_enters_it_upright(monkeypatch):
+    monkeypatch.syspath_prepend(str(BASELINES))
+    import references
+
+    settle_s = references.COURSE_SETTLE_S
+
+    def ends_entering_the_turn(seed: int, settle: float) -> bool:
+        monkeypatch.setattr(references, "COURSE_SETTLE_S", settle)
+        env = HexapodVecEnv(num_envs=1, task="course_random", seed=seed)
+        obs, ended = env.reset(), False
+        for _ in range(650):  # to 26 s: the 24 s straight and the turn's first 2 s
+            obs, _, done, _ = env.step(
+                references.course(obs, env.obs_slices, env.action_space.shape[0])
+            )
+            if ended := bool(done[0]):
+                break
+        env.close()
+        return ended
+
+    # Two design seeds where the step x1.67, carried into the turn by the gait's
+    # 0.5 s lift lag, toppled the turn's first tripod at 24.6 s.
+    for seed in (50022, 50051):
+        assert not ends_entering_the_turn(seed, settle_s), seed
+        assert ends_entering_the_turn(seed, 0.0), seed
+
+
 def test_train_ppo_with_pretrain_judges_and_saves_the_clone_as_step_0(tmp_path, monkeypatch):
     monkeypatch.syspath_prepend(str(BASELINES))
     import train_ppo
