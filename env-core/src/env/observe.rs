@@ -87,15 +87,13 @@ impl Env {
     /// (the plan's: gait modulation runs only the gait's clock faster or
     /// slower). The last phase ends with the episode.
     fn phase_time_left_s(&self) -> f64 {
-        let task = &self.config.task;
         let t = self.hexapod.time_s();
-        let phase = self.schedule.phase_at(t);
-        let end_s = if phase + 1 == task.phases.len() {
-            task.duration_s
-        } else {
-            task.phases[..=phase].iter().map(|p| p.duration_s).sum()
-        };
-        (end_s.min(task.duration_s) - t).max(0.0)
+        let duration_s = self.config.task.duration_s;
+        let end_s = self
+            .schedule
+            .phase_end_s(self.schedule.phase_at(t))
+            .map_or(duration_s, |end_s| end_s.min(duration_s));
+        (end_s - t).max(0.0)
     }
 }
 

@@ -72,6 +72,12 @@ impl GaitSchedule {
             .unwrap_or(0)
     }
 
+    /// When phase `phase` ends, in s: the next phase's start; `None` for the
+    /// last phase, which runs on.
+    pub fn phase_end_s(&self, phase: usize) -> Option<f64> {
+        self.phases.get(phase + 1).map(|next| next.start_s)
+    }
+
     /// The gait of phase `phase`.
     pub fn gait(&self, phase: usize) -> &AnalyticGait {
         &self.phases[phase].gait

@@ -53,8 +53,8 @@ pub struct ObsOptions {
 impl ObsLayout {
     /// The layout with, at the end, the route offset, the terrain heights,
     /// the factors in use of gait modulation, the tracked speed and the time
-    /// left in the phase, each when `options` asks for it; with modulation, the previous action has its 4
-    /// entries too.
+    /// left in the phase, each when `options` asks for it; with modulation,
+    /// the previous action has its 4 entries too.
     pub fn new(options: &ObsOptions) -> Self {
         let &ObsOptions {
             route_offset,
