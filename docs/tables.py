@@ -69,7 +69,7 @@ def success_cell(success: list[float]) -> str:
         return _percent(success[0])
     mean = statistics.fmean(success)
     spread = statistics.pstdev(success)
-    return f"**{_percent(mean)}** +/- {spread:.1f} (worst {_percent(min(success))})"
+    return f"{_percent(mean)} +/- {spread:.1f} (worst {_percent(min(success))})"
 
 
 def _number(value: float) -> str:
@@ -100,7 +100,7 @@ def sim_cell(row: dict[str, Any]) -> str:
         return sim
     if len(sim) == 1:
         return _percent(sim[0])
-    return f"{statistics.fmean(sim):.1f} % (worst {_percent(min(sim))})"
+    return f"{_percent(statistics.fmean(sim))} (worst {_percent(min(sim))})"
 
 
 def method_cell(row: dict[str, Any], key_of_best: str | None) -> str:
@@ -176,7 +176,7 @@ def tasks_table(data: dict[str, Any], tasks: list[tuple[str, str, float]]) -> st
         )
         if "best" in table:
             best = _row(table, table["best"])
-            score = _with_setting(best, success_cell(best["success"]))
+            score = _with_setting(best, f"**{success_cell(best['success'])}**")
             how = best["method"]
             if "note" in best:
                 how += f"; *{best['note']}*"

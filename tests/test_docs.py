@@ -30,8 +30,11 @@ DOCS = [
 ]
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
 FENCE = re.compile(r"^```.*?^```", re.MULTILINE | re.DOTALL)
-#: Backticked repository paths in the README (``configs/...``, ``env-core/src/...``).
-REPO_PATH = re.compile(r"`((?:configs|env-core|hexapod_gym|baselines|tests|docs)/[^`\s]*)`")
+#: Backticked repository paths in the README (``configs/...``, ``env-core/src/...``), not
+#: Gymnasium ids (``hexapod_gym/Stairs-v1``).
+REPO_PATH = re.compile(
+    r"`((?!hexapod_gym/[A-Z])(?:configs|env-core|hexapod_gym|baselines|tests|docs)/[^`\s]*)`"
+)
 
 
 def _tables() -> ModuleType:
@@ -122,7 +125,7 @@ def test_every_repository_path_in_the_readme_exists() -> None:
     readme = (ROOT / "README.md").read_text()
     paths = set(REPO_PATH.findall(readme))
     assert paths, "no repository paths found"
-    for name in paths:
+    for name in paths - {name for name in paths if "<" in name}:  # not placeholders
         assert glob.glob(str(ROOT / name)), f"README.md: `{name}` does not exist"
 
 
