@@ -177,10 +177,10 @@ def tasks_table(data: dict[str, Any], tasks: list[tuple[str, str, float]]) -> st
         if "best" in table:
             best = _row(table, table["best"])
             score = _with_setting(best, f"**{success_cell(best['success'])}**")
-            how = best["method"]
+            how = best["recipe"]
             if "note" in best:
                 how += f"; *{best['note']}*"
-            how += f": `{best['command']}`" if "command" in best else ""
+            how += f": `{best['command']}`"
             how += f" ([report](docs/RESULTS.md#{task}), [log]({_readme_link(best['log'])}))"
         else:
             score = "no policy trained yet"

@@ -91,7 +91,7 @@ def test_every_registered_task_is_in_the_tasks_table_once() -> None:
         assert f"<!-- results:{task}:start -->" in results, task
 
 
-def test_every_task_has_a_gait_row_and_its_best_row_a_command() -> None:
+def test_every_task_has_a_gait_row_and_its_best_row_a_recipe() -> None:
     """The README's cells resolve: the gait's rows exist, the best row says how to run it."""
     for task, table in tables.load().items():
         keys = [row["key"] for row in table["rows"]]
@@ -99,7 +99,7 @@ def test_every_task_has_a_gait_row_and_its_best_row_a_command() -> None:
         assert table["gait"] and set(table["gait"]) <= set(keys), task
         if "best" in table:
             best = next(row for row in table["rows"] if row["key"] == table["best"])
-            assert "command" in best, task
+            assert "command" in best and "recipe" in best, task
         for row in table["rows"]:
             assert row["success"], (task, row["key"])
             assert all(0 <= value <= 100 for value in row["success"]), (task, row["key"])
