@@ -26,32 +26,28 @@ RUST_SOURCES := $(shell find env-core/src hexapod_gym/src configs -type f 2>/dev
 
 all: format lint test
 
-# The main job, about 12 minutes on 2 cores from a fresh clone: residual PPO on `straight`
-# (configs/train/straight.toml), its best evaluated policy against the paper's analytic
-# gait on 20 held-out seeds (runs/train/evaluate.md), then the gait on the paper's
-# whole walking plan, Table 2 and Figures 5, 7-10 redrawn (runs/eval_gait/report.md).
-TRAIN_RUN := runs/train
-train: $(TRAIN_STAMP)
-	$(VPY) baselines/train_ppo.py --task straight --name train
-	$(VPY) baselines/evaluate.py --config configs/train/straight.toml --name train \
-		--model $(TRAIN_RUN)/best_model.zip --vecnormalize $(TRAIN_RUN)/best_vecnormalize.pkl
-	$(VPY) baselines/eval_gait.py --name eval_gait
-	@echo "reports: $(TRAIN_RUN)/evaluate.md (policy vs gait), runs/eval_gait/report.md (Table 2)"
-
-# Residual PPO on the hard stairs (configs/train/stairs_hard.toml: 8 rises of 28 mm, where
-# the gait climbs none), then its best evaluated policy and the gait on 100 held-out seeds:
-# runs/train_stairs/{train.json,curve.png,evaluate.md,evaluate.json}. SEED picks the
-# training seed (the held-out seeds stay 10000-10099), STAIRS_NAME the run's folder.
+# The main job, about 15 minutes on 2 cores after the set-up: residual PPO on the hard
+# stairs (configs/train/stairs_hard.toml: 8 rises of 28 mm, where the paper's gait climbs
+# none; about 10 minutes of training), its best evaluated policy against the gait on 100
+# held-out seeds (runs/train/evaluate.md: success first, then return, joint speeds, feet
+# down, energy, and a video), then the gait on the paper's whole walking plan, Table 2 and
+# Figures 5, 7-10 redrawn (runs/eval_gait/report.md). SEED picks the training seed (its
+# environments are disjoint from every other seed's; the held-out seeds stay 10000-10099),
+# TRAIN_NAME the run's folder.
 SEED ?= 0
-STAIRS_NAME ?= train_stairs
-STAIRS_RUN := runs/$(STAIRS_NAME)
+TRAIN_NAME ?= train
+TRAIN_RUN := runs/$(TRAIN_NAME)
+train: train-stairs
+	$(VPY) baselines/eval_gait.py --name eval_gait
+	@echo "reports: $(TRAIN_RUN)/evaluate.md (policy vs gait), $(TRAIN_RUN)/curve.png, runs/eval_gait/report.md (Table 2)"
+
+# The main job's training and evaluation alone: `make train-stairs SEED=1 TRAIN_NAME=train_s1`.
 train-stairs: $(TRAIN_STAMP)
-	$(VPY) baselines/train_ppo.py --config configs/train/stairs_hard.toml --name $(STAIRS_NAME) \
+	$(VPY) baselines/train_ppo.py --config configs/train/stairs_hard.toml --name $(TRAIN_NAME) \
 		--seed $(SEED) --no-progress-bar
-	$(VPY) baselines/evaluate.py --config configs/train/stairs_hard.toml --name $(STAIRS_NAME) \
+	$(VPY) baselines/evaluate.py --config configs/train/stairs_hard.toml --name $(TRAIN_NAME) \
 		--episodes 100 --video \
-		--model $(STAIRS_RUN)/best_model.zip --vecnormalize $(STAIRS_RUN)/best_vecnormalize.pkl
-	@echo "reports: $(STAIRS_RUN)/evaluate.md, $(STAIRS_RUN)/curve.png, $(STAIRS_RUN)/train.json"
+		--model $(TRAIN_RUN)/best_model.zip --vecnormalize $(TRAIN_RUN)/best_vecnormalize.pkl
 
 # The paper's straight (24 s) and turning (12 s) phases, printed once per simulated second.
 walk:

@@ -67,7 +67,7 @@ from eval_gait import video_writer
 from hexapod_gym import Config
 from hexapod_gym.sb3 import HexapodVecEnv
 from references import REFERENCES, ScriptedPolicy
-from train_ppo import load_config
+from train_ppo import NO_CURRICULUM, SeedArgs, load_config
 
 
 class Predictor(Protocol):
@@ -299,7 +299,8 @@ def stat(summary: dict[str, Any], key: str, scale: float = 1.0, unit: str = "") 
 
 
 def table(summaries: dict[str, dict[str, Any]]) -> str:
-    """The report's table: one row per policy, mean +/- std over its episodes.
+    """The report's table: one row per policy, mean +/- std over its episodes; success
+    first (what the task asks), then the return (what the reward paid).
 
     A task with a speed command adds the commanded speed and the speed-tracking
     error (RMS over each episode, as a share of its command).
@@ -307,7 +308,7 @@ def table(summaries: dict[str, dict[str, Any]]) -> str:
     commanded = any(s["command_speed_m_s_mean"] > 0 for s in summaries.values())
     extra_head = " Command / (mm/s) | Speed error |" if commanded else ""
     rows = [
-        "| Policy | Return | Distance / m | Final yaw / deg | Success | Ended early | Falls "
+        "| Policy | Success | Return | Distance / m | Final yaw / deg | Ended early | Falls "
         "| Energy / (J/m) | Max joint speed / (rad/s) | p99 joint speed / (rad/s) "
         "| Steps < 3 feet down | Steps no foot down |" + extra_head,
         "|---|---|---|---|---|---|---|---|---|---|---|---|" + ("---|---|" if commanded else ""),
@@ -319,9 +320,8 @@ def table(summaries: dict[str, dict[str, Any]]) -> str:
             else ""
         )
         rows.append(
-            f"| {name} | {stat(s, 'return')} | {stat(s, 'distance_m')} "
-            f"| {stat(s, 'final_yaw_deg')} "
-            f"| {s['success_rate']:.0%} | {s['ended_early']} | {s['falls']} "
+            f"| {name} | {s['success_rate']:.0%} | {stat(s, 'return')} | {stat(s, 'distance_m')} "
+            f"| {stat(s, 'final_yaw_deg')} | {s['ended_early']} | {s['falls']} "
             f"| {stat(s, 'energy_per_m_j')} "
             f"| {stat(s, 'max_joint_speed_rad_s')} (max {s['max_joint_speed_rad_s']:.2f}) "
             f"| {stat(s, 'p99_joint_speed_rad_s')} "
@@ -385,7 +385,14 @@ def main() -> None:
         help="a scripted reference to evaluate beside them (baselines/references.py)",
     )  # fmt: skip
     parser.add_argument("--episodes", type=int, default=20, help="held-out episodes per policy")
-    parser.add_argument("--seed", type=int, default=10_000, help="first held-out seed")
+    parser.add_argument(
+        "--seeds", choices=("held_out", "design"), default="held_out",
+        help="the config's [seeds] set to draw from: held_out for the final report only, "
+        "design for choosing a change",
+    )  # fmt: skip
+    parser.add_argument(
+        "--seed", type=int, default=None, help="first seed (default: the --seeds set's first)"
+    )
     parser.add_argument("--name", default="evaluate", help="folder under --runs")
     parser.add_argument("--runs", type=Path, default=Path("runs"), help="where run folders go")
     parser.add_argument("--video", action="store_true", help="MP4 of each policy's first episode")
@@ -405,12 +412,16 @@ def main() -> None:
             "give one per model, in the same order, or none"
         )
     overrides: dict[str, Any] = {}
+    seeds = SeedArgs()
     if args.config is not None:
         config = load_config(args.config)
         args.task, overrides = config.get("task", args.task), config.get("env", {})
         if "eval" in config:  # [eval.env]: the episodes the policy is judged on
             overrides = {**overrides, **config["eval"].env}
-    overrides = {**overrides, **dict(args.env)}
+        seeds = config.get("seeds", seeds)
+    if args.seed is None:
+        args.seed = getattr(seeds, args.seeds)
+    overrides = {**overrides, **dict(args.env), **NO_CURRICULUM}
     if args.duration_s is not None:
         overrides = {**overrides, "duration_s": args.duration_s}
     args.overrides = physics_overrides(args.task, overrides, args.physics_dt, args.substeps)

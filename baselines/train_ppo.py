@@ -101,12 +101,63 @@ class EvalArgs:
 
     every_steps: int = 250_000
     episodes: int = 8
-    seed: int = 1_000_000
+    """the selection set's first seeds ([seeds] selection) the policy is judged on."""
     select: str = "return"
     """what makes best_model.zip: "return", or "success" (success rate, then return)."""
     env: tyro.conf.Suppress[dict[str, Any]] = field(default_factory=dict)
     """overrides on top of [env] for the evaluation only ([eval.env]): the episodes the
     policy is judged on, when training draws from a wider range (a curriculum)."""
+
+
+#: Environment seeds between two training seeds' sets: training seed s steps environments
+#: ``seeds.training + s * TRAINING_SEED_STRIDE + i`` (i < num_envs), so no two training
+#: seeds share an environment (with ``seed + i`` seeds 0, 1 and 2 shared 62 of 64).
+TRAINING_SEED_STRIDE = 1_000
+#: Training seeds 0-99; each other set spans this many seeds from its first.
+TRAINING_SEEDS = 100
+SET_SPAN = 10_000
+
+
+@dataclass
+class SeedArgs:
+    """Disjoint sets of environment seeds, each named by its first: a set's episode k is
+    the first episode of an environment seeded with ``first + k``."""
+
+    training: int = 100_000
+    """training seed s steps environments training + 1000 s + i (seeds 0-99)."""
+    selection: int = 1_000_000
+    """the periodic evaluation that picks best_model.zip ([eval] episodes of them)."""
+    design: int = 50_000
+    """for choosing a change (a recipe's setting, a rule's variant): evaluate.py --seeds design."""
+    held_out: int = 10_000
+    """the final report only: evaluate.py's default (100 of them), never to choose a change."""
+
+    def spans(self) -> dict[str, range]:
+        """Each set's seeds."""
+        return {
+            "training": range(self.training, self.training + TRAINING_SEEDS * TRAINING_SEED_STRIDE),
+            "selection": range(self.selection, self.selection + SET_SPAN),
+            "design": range(self.design, self.design + SET_SPAN),
+            "held_out": range(self.held_out, self.held_out + SET_SPAN),
+        }
+
+    def check(self) -> None:
+        """Refuses sets that overlap, naming both and where."""
+        spans = sorted(self.spans().items(), key=lambda item: item[1].start)
+        for (a, first), (b, second) in zip(spans, spans[1:]):
+            if first.stop > second.start:
+                raise SystemExit(
+                    f"[seeds] {a} ({first.start}-{first.stop - 1}) and {b} "
+                    f"({second.start}-{second.stop - 1}) overlap: the sets must be disjoint"
+                )
+
+    def training_env_seed(self, seed: int, num_envs: int) -> int:
+        """The first environment seed of training seed `seed`."""
+        if not 0 <= seed < TRAINING_SEEDS:
+            raise SystemExit(f"seed must be in [0, {TRAINING_SEEDS}), got {seed}")
+        if num_envs > TRAINING_SEED_STRIDE:
+            raise SystemExit(f"num_envs must be at most {TRAINING_SEED_STRIDE}, got {num_envs}")
+        return self.training + seed * TRAINING_SEED_STRIDE
 
 
 @dataclass
@@ -139,6 +190,7 @@ class Args:
     file's [env] table only."""
     ppo: PPOArgs = field(default_factory=PPOArgs)
     eval: EvalArgs = field(default_factory=EvalArgs)
+    seeds: SeedArgs = field(default_factory=SeedArgs)
     checkpoint: CheckpointArgs = field(default_factory=CheckpointArgs)
     pretrain: PretrainArgs = field(default_factory=PretrainArgs)
     resume: Path | None = None
@@ -160,6 +212,7 @@ def load_config(path: Path) -> dict[str, Any]:
     sections = {
         "ppo": PPOArgs,
         "eval": EvalArgs,
+        "seeds": SeedArgs,
         "checkpoint": CheckpointArgs,
         "pretrain": PretrainArgs,
     }
@@ -205,6 +258,7 @@ def parse_args(argv: list[str]) -> Args:
     defaults, path = task_defaults(known.task, known.config)
     args = tyro.cli(Args, default=defaults, args=argv)
     args.config = path
+    args.seeds.check()
     if args.name is None:
         args.name = config_path(known.task, known.config).stem
     return args
@@ -218,9 +272,13 @@ def make_venv(args: Args, num_envs: int, seed: int, evaluation: bool = False) ->
     )
 
 
+#: Every evaluation draws from the task's whole ranges: a training curriculum is off there.
+NO_CURRICULUM = {"task.curriculum.enabled": False}
+
+
 def eval_overrides(args: Args) -> dict[str, Any]:
-    """The task overrides of the evaluation: [env], then [eval.env] on top."""
-    return {**args.env, **args.eval.env}
+    """The task overrides of the evaluation: [env], then [eval.env] on top, no curriculum."""
+    return {**args.env, **args.eval.env, **NO_CURRICULUM}
 
 
 def first_episodes(venv: Any, policy: PPO | None, seed: int) -> dict[str, float]:
@@ -270,8 +328,8 @@ class GaitComparison(BaseCallback):
         self.start = time.perf_counter()
         self.wall_before_s = 0.0  # time spent before learn(): the clone's (pretrain.py)
         self.history: list[dict[str, float]] = []
-        eval_base = make_venv(args, args.eval.episodes, args.eval.seed, evaluation=True)
-        self.gait = first_episodes(eval_base, None, args.eval.seed)
+        eval_base = make_venv(args, args.eval.episodes, args.seeds.selection, evaluation=True)
+        self.gait = first_episodes(eval_base, None, args.seeds.selection)
         self.venv = VecNormalize(eval_base, training=False, norm_reward=False)
 
     def _on_training_start(self) -> None:
@@ -290,6 +348,7 @@ class GaitComparison(BaseCallback):
         assert train_norm is not None, "training runs under VecNormalize"
         result = self.judge(self.model, train_norm, self.num_timesteps)
         result["wall_s"] += time.perf_counter() - self.start
+        result["curriculum_level"] = float(np.mean(self.training_env.unwrapped.difficulty))  # type: ignore[attr-defined]
         for key in ("return", "success_rate", "distance_m"):
             self.logger.record(f"eval/{key}", result[key])
             self.logger.record(f"eval/gait_{key}", self.gait[key])
@@ -306,7 +365,7 @@ class GaitComparison(BaseCallback):
     def judge(self, model: PPO, norm: VecNormalize, timesteps: int) -> dict[str, float]:
         """`model` on the evaluation seeds, under `norm`'s observation statistics."""
         self.venv.obs_rms = norm.obs_rms.copy()
-        result = first_episodes(self.venv, model, self.args.eval.seed)
+        result = first_episodes(self.venv, model, self.args.seeds.selection)
         result["timesteps"] = timesteps
         result["wall_s"] = self.wall_before_s
         self.history.append(result)
@@ -392,6 +451,20 @@ class UpdateThreads(BaseCallback):
         return True
 
 
+class CurriculumLevel(BaseCallback):
+    """Logs the training environments' curriculum levels after each rollout
+    (``curriculum/level_mean``, ``curriculum/level_min``): 1 without a curriculum
+    (``task.curriculum.enabled`` in [env])."""
+
+    def _on_rollout_end(self) -> None:
+        levels = self.training_env.unwrapped.difficulty  # type: ignore[attr-defined]
+        self.logger.record("curriculum/level_mean", float(np.mean(levels)))
+        self.logger.record("curriculum/level_min", float(np.min(levels)))
+
+    def _on_step(self) -> bool:
+        return True
+
+
 def vecnormalize_beside(checkpoint: Path) -> Path:
     """The observation statistics saved with ``checkpoint``.
 
@@ -462,7 +535,7 @@ def train(args: Args) -> dict[str, Any]:
     torch.set_num_threads(args.torch_threads)
     out = args.runs / str(args.name)
     out.mkdir(parents=True, exist_ok=True)
-    venv = make_venv(args, args.num_envs, args.seed)
+    venv = make_venv(args, args.num_envs, args.seeds.training_env_seed(args.seed, args.num_envs))
     model, norm = build_model(args, venv, out)
     comparison = GaitComparison(args, out)
     pretrained = None
@@ -482,7 +555,7 @@ def train(args: Args) -> dict[str, Any]:
     start = time.perf_counter()
     model.learn(
         remaining,
-        callback=CallbackList([checkpoints, comparison, threads]),
+        callback=CallbackList([checkpoints, comparison, threads, CurriculumLevel()]),
         progress_bar=args.progress_bar,
         reset_num_timesteps=args.resume is None,
         tb_log_name="ppo",

@@ -278,11 +278,38 @@ def test_a_curriculum_trains_on_its_range_and_is_judged_on_eval_env(tmp_path, mo
     args = train_ppo.parse_args(["--config", str(config)])
     assert args.env["task.terrain.rise_range_m"] == [0.02, 0.03]
     judged = train_ppo.eval_overrides(args)
-    assert judged == {"task.terrain.rise_range_m": [0.028, 0.028], "task.reward.lateral": 2.0}
+    assert judged == {
+        "task.terrain.rise_range_m": [0.028, 0.028],
+        "task.reward.lateral": 2.0,
+        "task.curriculum.enabled": False,  # judged on the whole range, whatever [env] says
+    }
     # A range of one rise is a valid config: the judged episodes all have 28 mm steps.
     stairs = Config("stairs", judged).to_dict()["task"]["terrain"]
     assert stairs["rise_range_m"] == [0.028, 0.028]
     train_ppo.make_venv(args, 1, 0, evaluation=True).close()
+
+
+def test_training_seeds_have_disjoint_environments_and_the_seed_sets_do_not_overlap(monkeypatch):
+    monkeypatch.syspath_prepend(str(BASELINES))
+    import train_ppo
+
+    seeds = train_ppo.SeedArgs()
+    firsts = [seeds.training_env_seed(s, 64) for s in range(3)]
+    environments = [set(range(first, first + 64)) for first in firsts]
+    assert not (environments[0] & environments[1] or environments[1] & environments[2])
+    spans = seeds.spans()
+    for name, span in spans.items():
+        for env_seeds in environments:
+            assert name == "training" or not env_seeds & set(span), name
+    # Every shipped training config names its sets, and they are disjoint.
+    for path in sorted((BASELINES.parent / "configs" / "train").glob("*.toml")):
+        args = train_ppo.parse_args(["--config", str(path)])
+        args.seeds.check()
+        assert args.seeds.held_out == 10_000 and args.seeds.design != args.seeds.held_out, path
+    with pytest.raises(SystemExit, match="held_out .* overlap"):
+        train_ppo.SeedArgs(design=10_050).check()
+    with pytest.raises(SystemExit, match="seed must be in"):
+        seeds.training_env_seed(100, 64)
 
 
 def test_bench_ppo_splits_ppo_time_into_environment_and_learner(tmp_path):

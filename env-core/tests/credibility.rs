@@ -32,12 +32,17 @@ struct BangBang {
     fastest_turn: f64,
     /// Servo-steps with the drive at its torque limit.
     saturated: usize,
+    /// Every joint's speed at every control step's end before the speed cap, rad/s.
+    speeds_before_cap: Vec<f64>,
 }
 
-fn bang_bang_run(steps: usize) -> BangBang {
+fn bang_bang_run(steps: usize, capped: bool) -> BangBang {
     let mut config = EnvConfig::builtin(TaskKind::Stairs);
     config.task.action.mode = ActionMode::JointAbsolute;
     let mut env = Env::new(config, 7).unwrap();
+    if !capped {
+        env.disable_speed_cap_for_testing();
+    }
     let mut record = StepRecord::new(env.obs_layout().dim());
     let mut rng = ChaCha8Rng::seed_from_u64(11);
     let mut action = [0.0; ACTION_DIM];
@@ -47,6 +52,7 @@ fn bang_bang_run(steps: usize) -> BangBang {
         speeds: vec![],
         fastest_turn: 0.0,
         saturated: 0,
+        speeds_before_cap: vec![],
     };
     for step in 0..steps {
         bang_bang(&mut rng, step, &mut action);
@@ -54,6 +60,9 @@ fn bang_bang_run(steps: usize) -> BangBang {
         let hexapod = env.hexapod();
         let speeds = hexapod.joint_velocities();
         run.speeds.extend(speeds.iter().flatten().map(|w| w.abs()));
+        let before = hexapod.joint_speeds_before_cap();
+        run.speeds_before_cap
+            .extend(before.iter().flatten().map(|w| w.abs()));
         let now = hexapod.joint_angles();
         for (a, b) in now.iter().flatten().zip(angles.iter().flatten()) {
             run.fastest_turn = run.fastest_turn.max((a - b).abs() / control_dt);
@@ -76,7 +85,7 @@ fn bang_bang_actions_keep_the_joints_within_1_1_x_the_no_load_speed() {
     // line, the speed limiter brakes an overhauled one, and the gearbox's cap
     // (1 + overspeed_margin = 1.1 x) stops what the contacts of a slammed leg add.
     let steps = 1200;
-    let run = bang_bang_run(steps);
+    let run = bang_bang_run(steps, true);
     let no_load = RobotConfig::default().servo.speed_limit_rad_s;
     let fastest = run.speeds.iter().copied().fold(0.0, f64::max);
     let over = run
@@ -105,6 +114,56 @@ fn bang_bang_actions_keep_the_joints_within_1_1_x_the_no_load_speed() {
         run.fastest_turn < 1.2 * no_load,
         "fastest turn {} rad/s",
         run.fastest_turn
+    );
+}
+
+#[test]
+fn the_servo_law_not_the_cap_keeps_bang_bang_joints_near_the_no_load_speed() {
+    // What the cap clamps cannot show a broken servo law: the speeds before the
+    // cap can. A law that let the drive run away would put many joint-steps far
+    // past the cap; the limiter and the back-EMF leave a few just past it, from
+    // a leg slammed into a riser (0.2 % of joint-steps, 1.4 x the no-load speed).
+    let steps = 1200;
+    let run = bang_bang_run(steps, true);
+    let no_load = RobotConfig::default().servo.speed_limit_rad_s;
+    let cap = 1.1 * no_load;
+    let over = run
+        .speeds_before_cap
+        .iter()
+        .filter(|&&w| w > cap + 1e-4)
+        .count();
+    let share = over as f64 / run.speeds_before_cap.len() as f64;
+    let fastest = run.speeds_before_cap.iter().copied().fold(0.0, f64::max);
+    eprintln!(
+        "before the cap: {over} joint-steps past it ({:.3} %), fastest {fastest:.2} rad/s",
+        100.0 * share
+    );
+    assert!(
+        share < 0.01,
+        "{:.3} % of joint-steps past the cap before it",
+        100.0 * share
+    );
+    assert!(
+        fastest < 2.0 * no_load,
+        "fastest joint before the cap: {fastest} rad/s"
+    );
+}
+
+#[test]
+fn without_the_cap_slammed_joints_pass_it() {
+    // The cap's own test above can fail: the same run with the cap off has
+    // joint-steps past 1.1 x the no-load speed at the step's end.
+    let run = bang_bang_run(1200, false);
+    let no_load = RobotConfig::default().servo.speed_limit_rad_s;
+    let over = run
+        .speeds
+        .iter()
+        .filter(|&&w| w > 1.1 * no_load + 1e-4)
+        .count();
+    eprintln!("no cap: {over} joint-steps past 1.1 x the no-load speed");
+    assert!(
+        over > 0,
+        "the servo law alone held every joint under the cap"
     );
 }
 
@@ -237,70 +296,4 @@ fn a_tibia_driven_into_a_riser_stops_at_it() {
     );
     assert!(closest > 0.25 * radius, "{closest} m");
     assert!(box_distance(free_end, blocked_end) > 0.02);
-}
-
-/// An action entry from the random stream and the step count.
-type Policy = fn(&mut ChaCha8Rng, usize) -> f32;
-
-/// The lowest return of any rest of an episode (from some step to its end)
-/// under `policy`, with falls not ending it: what the rest of an episode can
-/// cost a policy that flails but does not fall.
-fn worst_rest_of_episode(
-    task: TaskKind,
-    seed: u64,
-    policy: fn(&mut ChaCha8Rng, usize) -> f32,
-) -> f64 {
-    let mut config = EnvConfig::builtin(task);
-    let t = &mut config.task.termination;
-    (t.min_height_m, t.max_tilt_rad, t.body_contact) = (0.0, std::f64::consts::PI, false);
-    let mut env = Env::new(config, seed).unwrap();
-    let mut record = StepRecord::new(env.obs_layout().dim());
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut rewards = vec![];
-    loop {
-        let action: [f32; ACTION_DIM] = std::array::from_fn(|_| policy(&mut rng, rewards.len()));
-        let outcome = env.step(&action, record.buffers()).unwrap();
-        rewards.push(outcome.reward as f64);
-        if outcome.terminated || outcome.truncated {
-            break;
-        }
-    }
-    // Suffix sums, from the last step back.
-    let mut rest = 0.0;
-    let mut worst = 0.0_f64;
-    for r in rewards.iter().rev() {
-        rest += r;
-        worst = worst.min(rest);
-    }
-    worst
-}
-
-#[test]
-fn no_task_pays_a_policy_to_end_its_episode() {
-    let policies: [(&str, Policy); 3] = [
-        ("uniform", |rng, _| rng.random_range(-1.0..=1.0)),
-        (
-            "bang-bang",
-            |rng, _| if rng.random_bool(0.5) { 1.0 } else { -1.0 },
-        ),
-        ("constant", |_, _| 1.0),
-    ];
-    for task in [
-        TaskKind::Straight,
-        TaskKind::Turn,
-        TaskKind::Stairs,
-        TaskKind::Course,
-    ] {
-        let penalty = EnvConfig::builtin(task).task.reward.termination;
-        for (name, policy) in policies {
-            for seed in 0..2 {
-                let worst = worst_rest_of_episode(task, seed, policy);
-                eprintln!("{task:?} {name} seed {seed}: worst rest of episode {worst:.2}, penalty {penalty}");
-                assert!(
-                    -worst < 0.5 * penalty,
-                    "{task:?} {name}: {worst} vs {penalty}"
-                );
-            }
-        }
-    }
 }

@@ -261,6 +261,27 @@ impl PyVecCore {
         column(py, self.inner.panic_counts())
     }
 
+    /// Sets each environment's curriculum level, in [0, 1], for its episodes
+    /// from its next reset (autoresets included): 0 draws each of the task's
+    /// ranges at its easy end, 1 (the default) from the whole range. One level
+    /// per environment; a wrong length or a level outside [0, 1] raises
+    /// ValueError and changes none.
+    fn set_difficulty(&mut self, levels: Vec<f64>) -> PyResult<()> {
+        self.check_process()?;
+        self.inner.set_difficulty(&levels).map_err(to_py_err)
+    }
+
+    /// Each environment's curriculum level for its coming episodes, float64 [N].
+    fn difficulty(&self, py: Python<'_>) -> Py<numpy::PyArray1<f64>> {
+        let levels: Vec<f64> = self
+            .inner
+            .envs()
+            .iter()
+            .map(|e| e.next_difficulty())
+            .collect();
+        column(py, &levels)
+    }
+
     /// Test hook: corrupts environment `index`'s physics state (NaN velocity).
     fn _corrupt_state(&mut self, index: usize) -> PyResult<()> {
         self.check_index(index)?;

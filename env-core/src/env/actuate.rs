@@ -10,6 +10,7 @@ use crate::gait::Modulation;
 use crate::model::LegAngles;
 use crate::robot::kinematics::{forward_kinematics, inverse_kinematics};
 use crate::task::{ActionMode, JOINT_ACTIONS};
+use crate::terrain::at_level;
 
 impl Env {
     /// Moves the gait's factors in use towards those `action`'s last 4 entries
@@ -80,6 +81,11 @@ impl Env {
         let yaw_rate = self
             .rng
             .random_range(-r.push_yaw_rate_rad_s..=r.push_yaw_rate_rad_s);
+        // A curriculum's level scales the pushes toward none.
+        let (speed, yaw_rate) = (
+            at_level(speed, 0.0, self.difficulty),
+            at_level(yaw_rate, 0.0, self.difficulty),
+        );
         self.hexapod
             .push_body([speed * angle.cos(), speed * angle.sin(), 0.0], yaw_rate);
     }

@@ -20,8 +20,9 @@ use crate::model::{BodyState, Hexapod, LegAngles};
 use crate::robot::mount::NUM_LEGS;
 use crate::task::{
     ObsLayout, StepEvidence, TaskTracker, JOINT_ACTIONS, METRICS, MODULATION_ACTIONS, REWARD_TERMS,
+    SUCCESS_METRIC,
 };
-use crate::terrain::Terrain;
+use crate::terrain::{at_level, Terrain};
 
 /// Number of actions of the default modes: one per joint. Gait modulation
 /// adds [`MODULATION_ACTIONS`]; [`EnvConfig::action_dim`] is a config's count.
@@ -97,6 +98,11 @@ pub struct Env {
     /// these, as it reports the last sound observation (the broken state has none).
     last_pose: [f32; POSE_DIM],
     last_foot_forces: [f32; NUM_LEGS],
+    /// The curriculum's level in [0, 1] for the episodes from the next reset
+    /// ([`Env::set_difficulty`]); 1, the task's full ranges, by default.
+    difficulty: f64,
+    /// The level this episode was drawn at.
+    episode_difficulty: f64,
     /// Test hook: the next step panics (see [`Env::panic_at_next_step_for_testing`]).
     panic_at_next_step: bool,
 }
@@ -139,6 +145,12 @@ impl Env {
             last_metrics: [0.0; METRICS.len()],
             last_pose: [0.0; POSE_DIM],
             last_foot_forces: [0.0; NUM_LEGS],
+            difficulty: if config.task.curriculum.enabled {
+                config.task.curriculum.start_level
+            } else {
+                1.0
+            },
+            episode_difficulty: 1.0,
             panic_at_next_step: false,
             layout,
             config,
@@ -195,6 +207,38 @@ impl Env {
         &self.last_metrics
     }
 
+    /// Sets the curriculum's level for the episodes from the next reset on: in
+    /// [0, 1], from the easy end of each of the task's drawn ranges (0) to the
+    /// whole range (1, the default; held-out evaluation always draws there).
+    ///
+    /// Each per-episode draw is made as at level 1 and then moved toward its
+    /// range's easy end ([`crate::terrain::at_level`]): the stairs' rise (to
+    /// the range's low end), step count (fewest) and tread (longest), the
+    /// course's road length (the configured one) and corner (a right angle);
+    /// friction, body mass and motor strength scales toward 1, the slope and
+    /// the pushes toward none. The command is drawn from its whole range at
+    /// every level. Errors on a level outside [0, 1] and leave the level as it was.
+    pub fn set_difficulty(&mut self, level: f64) -> Result<()> {
+        if !(0.0..=1.0).contains(&level) {
+            return Err(CoreError::config(
+                "difficulty",
+                format!("must be in [0, 1] (got {level})"),
+            ));
+        }
+        self.difficulty = level;
+        Ok(())
+    }
+
+    /// The curriculum's level the current episode was drawn at ([`Env::set_difficulty`]).
+    pub fn difficulty(&self) -> f64 {
+        self.episode_difficulty
+    }
+
+    /// The curriculum's level for the episodes from the next reset.
+    pub fn next_difficulty(&self) -> f64 {
+        self.difficulty
+    }
+
     /// Starts a new episode, reseeding first if `seed` is given, and writes the
     /// first observation into `obs`.
     pub fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {
@@ -203,6 +247,7 @@ impl Env {
         }
         self.hexapod = self.template.clone();
         self.terrain = self.template_terrain.clone();
+        self.episode_difficulty = self.difficulty;
         let layout = self.randomize_episode();
         self.steps = 0;
         self.previous_action.fill(0.0);
@@ -220,6 +265,7 @@ impl Env {
             command_m_s: self.command_m_s,
             goal_m: self.terrain.landing_middle_m(),
             layout,
+            difficulty: self.episode_difficulty,
         };
         self.tracker.start(&body, &episode, &mut self.last_metrics);
         self.write_observation(&body, obs);
@@ -302,7 +348,8 @@ impl Env {
         self.write_observation(&body, out.obs);
         let fallen = self.has_fallen(&body, ground);
         if fallen {
-            self.tracker.end_with_fall(out.terms, out.metrics);
+            let dt_s = self.config.control_dt_s();
+            self.tracker.end_with_fall(dt_s, out.terms, out.metrics);
         }
         let reward: f32 = out.terms.iter().sum();
         let mut outputs = out
@@ -319,13 +366,27 @@ impl Env {
         out.foot_forces.copy_from_slice(&self.last_foot_forces);
         self.last_obs.copy_from_slice(out.obs);
         self.last_metrics.copy_from_slice(out.metrics);
+        let terminated = fallen || self.tracker.goal_held();
+        let truncated = self.steps >= self.config.max_episode_steps();
+        if terminated || truncated {
+            self.move_curriculum(out.metrics[SUCCESS_METRIC] == 1.0, fallen);
+        }
         Ok(StepOutcome {
             reward,
-            terminated: fallen || self.tracker.goal_held(),
-            truncated: self.steps >= self.config.max_episode_steps(),
+            terminated,
+            truncated,
             physics_error: false,
             action_clipped,
         })
+    }
+
+    /// With `task.curriculum.enabled`, moves the level for the next episodes
+    /// after one that ended as `succeeded` or `fell` ([`crate::task::CurriculumConfig::next_level`]).
+    fn move_curriculum(&mut self, succeeded: bool, fell: bool) {
+        let curriculum = &self.config.task.curriculum;
+        if curriculum.enabled {
+            self.difficulty = curriculum.next_level(self.episode_difficulty, succeeded, fell);
+        }
     }
 
     /// Test hook: corrupts the physics state, as a blow-up would.
@@ -339,6 +400,14 @@ impl Env {
     #[doc(hidden)]
     pub fn kick_for_testing(&mut self, linvel_m_s: [f64; 3]) {
         self.hexapod.set_body_linvel_for_testing(linvel_m_s);
+    }
+
+    /// Test hook: no joint speed cap in this or later episodes
+    /// ([`Hexapod::disable_speed_cap_for_testing`]).
+    #[doc(hidden)]
+    pub fn disable_speed_cap_for_testing(&mut self) {
+        self.template.disable_speed_cap_for_testing();
+        self.hexapod.disable_speed_cap_for_testing();
     }
 
     /// Test hook: a push of `delta_m_s` (world frame) now, as `push_speed_m_s` gives.
@@ -443,17 +512,19 @@ impl Env {
     /// Returns the drawn layout (None unless the terrain has layout ranges).
     fn randomize_episode(&mut self) -> Option<crate::terrain::LayoutChange> {
         let task = &self.config.task;
+        let level = self.episode_difficulty;
         self.terrain
-            .randomize(self.hexapod.world_mut(), &mut self.rng);
+            .randomize(self.hexapod.world_mut(), &mut self.rng, level);
         let r = &task.randomization;
         if r.is_active() {
             let [friction, mass, motor] =
                 [r.friction_scale, r.body_mass_scale, r.motor_strength_scale].map(|[lo, hi]| {
-                    if lo < hi {
+                    let drawn = if lo < hi {
                         self.rng.random_range(lo..=hi)
                     } else {
                         lo
-                    }
+                    };
+                    at_level(drawn, 1.0_f64.clamp(lo, hi), level)
                 });
             self.hexapod.set_friction_scale(friction);
             self.hexapod.set_body_mass_scale(mass);
@@ -462,7 +533,7 @@ impl Env {
         self.gravity_direction = DOWN;
         if r.slope_rad > 0.0 {
             // Ground rising by `slope` towards `uphill`: gravity tilts away from it.
-            let slope = self.rng.random_range(0.0..=r.slope_rad);
+            let slope = at_level(self.rng.random_range(0.0..=r.slope_rad), 0.0, level);
             let uphill = self.rng.random_range(-PI..PI);
             let (sin, cos) = slope.sin_cos();
             self.gravity_direction = [-sin * uphill.cos(), -sin * uphill.sin(), -cos];
@@ -489,7 +560,7 @@ impl Env {
         });
         // The layout (corner, step count, tread) after everything else, for the same reason.
         self.terrain
-            .randomize_layout(self.hexapod.world_mut(), &mut self.rng)
+            .randomize_layout(self.hexapod.world_mut(), &mut self.rng, level)
     }
 }
 

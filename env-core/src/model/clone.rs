@@ -38,6 +38,7 @@ impl Clone for Hexapod {
             modes: self.modes,
             laws: self.laws,
             torques: self.torques,
+            speeds_before_cap: self.speeds_before_cap,
             steps: self.steps,
         }
     }

@@ -59,8 +59,10 @@ pub struct Hexapod {
     modes: [ServoMode; NUM_JOINTS],
     /// Each servo's law in the last step: constant torque (N m) and damping (N m s/rad).
     laws: [(f64, f64); NUM_JOINTS],
-    /// Torque each servo applied in the last step, N m.
+    /// Torque each servo applied in the last step, N m (its speed cap's included).
     torques: [f64; NUM_JOINTS],
+    /// Each joint's speed as the last step's solve left it, before the speed cap, rad/s.
+    speeds_before_cap: [f64; NUM_JOINTS],
     steps: u64,
 }
 
@@ -117,6 +119,7 @@ impl Hexapod {
             modes: [ServoMode::Track; NUM_JOINTS],
             laws: [(0.0, 0.0); NUM_JOINTS],
             torques: [0.0; NUM_JOINTS],
+            speeds_before_cap: [0.0; NUM_JOINTS],
             steps: 0,
         };
         hexapod.set_dof_inertia_and_damping();
@@ -138,6 +141,7 @@ impl Hexapod {
         self.modes = [ServoMode::Track; NUM_JOINTS];
         self.laws = [(0.0, 0.0); NUM_JOINTS];
         self.torques = [0.0; NUM_JOINTS];
+        self.speeds_before_cap = [0.0; NUM_JOINTS];
         self.steps = 0;
     }
 
@@ -202,11 +206,15 @@ impl Hexapod {
         let rb = &self.world.bodies[self.body];
         let rotation = rb.rotation();
         let (yaw, pitch, roll) = rotation.to_euler(glamx::EulerRot::ZYX);
+        // The free root's dofs, not the rigid body's velocity: after a capped step
+        // they hold the cap's reaction, which rapier copies to the body only at
+        // the next step's start.
+        let v = self.multibody().generalized_velocity();
         BodyState {
             position_m: to_array(rb.translation()),
             rpy_rad: [roll as f64, pitch as f64, yaw as f64],
-            linvel_m_s: to_array(rb.linvel()),
-            angvel_rad_s: to_array(rb.angvel()),
+            linvel_m_s: [0, 1, 2].map(|i| v[i] as f64),
+            angvel_rad_s: [3, 4, 5].map(|i| v[i] as f64),
             rotation_xyzw: [rotation.x, rotation.y, rotation.z, rotation.w].map(|c| c as f64),
         }
     }
@@ -226,9 +234,18 @@ impl Hexapod {
         self.per_joint(|joint| velocities[joint.dof] as f64)
     }
 
-    /// Torque each servo applied during the last step, N m.
+    /// Torque each servo applied during the last step, N m: its drive, and
+    /// where the step's contacts drove the joint past the speed cap, the cap's
+    /// impulse over the step.
     pub fn joint_torques_nm(&self) -> LegAngles {
         self.per_joint_index(|i| self.torques[i])
+    }
+
+    /// Each joint's speed at the end of the last step's solve, before the
+    /// speed cap brought it back, rad/s: what the servo law and the contacts
+    /// did, which the cap's clamp would hide.
+    pub fn joint_speeds_before_cap(&self) -> LegAngles {
+        self.per_joint_index(|i| self.speeds_before_cap[i])
     }
 
     /// How many servos saturated (drove at their stall torque) in the last step.
@@ -342,10 +359,21 @@ impl Hexapod {
         self.world.gravity = to_vector(direction.map(|d| d * g));
     }
 
+    /// Test hook: no speed cap (the servo law and the contacts alone), to show
+    /// what the cap holds back.
+    #[doc(hidden)]
+    pub fn disable_speed_cap_for_testing(&mut self) {
+        self.gains.speed_cap = f64::INFINITY;
+    }
+
     /// Test hook: sets the body's linear velocity in m/s (world frame).
     #[doc(hidden)]
     pub fn set_body_linvel_for_testing(&mut self, linvel_m_s: [f64; 3]) {
-        self.world.bodies[self.body].set_linvel(to_vector(linvel_m_s), true);
+        let mut velocity = self.multibody_mut().generalized_velocity_mut();
+        for (v, set) in velocity.iter_mut().zip(linvel_m_s) {
+            *v = set as Real;
+        }
+        self.world.bodies[self.body].wake_up(true);
     }
 
     /// The rapier world, for terrain queries and tests.

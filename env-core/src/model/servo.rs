@@ -123,49 +123,40 @@ impl Hexapod {
     /// a joint turns through in a step keeps to the cap too. rapier derives the
     /// links' velocities from these at the next step's start. Never active under
     /// the paper's gait (1.5 rad/s at most): its trajectories are unchanged.
+    ///
+    /// The cap is the servo's too: its impulse over the step is added to the
+    /// joint's torque ([`Hexapod::joint_torques_nm`]), so the work charged is what
+    /// the servo delivered, cap included. The speeds it brought back are kept
+    /// ([`Hexapod::joint_speeds_before_cap`]). Should the mass matrix not
+    /// factor, nothing is changed: the step stands as rapier solved it.
     pub(super) fn cap_joint_speeds(&mut self) {
         let cap = self.gains.speed_cap as Real;
         let dofs: [usize; NUM_JOINTS] = std::array::from_fn(|i| self.joints[i].dof);
         let substep = self.gains.substep_s as Real;
+        let dt = self.dt_s();
         let world = &mut self.world;
         let multibody = &mut world
             .multibody_joints
             .get_mut(self.multibody)
             .expect("robot multibody")
             .0;
-        let over = |m: &Multibody| {
-            dofs.iter()
-                .any(|&d| m.generalized_velocity()[d].abs() > cap)
-        };
-        if !over(multibody) {
+        let solved = multibody.generalized_velocity().clone_owned();
+        self.speeds_before_cap = std::array::from_fn(|i| solved[dofs[i]] as f64);
+        let over = |v: &rapier3d::na::DVector<Real>| dofs.iter().any(|&d| v[d].abs() > cap);
+        if !over(&solved) {
             return;
         }
-        let solved = multibody.generalized_velocity().clone_owned();
-        // A correction moves the other dofs a little: a few sweeps settle them.
-        for _ in 0..4 {
-            for &dof in &dofs {
-                let speed = multibody.generalized_velocity()[dof];
-                if speed.abs() <= cap {
-                    continue;
-                }
-                let mut response = rapier3d::na::DVector::<Real>::zeros(multibody.ndofs());
-                response[dof] = 1.0;
-                if !multibody.inv_augmented_mass().solve_mut(&mut response) {
-                    return;
-                }
-                let impulse = (cap.copysign(speed) - speed) / response[dof];
-                multibody
-                    .generalized_velocity_mut()
-                    .axpy(impulse, &response, 1.0);
-            }
-            if !over(multibody) {
-                break;
-            }
-        }
-        let displacement = (multibody.generalized_velocity() - solved) * substep;
+        let Some((capped, impulses)) = capped_velocities(multibody, &solved, &dofs, cap) else {
+            return;
+        };
+        multibody.generalized_velocity_mut().copy_from(&capped);
+        let displacement = (&capped - &solved) * substep;
         multibody.apply_displacements(displacement.as_slice());
         multibody.forward_kinematics(&world.bodies, false);
         multibody.update_rigid_bodies(&mut world.bodies, true);
+        for (torque, impulse) in self.torques.iter_mut().zip(impulses) {
+            *torque += impulse / dt;
+        }
     }
 
     /// Sets every servo for the coming step ([`ServoMode`], chosen from the
@@ -274,4 +265,39 @@ impl Hexapod {
             multibody.armature_mut()[joint.dof] = armature;
         }
     }
+}
+
+/// `solved` with every joint dof of `dofs` brought back to `cap`, by impulses
+/// along each dof through the multibody's (augmented) mass matrix, `dv = M^-1
+/// e_j lambda`, and each joint's summed impulse lambda, N m s; None if the
+/// matrix does not factor.
+fn capped_velocities(
+    multibody: &Multibody,
+    solved: &rapier3d::na::DVector<Real>,
+    dofs: &[usize; NUM_JOINTS],
+    cap: Real,
+) -> Option<(rapier3d::na::DVector<Real>, [f64; NUM_JOINTS])> {
+    let mut velocity = solved.clone();
+    let mut impulses = [0.0; NUM_JOINTS];
+    // A correction moves the other dofs a little: a few sweeps settle them.
+    for _ in 0..4 {
+        for (i, &dof) in dofs.iter().enumerate() {
+            let speed = velocity[dof];
+            if speed.abs() <= cap {
+                continue;
+            }
+            let mut response = rapier3d::na::DVector::<Real>::zeros(multibody.ndofs());
+            response[dof] = 1.0;
+            if !multibody.inv_augmented_mass().solve_mut(&mut response) {
+                return None;
+            }
+            let impulse = (cap.copysign(speed) - speed) / response[dof];
+            velocity.axpy(impulse, &response, 1.0);
+            impulses[i] += impulse as f64;
+        }
+        if !dofs.iter().any(|&d| velocity[d].abs() > cap) {
+            break;
+        }
+    }
+    Some((velocity, impulses))
 }

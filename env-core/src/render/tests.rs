@@ -305,7 +305,7 @@ fn turned_and_counted_stairs_are_drawn_where_their_colliders_are() {
     let per_box = steps_of(&built, &world).len() / 8;
     for _ in 0..5 {
         let mut terrain = built.clone();
-        terrain.randomize_layout(&mut world, &mut rng).unwrap();
+        terrain.randomize_layout(&mut world, &mut rng, 1.0).unwrap();
         let (origin, angle, tread, count) = terrain.stairs_layout().unwrap();
         let tris = steps_of(&terrain, &world);
         assert_eq!(tris.len(), per_box * count);

@@ -98,6 +98,48 @@ pub struct TaskConfig {
     /// A per-episode commanded forward speed (default: none).
     #[serde(default)]
     pub command: CommandConfig,
+    /// A per-environment curriculum over the drawn ranges (default: off).
+    #[serde(default)]
+    pub curriculum: CurriculumConfig,
+}
+
+/// A terrain curriculum, legged_gym's rule: each environment's level moves up
+/// by `step` after an episode that succeeded and down by `step` after one that
+/// fell, and the level draws the task's ranges from their easy end (0) to the
+/// whole range (1; `Env::set_difficulty` says what each range's easy end is).
+/// For training only: an evaluation runs with it off, on the whole ranges.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CurriculumConfig {
+    /// Whether the level moves (default `false`: every episode at level 1).
+    pub enabled: bool,
+    /// Every environment's first level, in [0, 1] (default `0`).
+    pub start_level: f64,
+    /// The level's move after an episode, in (0, 1] (default `0.1`).
+    pub step: f64,
+}
+
+impl Default for CurriculumConfig {
+    fn default() -> Self {
+        CurriculumConfig {
+            enabled: false,
+            start_level: 0.0,
+            step: 0.1,
+        }
+    }
+}
+
+impl CurriculumConfig {
+    /// The level after an episode at `level` that ended as `succeeded` or `fell`.
+    pub fn next_level(&self, level: f64, succeeded: bool, fell: bool) -> f64 {
+        if succeeded {
+            (level + self.step).min(1.0)
+        } else if fell {
+            (level - self.step).max(0.0)
+        } else {
+            level
+        }
+    }
 }
 
 /// One phase of the walking plan (a row of Table 2).
@@ -322,8 +364,11 @@ pub struct RewardWeights {
     /// Per s alive (`reward_alive`).
     pub alive: f64,
     /// Per fall or body contact, on the step that ends the episode
-    /// (`reward_termination`, a penalty): larger than anything the rest of an
-    /// episode can lose, so that ending early never pays.
+    /// (`reward_termination`, a penalty), the fixed part: what a fall loses
+    /// beside the costs it stops. To it the fall adds the per-second terms'
+    /// net cost so far, per s, times the time left in the episode (see
+    /// `TaskTracker::end_with_fall`): a fall then saves no cost that the rest of
+    /// the episode would have charged at the episode's pace, under any weights.
     pub termination: f64,
 }
 

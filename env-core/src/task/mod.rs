@@ -12,9 +12,9 @@ mod route;
 mod validate;
 
 pub use config::{
-    ActionConfig, ActionMode, CommandConfig, ModulationConfig, ObservationConfig, PhaseConfig,
-    RandomizationConfig, ResetConfig, RewardWeights, SpeedKernel, SuccessConfig, TaskConfig,
-    TaskKind, TerminationConfig, JOINT_ACTIONS, MODULATION_ACTIONS, MODULATION_NAMES,
+    ActionConfig, ActionMode, CommandConfig, CurriculumConfig, ModulationConfig, ObservationConfig,
+    PhaseConfig, RandomizationConfig, ResetConfig, RewardWeights, SpeedKernel, SuccessConfig,
+    TaskConfig, TaskKind, TerminationConfig, JOINT_ACTIONS, MODULATION_ACTIONS, MODULATION_NAMES,
 };
 pub use file::{builtin_text, task_names};
 pub use observation::{ObsGroup, ObsLayout, ObsOptions};
@@ -45,6 +45,11 @@ pub const REWARD_TERMS: [&str; 11] = [
 /// Index of the termination penalty in [`REWARD_TERMS`].
 const TERMINATION: usize = REWARD_TERMS.len() - 1;
 
+/// Indices in [`REWARD_TERMS`] of the terms paid per second (or per J): the
+/// ones a fall stops, as against progress, heading and height, which pay for
+/// a change of state and sum to the same whenever it is reached.
+const RATE_TERMS: [usize; 7] = [1, 2, 5, 6, 7, 8, 9];
+
 /// Metrics, in the order of the metric buffers; `info["<metric>"]`.
 ///
 /// - `distance`: arc length along the route of the nearest route point, m;
@@ -63,8 +68,10 @@ const TERMINATION: usize = REWARD_TERMS.len() - 1;
 ///   (less at the start of a phase), m/s;
 /// - `speed_error`: RMS of (speed - command) / command over the walking steps
 ///   with a full window so far (0 before, and without a command); its value at
-///   the episode's last step is the episode's speed-tracking error.
-pub const METRICS: [&str; 10] = [
+///   the episode's last step is the episode's speed-tracking error;
+/// - `difficulty`: the curriculum's level this episode was drawn at, in [0, 1]
+///   (1: the task's full ranges, the default; `Env::set_difficulty`).
+pub const METRICS: [&str; 11] = [
     "distance",
     "deviation",
     "yaw",
@@ -75,6 +82,7 @@ pub const METRICS: [&str; 10] = [
     "command_speed",
     "speed",
     "speed_error",
+    "difficulty",
 ];
 
 /// One step's entry in the tracked speed's window.
@@ -125,6 +133,8 @@ pub struct EpisodeStart {
     /// How this episode's terrain layout differs from the config's (a drawn
     /// corner or flight); None: as configured.
     pub layout: Option<LayoutChange>,
+    /// The curriculum's level this episode was drawn at, in [0, 1].
+    pub difficulty: f64,
 }
 
 /// Per-episode bookkeeping: progress, speed, heading, height gained, success.
@@ -158,6 +168,10 @@ pub struct TaskTracker {
     yaw: f64,
     last_raw_yaw: f64,
     energy_j: f64,
+    difficulty: f64,
+    /// The per-second terms' sum this episode (speed, lateral, attitude,
+    /// energy, action, action_rate, alive): its rate is what a fall stops.
+    rate_terms_sum: f64,
     held_s: f64,
     success: bool,
 }
@@ -187,6 +201,8 @@ impl TaskTracker {
             yaw: 0.0,
             last_raw_yaw: 0.0,
             energy_j: 0.0,
+            difficulty: 1.0,
+            rate_terms_sum: 0.0,
             held_s: 0.0,
             success: false,
         }
@@ -224,6 +240,8 @@ impl TaskTracker {
         self.last_steering_error =
             self.steering_error(0, self.heading_error(0), body, position.nearest_m);
         self.energy_j = 0.0;
+        self.difficulty = episode.difficulty;
+        self.rate_terms_sum = 0.0;
         self.held_s = 0.0;
         self.success = false;
         self.write_metrics(&position, 0, ground_m, metrics);
@@ -334,6 +352,7 @@ impl TaskTracker {
         for (term, value) in terms.iter_mut().zip(values) {
             *term = value as f32;
         }
+        self.rate_terms_sum += RATE_TERMS.iter().map(|&t| values[t]).sum::<f64>();
         self.last_along_m = position.along_m;
         self.last_nearest_m = position.nearest_m;
         self.last_steering_error = steering_error;
@@ -490,11 +509,32 @@ impl TaskTracker {
     }
 
     /// The step ended the episode with a fall: the termination penalty goes
-    /// into `terms` and success is cleared in `metrics`.
-    pub fn end_with_fall(&mut self, terms: &mut [f32], metrics: &mut [f32]) {
-        terms[TERMINATION] = -self.config.reward.termination as f32;
+    /// into `terms` and success is cleared in `metrics`. `dt_s` is the control
+    /// period.
+    ///
+    /// The penalty is `reward.termination` plus the costs the fall stops: the
+    /// per-second terms' net cost per s so far this episode (0 if they paid
+    /// on balance) times the time left. Under weights that make a flailing
+    /// second cost more than the fixed part (straight_random trains with 120 x
+    /// the default energy weight), a fixed penalty alone would pay a policy to
+    /// fall; this one charges the fall what the rest of the episode would have
+    /// cost at the pace it was going.
+    pub fn end_with_fall(&mut self, dt_s: f64, terms: &mut [f32], metrics: &mut [f32]) {
+        terms[TERMINATION] = -self.termination_penalty(dt_s) as f32;
         self.success = false;
         metrics[SUCCESS] = 0.0;
+    }
+
+    /// What a fall at this step costs: see [`Self::end_with_fall`].
+    pub fn termination_penalty(&self, dt_s: f64) -> f64 {
+        let elapsed_s = self.steps as f64 * dt_s;
+        let left_s = (self.config.duration_s - elapsed_s).max(0.0);
+        let cost_per_s = if elapsed_s > 0.0 {
+            (-self.rate_terms_sum / elapsed_s).max(0.0)
+        } else {
+            0.0
+        };
+        self.config.reward.termination + cost_per_s * left_s
     }
 
     fn write_metrics(
@@ -515,6 +555,7 @@ impl TaskTracker {
             self.command_in(phase).unwrap_or(0.0),
             self.speed_m_s,
             self.speed_error(),
+            self.difficulty,
         ];
         for (metric, value) in metrics.iter_mut().zip(values) {
             *metric = value as f32;

@@ -26,7 +26,10 @@ impl TaskConfig {
         self.validate_termination()?;
         self.validate_reset()?;
         self.validate_randomization()?;
-        self.validate_command()
+        self.validate_command()?;
+        let c = &self.curriculum;
+        require_in_range("curriculum.start_level", c.start_level, 0.0, 1.0)?;
+        require_in_range("curriculum.step", c.step, 1e-6, 1.0)
     }
 
     fn validate_route_and_phases(&self) -> Result<()> {

@@ -62,30 +62,56 @@ impl LayoutRanges {
     /// Draws this episode's layout into `geometry` (as configured on entry)
     /// and says how it changed. The course's stairs rise along +y from the
     /// corner `(road length, 0)`: the drawn angle turns them by angle - pi/2.
-    pub(super) fn draw(&self, geometry: &mut StairsGeometry, rng: &mut impl Rng) -> LayoutChange {
+    ///
+    /// At a curriculum `level` below 1 each draw moves toward its range's easy
+    /// end ([`at_level`]): the configured road length and the paper's right
+    /// angle (each clamped into its range), the fewest steps, the longest tread.
+    pub(super) fn draw(
+        &self,
+        geometry: &mut StairsGeometry,
+        rng: &mut impl Rng,
+        level: f64,
+    ) -> LayoutChange {
         let length_before = geometry.flight_length_m();
         let mut change = LayoutChange::default();
         if let Some(range) = self.straight_length_m {
-            let road = uniform(rng, range);
+            let easy = geometry.origin_m[0].clamp(range[0], range[1]);
+            let road = at_level(uniform(rng, range), easy, level);
             change.road_shift_m = road - geometry.origin_m[0];
             geometry.origin_m[0] = road;
         }
         if let Some(range) = self.corner_angle_rad {
-            change.turn_rad = uniform(rng, range) - FRAC_PI_2;
+            let easy = FRAC_PI_2.clamp(range[0], range[1]);
+            change.turn_rad = at_level(uniform(rng, range), easy, level) - FRAC_PI_2;
             geometry.turn_rad = change.turn_rad;
         }
         if let Some([lo, hi]) = self.step_count {
-            geometry.count = if lo < hi {
+            let count = if lo < hi {
                 rng.random_range(lo..=hi)
             } else {
                 lo
             };
+            geometry.count = at_level(count as f64, lo as f64, level).round() as usize;
         }
         if let Some(range) = self.step_tread_m {
-            geometry.tread_m = uniform(rng, range);
+            geometry.tread_m = at_level(uniform(rng, range), range[1], level);
         }
         change.flight_change_m = geometry.flight_length_m() - length_before;
         change
+    }
+}
+
+/// A value drawn from a range, moved toward the range's `easy` end at a
+/// curriculum `level` in [0, 1]: `easy + level * (drawn - easy)`, so that level
+/// 0 gives the easy end and the draws fill the range as the level rises. Level
+/// 1 (the default, and every evaluation) gives `drawn` itself, bit for bit, so
+/// a run without a curriculum keeps its episodes. The random draw is made at
+/// every level: the stream stays the same.
+pub fn at_level(drawn: f64, easy: f64, level: f64) -> f64 {
+    if level >= 1.0 {
+        drawn
+    } else {
+        easy + level * (drawn - easy)
     }
 }
 

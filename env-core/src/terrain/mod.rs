@@ -28,7 +28,7 @@ use rapier3d::prelude::*;
 
 pub use config::TerrainConfig;
 pub use course::CourseConfig;
-pub use layout::LayoutChange;
+pub use layout::{at_level, LayoutChange};
 pub use stairs::{StairsConfig, MAX_STEP_COUNT, MAX_STEP_RISE_M};
 
 use layout::{uniform, LayoutRanges};
@@ -162,14 +162,17 @@ impl Terrain {
     /// [`ground_height_by_ray`] sees the new steps at once; the next physics
     /// step picks up the change like any user edit. The robot is not moved:
     /// randomise before placing it, or keep it clear of the steps.
-    pub fn randomize(&mut self, world: &mut PhysicsWorld, rng: &mut impl rand::Rng) {
+    ///
+    /// At a curriculum `level` below 1 the rise moves toward the range's low
+    /// end ([`at_level`]).
+    pub fn randomize(&mut self, world: &mut PhysicsWorld, rng: &mut impl rand::Rng, level: f64) {
         let Some(stairs) = self.stairs.as_mut() else {
             return;
         };
         let Some([lo, hi]) = stairs.rise_range_m else {
             return;
         };
-        stairs.geometry.rise_m = uniform(rng, [lo, hi]);
+        stairs.geometry.rise_m = at_level(uniform(rng, [lo, hi]), lo, level);
         stairs.geometry.update_colliders(world, &stairs.colliders);
     }
 
@@ -185,9 +188,10 @@ impl Terrain {
         &mut self,
         world: &mut PhysicsWorld,
         rng: &mut impl rand::Rng,
+        level: f64,
     ) -> Option<LayoutChange> {
         let stairs = self.stairs.as_mut().filter(|s| s.layout.is_active())?;
-        let change = stairs.layout.draw(&mut stairs.geometry, rng);
+        let change = stairs.layout.draw(&mut stairs.geometry, rng, level);
         stairs.geometry.update_colliders(world, &stairs.colliders);
         Some(change)
     }

@@ -164,7 +164,7 @@ fn randomize_draws_rise_in_range_and_moves_colliders() {
         let mut rng = StdRng::seed_from_u64(7);
         let mut rises = Vec::new();
         for _ in 0..5 {
-            terrain.randomize(&mut world, &mut rng);
+            terrain.randomize(&mut world, &mut rng, 1.0);
             let rise = terrain.step_rise_m().unwrap();
             assert!((0.01..=0.04).contains(&rise), "{rise}");
             let top = terrain.top_height_m().unwrap();
@@ -184,7 +184,7 @@ fn randomize_is_deterministic_for_a_seed() {
         let mut rng = StdRng::seed_from_u64(seed);
         (0..4)
             .map(|_| {
-                terrain.randomize(&mut world, &mut rng);
+                terrain.randomize(&mut world, &mut rng, 1.0);
                 let on_top = ground_height_by_ray(&world, 0.35 + 1.7, 0.0, 1.0).unwrap();
                 (terrain.step_rise_m().unwrap(), on_top)
             })
@@ -205,7 +205,7 @@ fn randomize_without_range_is_a_no_op() {
             .map(|&h| world.colliders[h].compute_aabb())
             .collect();
         let mut rng = StdRng::seed_from_u64(1);
-        terrain.randomize(&mut world, &mut rng);
+        terrain.randomize(&mut world, &mut rng, 1.0);
         assert_eq!(
             terrain.step_rise_m(),
             config.stairs_geometry().map(|g| g.0.rise_m)
@@ -236,7 +236,7 @@ fn randomized_steps_collide_after_a_physics_step() {
         InteractionTestMode::And,
     ));
     let (handle, _) = world.insert(body, ball);
-    terrain.randomize(&mut world, &mut StdRng::seed_from_u64(0));
+    terrain.randomize(&mut world, &mut StdRng::seed_from_u64(0), 1.0);
     // The ray sees the new steps and ignores the ball above them.
     let by_ray = ground_height_by_ray(&world, x, 0.0, 1.0).unwrap();
     assert!((by_ray - 0.15).abs() < TOLERANCE_M, "{by_ray}");

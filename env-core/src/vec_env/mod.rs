@@ -249,6 +249,27 @@ impl VecEnv {
         })
     }
 
+    /// Sets each environment's curriculum level ([`Env::set_difficulty`]) for
+    /// its episodes from its next reset (an autoreset included). Errors: a list
+    /// of the wrong length or a level outside [0, 1]; then no level changes.
+    pub fn set_difficulty(&mut self, levels: &[f64]) -> Result<()> {
+        self.check_len("difficulty levels", levels.len())?;
+        if let Some((i, level)) = levels
+            .iter()
+            .enumerate()
+            .find(|(_, l)| !(0.0..=1.0).contains(*l))
+        {
+            return Err(CoreError::config(
+                format!("difficulty[{i}]"),
+                format!("must be in [0, 1] (got {level})"),
+            ));
+        }
+        for (env, &level) in self.envs.iter_mut().zip(levels) {
+            env.set_difficulty(level)?;
+        }
+        Ok(())
+    }
+
     fn check_len(&self, what: &str, len: usize) -> Result<()> {
         if len == self.envs.len() {
             return Ok(());

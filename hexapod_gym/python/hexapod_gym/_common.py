@@ -154,6 +154,35 @@ class CoreFace:
         """
         return int(self._live_core().physics_error_counts().sum())
 
+    def set_difficulty(self, levels: float | Sequence[float]) -> None:
+        """Sets the curriculum level, in [0, 1], of each environment's episodes from its
+        next reset on (an autoreset included): one level for all, or one per environment.
+
+        Each per-episode draw of the task's ranges is moved toward its easy end: 0 gives
+        the easy end (the stairs' lowest rise, fewest steps and longest tread, the
+        course's configured road and a right-angled corner, nominal friction, mass and
+        motor strength, no slope, no pushes), 1 (the default) the whole range. The
+        draws themselves are made at every level, so level 1 gives the episodes a run
+        without a curriculum gives. ``info["difficulty"]`` is the level an episode was
+        drawn at. A level outside [0, 1] or a list of the wrong length raises
+        ``ValueError`` and changes no level.
+        """
+        core = self._live_core()
+        values = np.asarray(levels, dtype=np.float64)
+        if values.ndim == 0:
+            values = np.full(core.num_envs, float(values))
+        if values.shape != (core.num_envs,):
+            raise ValueError(
+                f"difficulty: expected one level or {core.num_envs} (one per environment), "
+                f"got shape {values.shape}"
+            )
+        core.set_difficulty(values.tolist())
+
+    @property
+    def difficulty(self) -> NDArray[np.float64]:
+        """Each environment's curriculum level for its coming episodes ([N])."""
+        return self._live_core().difficulty()
+
     @property
     def panic_count(self) -> int:
         """Rust panics caught since construction, all environments together.

@@ -422,7 +422,8 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     `command_speed` (m/s; 0 without a command), `speed` (v above, m/s) and
     `speed_error` (RMS of (v - c) / c over the walking steps after the first
     window, so far: at the episode's end, its speed-tracking error),
-    `physics_error` (bool),
+    `difficulty` (the curriculum's level the episode was drawn at, 1 by default:
+    see `set_difficulty`), `physics_error` (bool),
     `action_clipped` (int: entries of the action outside [-1, 1], clipped) and
     `foot_forces` (float32 array of 6: each foot's normal force in N, legs 1-6).
     The step that ends an episode adds `is_success` (bool: `success` at that
