@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import itertools
 import json
 import sys
 import time
@@ -144,7 +145,7 @@ class SeedArgs:
     def check(self) -> None:
         """Refuses sets that overlap, naming both and where."""
         spans = sorted(self.spans().items(), key=lambda item: item[1].start)
-        for (a, first), (b, second) in zip(spans, spans[1:]):
+        for (a, first), (b, second) in itertools.pairwise(spans):
             if first.stop > second.start:
                 raise SystemExit(
                     f"[seeds] {a} ({first.start}-{first.stop - 1}) and {b} "

@@ -306,7 +306,7 @@ def test_training_seeds_have_disjoint_environments_and_the_seed_sets_do_not_over
         args = train_ppo.parse_args(["--config", str(path)])
         args.seeds.check()
         assert args.seeds.held_out == 10_000 and args.seeds.design != args.seeds.held_out, path
-    with pytest.raises(SystemExit, match="held_out .* overlap"):
+    with pytest.raises(SystemExit, match=r"held_out .* overlap"):
         train_ppo.SeedArgs(design=10_050).check()
     with pytest.raises(SystemExit, match="seed must be in"):
         seeds.training_env_seed(100, 64)

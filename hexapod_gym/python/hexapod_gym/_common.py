@@ -155,10 +155,10 @@ class CoreFace:
         return int(self._live_core().physics_error_counts().sum())
 
     def set_difficulty(self, levels: float | Sequence[float]) -> None:
-        """Sets the curriculum level, in [0, 1], of each environment's episodes from its
-        next reset on (an autoreset included): one level for all, or one per environment.
+        """Sets the curriculum level, in [0, 1], of the episodes from each next reset.
 
-        Each per-episode draw of the task's ranges is moved toward its easy end: 0 gives
+        One level for all environments, or one per environment; an autoreset is a
+        reset too. Each per-episode draw of the task's ranges is moved toward its easy end: 0 gives
         the easy end (the stairs' lowest rise, fewest steps and longest tread, the
         course's configured road and a right-angled corner, nominal friction, mass and
         motor strength, no slope, no pushes), 1 (the default) the whole range. The
