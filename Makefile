@@ -3,7 +3,7 @@
 # A pipe fails when any command in it does (the stub generator piped into ruff).
 SHELL := /bin/bash
 .SHELLFLAGS := -o pipefail -c
-.PHONY: all install build-dev train train-stairs test test-rust test-python test-wheel wheel lint stub format bench bench-python walk
+.PHONY: all install build-dev train train-stairs test test-fast test-rust test-python test-wheel wheel lint stub format bench bench-python walk
 
 CARGO ?= cargo
 PYTHON ?= python3.11
@@ -83,6 +83,15 @@ build-dev: $(VENV_STAMP)
 # All tests: Rust (unit tests beside the equations, walking reproduction), pytest, then
 # the built wheel installed into a fresh venv per CPython (no Rust, no source tree).
 test: test-rust test-python test-wheel
+
+# What a contributor runs after a change, in a few minutes after the set-up: the Rust unit
+# tests and the fast integration tests, then pytest without the `heavy` tests (subprocess
+# trainings, the Ray cluster) and without the wheels. `make test` is still the whole suite.
+RUST_FAST_TESTS := --lib --test module_graph --test curriculum --test credibility --test vec_env \
+	--test walking --test tasks
+test-fast: $(EXT_STAMP)
+	$(CARGO) test -p env-core $(RUST_FAST_TESTS)
+	$(VPY) -m pytest -m "not heavy"
 
 # Rust tests of the whole workspace. The binding is tested from Python (tests/): its lib
 # is an rlib too (for the stub generator), and a test harness of it would need

@@ -89,6 +89,7 @@ SPREAD = (
     "p99_joint_speed_rad_s",
     "few_feet_share",
     "no_feet_share",
+    "at_cap_share",
     "speed_error",
     "command_speed_m_s",
 )
@@ -110,6 +111,7 @@ class Episode:
     p99_joint_speed_rad_s: float  # its 99th percentile over all joints and steps
     few_feet_share: float  # share of steps with fewer than 3 feet on the ground
     no_feet_share: float  # share of steps with no foot on the ground
+    at_cap_share: float  # share of joint-steps at the gearbox's speed cap (within 1 %)
     command_speed_m_s: float  # the episode's commanded speed (0: no command)
     speed_error: float  # RMS of (speed - command) / command over the episode (0: no command)
 
@@ -174,11 +176,18 @@ def make_env(
     return env
 
 
+def speed_cap(config: Config) -> float:
+    """The gearbox's cap on a joint's speed, rad/s: the no-load speed x (1 + overspeed margin)."""
+    servo = config.to_dict()["robot"]["servo"]
+    return float(servo["speed_limit_rad_s"] * (1.0 + servo["overspeed_margin"]))
+
+
 class EpisodeTracker:
     """One environment's first episode, step by step, until it ends."""
 
-    def __init__(self) -> None:
+    def __init__(self, cap_rad_s: float) -> None:
         self.ret, self.speeds, self.feet_down = 0.0, [], []
+        self.at_cap = 0.99 * cap_rad_s
         self.done: Episode | None = None
 
     def record(self, reward: float, obs: np.ndarray, info: dict[str, Any], done: bool) -> None:
@@ -201,6 +210,7 @@ class EpisodeTracker:
                 p99_joint_speed_rad_s=float(np.percentile(self.speeds, 99)),
                 few_feet_share=float(np.mean(np.less(self.feet_down, 3))),
                 no_feet_share=float(np.mean(np.equal(self.feet_down, 0))),
+                at_cap_share=float(np.mean(np.greater_equal(self.speeds, self.at_cap))),
                 command_speed_m_s=float(info["command_speed"]),
                 speed_error=float(info["speed_error"]),
             )
@@ -222,7 +232,7 @@ def run_episodes(
     obs = env.reset()
     joints = env.obs_slices["joint_velocities"]
     writer = None if video is None else video_writer(video, round(1 / env.dt))
-    trackers = [EpisodeTracker() for _ in range(env.num_envs)]
+    trackers = [EpisodeTracker(speed_cap(env.config)) for _ in range(env.num_envs)]
     zeros = np.zeros((env.num_envs, *env.action_space.shape), dtype=np.float32)
     while any(t.done is None for t in trackers):
         if writer is not None and trackers[0].done is None:
@@ -285,6 +295,10 @@ def summarise(episodes: list[Episode]) -> dict[str, Any]:
         "ended_early": sum(e.ended_early for e in episodes),
         "falls": sum(e.fell for e in episodes),
         "max_joint_speed_rad_s": max(e.max_joint_speed_rad_s for e in episodes),
+        # Energy per metre of the episodes that succeeded alone: a fall's is of a shorter walk.
+        "energy_per_m_j_successful": float(
+            np.mean([e.energy_per_m_j for e in episodes if e.success] or [np.nan])
+        ),
     }
     for key in SPREAD:
         values = [getattr(e, key) for e in episodes]
@@ -309,9 +323,11 @@ def table(summaries: dict[str, dict[str, Any]]) -> str:
     extra_head = " Command / (mm/s) | Speed error |" if commanded else ""
     rows = [
         "| Policy | Success | Return | Distance / m | Final yaw / deg | Ended early | Falls "
-        "| Energy / (J/m) | Max joint speed / (rad/s) | p99 joint speed / (rad/s) "
-        "| Steps < 3 feet down | Steps no foot down |" + extra_head,
-        "|---|---|---|---|---|---|---|---|---|---|---|---|" + ("---|---|" if commanded else ""),
+        "| Energy / (J/m) | Energy, successes / (J/m) | Max joint speed / (rad/s) "
+        "| p99 joint speed / (rad/s) | Joint-steps at the cap | Steps < 3 feet down "
+        "| Steps no foot down |" + extra_head,
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        + ("---|---|" if commanded else ""),
     ]
     for name, s in summaries.items():
         extra = (
@@ -322,9 +338,9 @@ def table(summaries: dict[str, dict[str, Any]]) -> str:
         rows.append(
             f"| {name} | {s['success_rate']:.0%} | {stat(s, 'return')} | {stat(s, 'distance_m')} "
             f"| {stat(s, 'final_yaw_deg')} | {s['ended_early']} | {s['falls']} "
-            f"| {stat(s, 'energy_per_m_j')} "
+            f"| {stat(s, 'energy_per_m_j')} | {s['energy_per_m_j_successful']:.2f} "
             f"| {stat(s, 'max_joint_speed_rad_s')} (max {s['max_joint_speed_rad_s']:.2f}) "
-            f"| {stat(s, 'p99_joint_speed_rad_s')} "
+            f"| {stat(s, 'p99_joint_speed_rad_s')} | {stat(s, 'at_cap_share', 100, ' %')} "
             f"| {stat(s, 'few_feet_share', 100, ' %')} | {stat(s, 'no_feet_share', 100, ' %')} |"
             + extra
         )

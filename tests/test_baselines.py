@@ -17,6 +17,9 @@ from hexapod_gym.sb3 import HexapodVecEnv
 
 BASELINES = Path(__file__).resolve().parent.parent / "baselines"
 
+# Most of these run a script end to end (trainings, evaluations): `make test-fast` leaves them out.
+pytestmark = pytest.mark.heavy
+
 
 def save_tiny_model(folder: Path) -> None:
     """A PPO policy of 128 steps on 1 s straight episodes, as model.zip and vecnormalize.pkl."""
@@ -71,6 +74,7 @@ def test_evaluate_compares_a_saved_policy_with_the_gait_and_writes_videos(tmp_pa
         for e in episodes:
             assert 0.0 < e["p99_joint_speed_rad_s"] <= e["max_joint_speed_rad_s"], name
             assert 0.0 <= e["no_feet_share"] <= e["few_feet_share"] <= 1.0, name
+            assert 0.0 <= e["at_cap_share"] <= 1.0, name
             metres = max(abs(e["distance_m"]), 1e-3)
             assert e["energy_per_m_j"] == pytest.approx(e["energy_j"] / metres), name
             assert math.isfinite(e["final_yaw_deg"]), name

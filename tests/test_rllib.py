@@ -37,13 +37,16 @@ LOOPBACK = "127.0.0.1"
 BASELINES = Path(__file__).resolve().parent.parent / "baselines"
 NODE = {"num_cpus": 1, "node_ip_address": LOOPBACK, "object_store_memory": 100 * 2**20}
 
-pytestmark = pytest.mark.filterwarnings(
-    # Ray and RLlib warn about their own deprecations and about the test's small cluster.
-    "ignore::DeprecationWarning",
-    "ignore::UserWarning",
-    "ignore::FutureWarning",
-    "ignore::ResourceWarning",
-)
+pytestmark = [
+    pytest.mark.filterwarnings(
+        # Ray and RLlib warn about their own deprecations and about the test's small cluster.
+        "ignore::DeprecationWarning",
+        "ignore::UserWarning",
+        "ignore::FutureWarning",
+        "ignore::ResourceWarning",
+    ),
+    pytest.mark.heavy,  # a cluster's start: `make test-fast` leaves it out
+]
 
 
 @pytest.fixture

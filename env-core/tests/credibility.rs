@@ -150,6 +150,52 @@ fn the_servo_law_not_the_cap_keeps_bang_bang_joints_near_the_no_load_speed() {
 }
 
 #[test]
+fn the_caps_brake_is_the_servos_torque_and_its_work_is_charged() {
+    // The first control step of the bang-bang run in which the cap acts, taken
+    // again from the state before it with the cap off: the capped step reports
+    // a braking torque on the capped joint that the uncapped one does not.
+    let mut config = EnvConfig::builtin(TaskKind::Stairs);
+    config.task.action.mode = ActionMode::JointAbsolute;
+    let mut env = Env::new(config, 7).unwrap();
+    let mut record = StepRecord::new(env.obs_layout().dim());
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let mut action = [0.0; ACTION_DIM];
+    let cap = 1.1 * RobotConfig::default().servo.speed_limit_rad_s;
+    for step in 0..1200 {
+        bang_bang(&mut rng, step, &mut action);
+        let before = env.clone();
+        let outcome = env.step(&action, record.buffers()).unwrap();
+        if outcome.terminated || outcome.truncated {
+            env.reset(None, &mut record.obs);
+            continue;
+        }
+        let speeds = env.hexapod().joint_speeds_before_cap();
+        let Some(joint) = (0..18).find(|&i| speeds[i / 3][i % 3].abs() > cap + 1e-3) else {
+            continue;
+        };
+        // The cap acts on the last physics step of the control step: compare that one.
+        let mut uncapped = before;
+        uncapped.disable_speed_cap_for_testing();
+        uncapped.step(&action, record.buffers()).unwrap();
+        let (l, j) = (joint / 3, joint % 3);
+        let speed = speeds[l][j];
+        let with_cap = env.hexapod().joint_torques_nm()[l][j];
+        let without = uncapped.hexapod().joint_torques_nm()[l][j];
+        eprintln!(
+            "step {step}, joint {joint}: {speed:.2} rad/s before the cap; torque {with_cap:.3} \
+             N m with it, {without:.3} without"
+        );
+        // The cap brakes: its torque opposes the excess speed.
+        assert!(
+            (with_cap - without) * speed.signum() < -0.05,
+            "{with_cap} vs {without} at {speed} rad/s"
+        );
+        return;
+    }
+    panic!("the cap never acted in 1200 bang-bang steps");
+}
+
+#[test]
 fn without_the_cap_slammed_joints_pass_it() {
     // The cap's own test above can fail: the same run with the cap off has
     // joint-steps past 1.1 x the no-load speed at the step's end.

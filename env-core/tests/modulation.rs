@@ -404,14 +404,22 @@ fn a_push_changes_the_body_velocity_by_its_size() {
     pushed.push_body_for_testing([0.0, 0.2, 0.0]);
     pushed.step(&[0.0; 18], record.buffers()).unwrap();
     env.step(&[0.0; 18], record.buffers()).unwrap();
-    let (a, b) = (
-        env.hexapod().body_state().linvel_m_s,
-        pushed.hexapod().body_state().linvel_m_s,
+    let (a, b) = (env.hexapod().body_state(), pushed.hexapod().body_state());
+    let moved_m = b.position_m[1] - a.position_m[1];
+    eprintln!(
+        "velocity before {before:?}, unpushed {:?}, pushed {:?}; moved {moved_m} m further",
+        a.linvel_m_s, b.linvel_m_s
     );
-    eprintln!("velocity before {before:?}, unpushed {a:?}, pushed {b:?}");
+    // The 0.2 m/s push moves the body sideways during the 40 ms step (2.7 mm, a
+    // third of 0.2 x 0.04 m: the feet's friction and the legs arrest it), and the
+    // step ends with the body still moving that way (0.021 m/s more: the state
+    // the next step starts from).
+    assert!(moved_m > 0.002, "the push carried through the step: {moved_m} m");
     assert!(
-        b[1] - a[1] > 0.05,
-        "the push carried through the step: {a:?} vs {b:?}"
+        b.linvel_m_s[1] - a.linvel_m_s[1] > 0.01,
+        "{:?} vs {:?}",
+        a.linvel_m_s,
+        b.linvel_m_s
     );
 }
 

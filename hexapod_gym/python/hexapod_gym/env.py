@@ -598,64 +598,19 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
 
     ## Version History
 
-    * v1: a learned policy can only do what the robot could, and episodes end
-      for the reasons they say. The servos follow the torque-speed line (v0
-      capped the torque only: joints reached 18.5 rad/s, three times the no-load
-      speed) and every leg link collides with the terrain (v0: the body and the
-      feet only). A physics fault is truncated, not terminated, and its bounds
-      are a few times the robot's maxima (v0: 100 m/s, 1000 rad/s, 10 km). A
-      fall costs the termination penalty (`reward_termination`; v0 had none, so
-      ending an episode could pay). Success is the episode's end state (v0:
-      latched the first time it held); stairs end 1 s after reaching the top.
-      Reset noise of 0.03 rad by default (v0: none, so every seed gave the same
-      episode). The observation and action spaces are unchanged; the v0 ids are
-      no longer registered (their physics is gone).
-      Arguments (same v1, package 0.2.1; episodes unchanged): the common knobs
-      are keyword arguments (`duration_s`, `action_mode`, `reset_noise_scale`,
-      `reward_weights`, `include_height_scan_in_observation`,
-      `include_route_offset_in_observation`), and every other key is given by its
-      full dotted path: a bare field name (`step_rise_m=`) no longer resolves.
-      Randomised tasks and gait modulation (same v1, package 0.2.1; the other
-      tasks' episodes unchanged): the task `straight_random`
-      (`StraightRandom-v1`); gait modulation (22 actions, off by default);
-      speed commands (the `speed` reward term, the `command_speed`, `speed`
-      and `speed_error` metrics); slopes and pushes (`randomization.slope_rad`,
-      `push_*`). The reward has eleven terms (`speed` is new, 0 unless a
-      task has a command). The tracked speed's window is one gait period on
-      the gait's clock, restarted with each phase, and is observable
-      (`task.observation.tracked_speed`, the group `tracked_speed`).
-      Randomised course (same v1, package 0.2.1; the other tasks' episodes
-      unchanged): the task `course_random` (`CourseRandom-v1`); per-episode
-      ranges of the course's road length and corner angle
-      (`terrain.straight_length_range_m`, `terrain.corner_angle_range_rad`) and
-      of the stairs' count and tread (`stairs.step_count_range`,
-      `stairs.step_tread_range_m`); the route and the target headings follow the
-      drawn course. Its command is paced by the drawn route
-      (`command.paced_by_route`), tracked by the `speed` term (progress 0,
-      speed 1) and observed with the tracked speed. The `speed` kernel's shape
-      is a choice (`command.speed_kernel`, `"gaussian"` by default), and the
-      `energy` term can charge per commanded metre
-      (`reward.energy_reference_speed_m_s`, off by default).
-      The time left in the phase (same v1, package 0.2.1; episodes unchanged):
-      `task.observation.phase_time_left` appends it (the group
-      `phase_time_left`, last; on in `course_random`, whose observation has one
-      more entry).
-    * v0: initial version: four tasks of Table 2, three action modes, named
-      observation layout and reward terms, Rust vector core.
-      Rendering (same v0): `render_mode="rgb_array"` with `width`, `height` and
-      `camera_config` (Gymnasium MuJoCo's argument names); `render_fps` is
-      `round(1 / dt)`, an int. The keyword `height` is now the image height.
-      Reliability (same v0): `info["action_clipped"]`; unphysical finite states
-      are physics faults; `EnvPanicError`; `physics_error_count` and `panic_count`.
-      Route offset (same v0): the optional observation group `route_offset`
-      (off by default, so the default observation is unchanged):
-      the heading error alone leaves a policy blind to a sideways drift off the road.
-      Errors (same v0): a wrong action shape raises `ActionError` too (still a
-      `ValueError`); `width`, `height` and `camera_config` are checked without a
-      render mode as well; a faulted step's `info` keeps the last sound pose and foot
-      forces instead of zeros.
-      Episode ends (same v0): `render()` after the step that ends an episode shows
-      its last state, not the next start; that step's `info` has `is_success`.
+    Each version's changes in full are in CHANGELOG.md ("Semantic modifications").
+
+    * v2 (package 0.3.0): reward and success agree. `straight`'s road ends at its
+      1.2 m goal (a sprint past it fails and earns less than the gait); a fall costs
+      `reward_termination` plus the costs it stops; the observed body velocity is the
+      state the next step starts from; the speed cap's torque is charged as work. A
+      terrain curriculum (`[curriculum]`, `set_difficulty`, `info["difficulty"]`).
+    * v1 (package 0.2): the servos' torque-speed line, every leg link colliding, a
+      fall's penalty, success at the episode's end, reset noise; then the randomised
+      tasks, gait modulation, speed commands, the course's drawn layouts, explicit
+      keyword arguments.
+    * v0 (package 0.1): the four tasks of Table 2, three action modes, the named
+      observation layout and reward terms, the Rust vector core, `rgb_array`.
 
     Args:
         task: a task name (``"straight"``, ``"turn"``, ``"stairs"``, ``"course"``,
