@@ -30,7 +30,7 @@ held-out evaluation against the gait).
 
 Usage::
 
-    .venv/bin/python baselines/ppo_vector.py                     # Straight-v1, 1 M steps: ~6 min
+    .venv/bin/python baselines/ppo_vector.py                     # Straight-v2, 1 M steps: ~6 min
     .venv/bin/python baselines/ppo_vector.py --seed 1 --name s1  # runs/s1/
     .venv/bin/python baselines/ppo_vector.py --help              # every option
 """
@@ -82,7 +82,7 @@ class Args:
     """torch threads: the MLP is small, a second thread only fights rayon for a core"""
 
     # Environment
-    env_id: str = "hexapod_gym/Straight-v1"
+    env_id: str = "hexapod_gym/Straight-v2"
     """the id of the environment"""
     env_config: Path | None = ROOT / "configs" / "train" / "straight.toml"
     """a TOML whose [env] table overrides the task config (that of baselines/train_ppo.py)"""

@@ -31,7 +31,7 @@ DOCS = [
 LINK = re.compile(r"!?\[[^\]]*\]\(([^)\s]+)\)")
 FENCE = re.compile(r"^```.*?^```", re.MULTILINE | re.DOTALL)
 #: Backticked repository paths in the README (``configs/...``, ``env-core/src/...``), not
-#: Gymnasium ids (``hexapod_gym/Stairs-v1``).
+#: Gymnasium ids (``hexapod_gym/Stairs-v2``).
 REPO_PATH = re.compile(
     r"`((?!hexapod_gym/[A-Z])(?:configs|env-core|hexapod_gym|baselines|tests|docs)/[^`\s]*)`"
 )

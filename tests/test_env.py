@@ -54,7 +54,7 @@ def test_sb3_check_env_passes_without_warnings(task: str) -> None:
 
 
 def test_spaces_dt_and_names() -> None:
-    env = gym.make("hexapod_gym/Straight-v1")
+    env = gym.make("hexapod_gym/Straight-v2")
     u = env.unwrapped
     assert env.action_space == gym.spaces.Box(-1.0, 1.0, (18,), np.float32)
     assert env.observation_space.shape == (74,)
@@ -72,7 +72,7 @@ def test_spaces_dt_and_names() -> None:
 def test_the_optional_groups_pass_both_checkers_and_see_the_road() -> None:
     sb3_checker = pytest.importorskip("stable_baselines3.common.env_checker")
     env = gym.make(
-        "hexapod_gym/Stairs-v1",
+        "hexapod_gym/Stairs-v2",
         include_route_offset_in_observation=True,
         include_height_scan_in_observation=True,
     )

@@ -10,7 +10,7 @@ from hexapod_gym import Config, HexapodVectorEnv
 
 def test_bang_bang_actions_keep_the_joints_within_1_1_x_the_no_load_speed() -> None:
     # Joint-absolute actions at the joints' limits, each sign drawn afresh every
-    # 3 steps, on Stairs-v1: in v0, 18.5 rad/s at most and 25 % of joint-steps
+    # 3 steps, on Stairs-v2: in v0, 18.5 rad/s at most and 25 % of joint-steps
     # above 1.1 x the 6 rad/s no-load speed.
     overrides = {"task.action.mode": "joint_absolute"}
     no_load = Config("stairs").to_dict()["robot"]["servo"]["speed_limit_rad_s"]

@@ -21,15 +21,15 @@ STEPS = {
     "course_random": 2000,
 }
 IDS = {
-    "straight_random": "hexapod_gym/StraightRandom-v1",
-    "course_random": "hexapod_gym/CourseRandom-v1",
+    "straight_random": "hexapod_gym/StraightRandom-v2",
+    "course_random": "hexapod_gym/CourseRandom-v2",
 }
 KINDS = {"straight_random": "straight", "course_random": "course"}
 
 
 def test_every_task_has_an_id_with_its_episode_length(task: str) -> None:
     env_id = ENV_IDS[task]
-    assert env_id == IDS.get(task, f"hexapod_gym/{task.capitalize()}-v1")
+    assert env_id == IDS.get(task, f"hexapod_gym/{task.capitalize()}-v2")
     spec = gym.spec(env_id)
     assert spec.entry_point == "hexapod_gym.env:HexapodEnv"
     assert spec.vector_entry_point == "hexapod_gym.vector:HexapodVectorEnv"
@@ -47,19 +47,19 @@ def test_the_ids_are_exactly_the_shipped_tasks() -> None:
     ours = sorted(i for i in gym.registry if i.startswith("hexapod_gym/"))
     assert ours == sorted(
         [
-            "hexapod_gym/Straight-v1",
-            "hexapod_gym/Turn-v1",
-            "hexapod_gym/Stairs-v1",
-            "hexapod_gym/Course-v1",
-            "hexapod_gym/StraightRandom-v1",
-            "hexapod_gym/CourseRandom-v1",
+            "hexapod_gym/Straight-v2",
+            "hexapod_gym/Turn-v2",
+            "hexapod_gym/Stairs-v2",
+            "hexapod_gym/Course-v2",
+            "hexapod_gym/StraightRandom-v2",
+            "hexapod_gym/CourseRandom-v2",
         ]
     )
 
 
 def test_make_passes_overrides_and_time_limit_follows_max_episode_steps() -> None:
     env = gym.make(
-        "hexapod_gym/Stairs-v1", max_episode_steps=4, **{"task.terrain.step_rise_m": 0.03}
+        "hexapod_gym/Stairs-v2", max_episode_steps=4, **{"task.terrain.step_rise_m": 0.03}
     )
     assert env.unwrapped.config.to_dict()["task"]["terrain"]["step_rise_m"] == 0.03
     env.reset(seed=0)
@@ -69,14 +69,14 @@ def test_make_passes_overrides_and_time_limit_follows_max_episode_steps() -> Non
 
 def test_make_vec_modes() -> None:
     native = gym.make_vec(
-        "hexapod_gym/Turn-v1", num_envs=4, vectorization_mode="vector_entry_point"
+        "hexapod_gym/Turn-v2", num_envs=4, vectorization_mode="vector_entry_point"
     )
     assert isinstance(native, HexapodVectorEnv)
     assert native.unwrapped.task == "turn"
     # The default mode for an id with a vector entry point is the native env too.
-    assert isinstance(gym.make_vec("hexapod_gym/Turn-v1", num_envs=2), HexapodVectorEnv)
+    assert isinstance(gym.make_vec("hexapod_gym/Turn-v2", num_envs=2), HexapodVectorEnv)
     # Sync mode still works: N HexapodEnv in Gymnasium's SyncVectorEnv.
-    sync = gym.make_vec("hexapod_gym/Turn-v1", num_envs=2, vectorization_mode="sync")
+    sync = gym.make_vec("hexapod_gym/Turn-v2", num_envs=2, vectorization_mode="sync")
     obs, _ = sync.reset(seed=0)
     np.testing.assert_array_equal(obs, native.reset(seed=0)[0][:2])
     sync.close()
@@ -91,12 +91,14 @@ def test_registering_again_is_a_silent_no_op() -> None:
 def test_an_unknown_id_raises_gymnasiums_error() -> None:
     # Gymnasium's own error for ids (not a ValueError); it suggests the close names.
     with pytest.raises(gym.error.NameNotFound, match="Straight"):
-        gym.make("hexapod_gym/Straigth-v1")
+        gym.make("hexapod_gym/Straigth-v2")
     with pytest.raises(gym.error.VersionNotFound):
-        gym.make("hexapod_gym/Straight-v2")
-    # v0's physics is gone: Gymnasium warns, then points to the version that replaced it.
-    with (
-        pytest.warns(DeprecationWarning, match="v1"),
-        pytest.raises(gym.error.DeprecatedEnv, match="Straight-v1"),
-    ):
-        gym.make("hexapod_gym/Straight-v0")
+        gym.make("hexapod_gym/Straight-v3")
+    # v0's and v1's rewards and physics are gone: Gymnasium warns, then points to the
+    # version that replaced them.
+    for old in ("v0", "v1"):
+        with (
+            pytest.warns(DeprecationWarning, match="v2"),
+            pytest.raises(gym.error.DeprecatedEnv, match="Straight-v2"),
+        ):
+            gym.make(f"hexapod_gym/Straight-{old}")

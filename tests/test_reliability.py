@@ -478,7 +478,7 @@ def test_every_face_pickles_and_copies_by_its_arguments() -> None:
         HexapodEnv("turn", duration_s=1.0, **NOISY),
         HexapodVectorEnv(2, "turn", duration_s=1.0, **NOISY),
         sb3.HexapodVecEnv(2, "turn", duration_s=1.0, **NOISY),
-        gym.make("hexapod_gym/Stairs-v1", **{"task.terrain.step_rise_m": 0.01}),
+        gym.make("hexapod_gym/Stairs-v2", **{"task.terrain.step_rise_m": 0.01}),
     ]
     for env in faces:
         clones = [pickle.loads(pickle.dumps(env)), copy.deepcopy(env)]

@@ -58,7 +58,7 @@ def test_check_env_render_checks_pass_for_every_id(env_id: str) -> None:
 
 
 def test_frame_is_uint8_of_the_requested_size() -> None:
-    env = gym.make("hexapod_gym/Stairs-v1", render_mode="rgb_array", width=200, height=100)
+    env = gym.make("hexapod_gym/Stairs-v2", render_mode="rgb_array", width=200, height=100)
     env.reset(seed=0)
     frame = env.render()
     assert isinstance(frame, np.ndarray)
@@ -200,7 +200,7 @@ def test_rendering_does_not_change_the_trajectory() -> None:
 
 def test_vector_env_renders_one_frame_per_env() -> None:
     venv = gym.make_vec(
-        "hexapod_gym/Turn-v1",
+        "hexapod_gym/Turn-v2",
         num_envs=3,
         vectorization_mode="vector_entry_point",
         render_mode="rgb_array",
@@ -246,7 +246,7 @@ def test_sb3_get_images_without_a_render_mode_warns() -> None:
 
 def test_record_video_writes_an_mp4(tmp_path: Path) -> None:
     env = gym.make(
-        "hexapod_gym/Straight-v1", render_mode="rgb_array", width=160, height=128, **SHORT
+        "hexapod_gym/Straight-v2", render_mode="rgb_array", width=160, height=128, **SHORT
     )
     env = gym.wrappers.RecordVideo(env, str(tmp_path / "videos"), episode_trigger=lambda _: True)
     env.reset(seed=0)

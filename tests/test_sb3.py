@@ -45,7 +45,7 @@ def test_evaluate_policy_under_vec_monitor() -> None:
 def test_eval_callback_and_monitor_see_success_through_gym_make_too() -> None:
     # DummyVecEnv around gym.make: SB3 reads info["is_success"] where an episode ends.
     venv = make_vec_env(
-        "hexapod_gym/Straight-v1", n_envs=2, env_kwargs={**SHORT, "max_episode_steps": SHORT_STEPS}
+        "hexapod_gym/Straight-v2", n_envs=2, env_kwargs={**SHORT, "max_episode_steps": SHORT_STEPS}
     )
     callback = EvalCallback(venv, n_eval_episodes=2, eval_freq=16, verbose=0)
     model = PPO("MlpPolicy", venv, n_steps=16, batch_size=16, n_epochs=1, device="cpu", seed=0)
@@ -170,7 +170,7 @@ def test_the_package_imports_without_stable_baselines3() -> None:
     code = (
         "import sys; sys.modules['stable_baselines3'] = None\n"
         "import hexapod_gym, gymnasium\n"
-        "env = gymnasium.make('hexapod_gym/Straight-v1'); env.reset(seed=0)\n"
+        "env = gymnasium.make('hexapod_gym/Straight-v2'); env.reset(seed=0)\n"
         "try:\n"
         "    import hexapod_gym.sb3\n"
         "except ImportError as e:\n"

@@ -14,7 +14,7 @@ from hexapod_gym import INFO_KEYS, HexapodEnv, HexapodVectorEnv
 
 def test_make_vec_returns_the_native_vector_env() -> None:
     venv = gym.make_vec(
-        "hexapod_gym/Straight-v1", num_envs=64, vectorization_mode="vector_entry_point"
+        "hexapod_gym/Straight-v2", num_envs=64, vectorization_mode="vector_entry_point"
     )
     assert isinstance(venv, HexapodVectorEnv)
     assert venv.num_envs == 64
@@ -149,7 +149,7 @@ def test_record_episode_statistics_sees_the_episodes(mode: AutoresetMode) -> Non
 
 def test_make_vec_max_episode_steps_truncates_like_time_limit() -> None:
     venv = gym.make_vec(
-        "hexapod_gym/Turn-v1",
+        "hexapod_gym/Turn-v2",
         num_envs=2,
         vectorization_mode="vector_entry_point",
         max_episode_steps=3,
@@ -159,7 +159,7 @@ def test_make_vec_max_episode_steps_truncates_like_time_limit() -> None:
     assert truncated == [False, False, True]
     # The registered value (300) does not lengthen a shorter duration_s.
     short = gym.make_vec(
-        "hexapod_gym/Turn-v1", num_envs=1, vectorization_mode="vector_entry_point", **SHORT
+        "hexapod_gym/Turn-v2", num_envs=1, vectorization_mode="vector_entry_point", **SHORT
     )
     assert short.unwrapped.max_episode_steps == SHORT_STEPS
 
@@ -180,7 +180,7 @@ def step_both_and_compare(
 def test_next_step_autoreset_equals_sync_vector_env_step_for_step() -> None:
     kwargs = {**SHORT, **NOISY}
     ours = gym.make_vec(
-        "hexapod_gym/Straight-v1", num_envs=3, autoreset_mode=AutoresetMode.NEXT_STEP, **kwargs
+        "hexapod_gym/Straight-v2", num_envs=3, autoreset_mode=AutoresetMode.NEXT_STEP, **kwargs
     )
     assert isinstance(ours, HexapodVectorEnv)
     assert ours.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
@@ -232,11 +232,11 @@ def test_gymnasiums_vector_wrappers_on_the_default_make_vec_equal_sync_vector_en
     kwargs = {**SHORT, **NOISY}
     ours = wrapped(
         gym.make_vec(
-            "hexapod_gym/Stairs-v1", num_envs=3, vectorization_mode="vector_entry_point", **kwargs
+            "hexapod_gym/Stairs-v2", num_envs=3, vectorization_mode="vector_entry_point", **kwargs
         )
     )
     sync = wrapped(
-        gym.make_vec("hexapod_gym/Stairs-v1", num_envs=3, vectorization_mode="sync", **kwargs)
+        gym.make_vec("hexapod_gym/Stairs-v2", num_envs=3, vectorization_mode="sync", **kwargs)
     )
     assert isinstance(ours.unwrapped, HexapodVectorEnv)
     np.testing.assert_array_equal(ours.reset(seed=8)[0], sync.reset(seed=8)[0])

@@ -56,7 +56,7 @@ def every_id_passes_check_env() -> None:
 
 def vector_step_on_two_threads() -> None:
     envs = gym.make_vec(
-        "hexapod_gym/Stairs-v1", num_envs=4, vectorization_mode="vector_entry_point", num_threads=2
+        "hexapod_gym/Stairs-v2", num_envs=4, vectorization_mode="vector_entry_point", num_threads=2
     )
     obs, _ = envs.reset(seed=7)
     actions = np.zeros(envs.action_space.shape, dtype=np.float32)
@@ -69,7 +69,7 @@ def vector_step_on_two_threads() -> None:
 
 
 def one_rendered_frame() -> None:
-    env = gym.make("hexapod_gym/Straight-v1", render_mode="rgb_array", width=160, height=120)
+    env = gym.make("hexapod_gym/Straight-v2", render_mode="rgb_array", width=160, height=120)
     env.reset(seed=0)
     frame = env.render()
     assert frame.shape == (120, 160, 3) and frame.dtype == np.uint8

@@ -45,12 +45,12 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
 
     | Task | Id | Terrain | Goal | Duration |
     |---|---|---|---|---|
-    | `straight` | `hexapod_gym/Straight-v1` | flat | walk 1200 mm along +x | 24 s |
-    | `turn` | `hexapod_gym/Turn-v1` | flat | turn 90 deg left in place | 12 s |
-    | `stairs` | `hexapod_gym/Stairs-v1` | 8 steps of 20 mm | climb 1600 mm of steps | 44 s |
-    | `course` | `hexapod_gym/Course-v1` | the paper's course | all three phases in order | 80 s |
-    | `straight_random` | `hexapod_gym/StraightRandom-v1` | sloped | walk at a set speed | 24 s |
-    | `course_random` | `hexapod_gym/CourseRandom-v1` | drawn course | all three phases | 80 s |
+    | `straight` | `hexapod_gym/Straight-v2` | flat | walk 1200 mm along +x | 24 s |
+    | `turn` | `hexapod_gym/Turn-v2` | flat | turn 90 deg left in place | 12 s |
+    | `stairs` | `hexapod_gym/Stairs-v2` | 8 steps of 20 mm | climb 1600 mm of steps | 44 s |
+    | `course` | `hexapod_gym/Course-v2` | the paper's course | all three phases in order | 80 s |
+    | `straight_random` | `hexapod_gym/StraightRandom-v2` | sloped | walk at a set speed | 24 s |
+    | `course_random` | `hexapod_gym/CourseRandom-v2` | drawn course | all three phases | 80 s |
 
     `straight_random` draws per episode the friction (x0.4-1.2), body mass
     (x0.8-1.5) and motor strength (x0.7-1.2), a slope of up to 0.1 rad rising
@@ -510,7 +510,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     import gymnasium as gym
     import hexapod_gym  # registers the ids
 
-    env = gym.make("hexapod_gym/Stairs-v1", duration_s=10.0, max_episode_steps=250,
+    env = gym.make("hexapod_gym/Stairs-v2", duration_s=10.0, max_episode_steps=250,
                    action_mode="foot_residual", reward_weights={"lateral": 2.0},
                    **{"task.terrain.step_rise_m": 0.03})
     env = hexapod_gym.HexapodEnv(task="my_task.toml", reset_noise_scale=0.0)
@@ -582,7 +582,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     - `vertical_fov_rad`: vertical field of view, in [0.1, 3.0] (default 0.785).
 
     ```python
-    env = gym.make("hexapod_gym/Course-v1", render_mode="rgb_array", width=320, height=240,
+    env = gym.make("hexapod_gym/Course-v2", render_mode="rgb_array", width=320, height=240,
                    camera_config={"distance_m": 1.5, "azimuth_rad": 1.57})
     env = gym.wrappers.RecordVideo(env, "videos")  # needs the video extra (moviepy)
     ```

@@ -1,14 +1,14 @@
-"""Gymnasium ids of the tasks: `hexapod_gym/Straight-v1`, ..., `StraightRandom-v1`.
+"""Gymnasium ids of the tasks: `hexapod_gym/Straight-v2`, ..., `StraightRandom-v2`.
 
-One per shipped task: `Straight-v1`, `Turn-v1`, `Stairs-v1`, `Course-v1` and the
-randomised `StraightRandom-v1`.
+One per shipped task: `Straight-v2`, `Turn-v2`, `Stairs-v2`, `Course-v2` and the
+randomised `StraightRandom-v2`.
 
 ``import hexapod_gym`` registers them. Each id's ``max_episode_steps`` is the
 task's duration over the control period (600, 300, 1100, 2000 steps), and its
 ``vector_entry_point`` is :class:`hexapod_gym.HexapodVectorEnv`, so that
 
 ```python
-gymnasium.make_vec("hexapod_gym/Straight-v1", num_envs=64, vectorization_mode="vector_entry_point")
+gymnasium.make_vec("hexapod_gym/Straight-v2", num_envs=64, vectorization_mode="vector_entry_point")
 ```
 
 returns the native Rust vector environment instead of N Python copies.
@@ -22,9 +22,9 @@ from hexapod_gym._core import TASKS, Config
 
 __all__ = ["ENV_IDS", "register_envs"]
 
-#: Task name -> Gymnasium id (``straight_random`` -> ``hexapod_gym/StraightRandom-v1``).
+#: Task name -> Gymnasium id (``straight_random`` -> ``hexapod_gym/StraightRandom-v2``).
 ENV_IDS: dict[str, str] = {
-    task: "hexapod_gym/" + "".join(word.capitalize() for word in task.split("_")) + "-v1"
+    task: "hexapod_gym/" + "".join(word.capitalize() for word in task.split("_")) + "-v2"
     for task in TASKS
 }
 
