@@ -62,6 +62,16 @@ pub enum CoreError {
         message: String,
     },
 
+    /// A saved state ([`crate::env::Env::snapshot`]) was refused before anything
+    /// changed: the environment is as it was.
+    #[error("{detail}")]
+    State {
+        /// What was wrong with it.
+        problem: StateProblem,
+        /// The message: what the state says against what this environment is.
+        detail: String,
+    },
+
     /// A configuration file could not be read.
     #[error("{}: {message}", path.display())]
     Io {
@@ -97,6 +107,27 @@ impl CoreError {
             reason: reason.into(),
         }
     }
+}
+
+/// Why a saved state was refused ([`CoreError::State`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StateProblem {
+    /// Fewer bytes than its header says (or than a header takes).
+    Truncated,
+    /// The bytes do not start as a state does.
+    NotAState,
+    /// Written in another format version of the state.
+    FormatVersion,
+    /// Written by another version of the package (whose physics may differ).
+    PackageVersion,
+    /// The checksum does not match the bytes, the payload does not decode, or it
+    /// does not fit this environment.
+    Corrupted,
+    /// Saved under another configuration (robot or task).
+    Config,
+    /// A vector env's request named an environment it does not have, named one
+    /// twice, or gave a number of states other than of indices.
+    Indices,
 }
 
 /// `Result` with [`CoreError`].

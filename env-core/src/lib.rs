@@ -54,6 +54,6 @@ pub mod vec_env;
 pub mod walk;
 
 pub use config::RobotConfig;
-pub use error::{CoreError, Result};
+pub use error::{CoreError, Result, StateProblem};
 pub use overrides::SHORTHANDS;
 pub use walk::{Walk, WalkSummary};

@@ -9,6 +9,7 @@
 //! | `UnknownKey`                 | `UnknownKeyError` | `TypeError`         |
 //! | `Io`                         | `ConfigReadError` | `OSError`           |
 //! | `Panic`                      | `EnvPanicError`   | `RuntimeError`      |
+//! | `State`                      | `StateError`      | `ValueError`        |
 //!
 //! `UnknownKey` is a `TypeError` because the key arrives as a keyword
 //! argument: Python raises `TypeError` for an unexpected keyword too. Its
@@ -114,6 +115,13 @@ error_class!(
     "A configuration file could not be read (also an OSError)."
 );
 error_class!(
+    StateError,
+    PyValueError,
+    "A saved state was refused: truncated or corrupted bytes, another format or package \
+     version, another configuration, or a bad list of indices; the message says which, and \
+     the environment is as it was (also a ValueError)."
+);
+error_class!(
     EnvPanicError,
     PyRuntimeError,
     "A Rust panic inside one environment's step, caught: the message names the environment's \
@@ -133,6 +141,8 @@ pub struct ErrorTypes {
     pub read: Py<PyType>,
     /// [`EnvPanicError`].
     pub panic: Py<PyType>,
+    /// [`StateError`].
+    pub state: Py<PyType>,
 }
 
 static ERROR_TYPES: PyOnceLock<ErrorTypes> = PyOnceLock::new();
@@ -146,6 +156,7 @@ pub fn error_types(py: Python<'_>) -> PyResult<&ErrorTypes> {
             unknown_key: make_class::<UnknownKeyError>(py)?,
             read: make_class::<ConfigReadError>(py)?,
             panic: make_class::<EnvPanicError>(py)?,
+            state: make_class::<StateError>(py)?,
         })
     })
 }
@@ -185,6 +196,7 @@ pub fn to_py_err(err: CoreError) -> PyErr {
             CoreError::UnknownKey { .. } => &types.unknown_key,
             CoreError::Io { .. } => &types.read,
             CoreError::Panic { .. } => &types.panic,
+            CoreError::State { .. } => &types.state,
         };
         PyErr::from_type(class.bind(py).clone(), err.to_string())
     })

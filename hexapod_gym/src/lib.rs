@@ -24,7 +24,7 @@ mod info;
 mod render;
 mod vec_core;
 
-use env_core::env::{ACTION_DIM, POSE_DIM};
+use env_core::env::{ACTION_DIM, POSE_DIM, STATE_FORMAT_VERSION};
 use env_core::task::{task_names, METRICS, REWARD_TERMS};
 use env_core::vec_env::info::{start_info_keys, step_info_keys, InfoKey};
 use pyo3::prelude::*;
@@ -62,6 +62,7 @@ mod variables {
     module_variable!(MODULE, "START_INFO_KEYS", StrTuple);
     module_variable!(MODULE, "SHORTHANDS", Shorthands);
     module_variable!(MODULE, "TASKS", Vec<String>);
+    module_variable!(MODULE, "STATE_FORMAT_VERSION", u16);
     // What the module exports beyond its public names.
     pyo3_stub_gen::export_verbatim!(MODULE, "__version__");
     pyo3_stub_gen::export_verbatim!(MODULE, "_config_from_toml");
@@ -90,6 +91,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("UnknownKeyError", errors.unknown_key.clone_ref(py))?;
     m.add("ConfigReadError", errors.read.clone_ref(py))?;
     m.add("EnvPanicError", errors.panic.clone_ref(py))?;
+    m.add("StateError", errors.state.clone_ref(py))?;
     m.add_function(wrap_pyfunction!(config::config_from_toml, m)?)?;
     m.add("ACTION_DIM", ACTION_DIM)?;
     m.add("POSE_DIM", POSE_DIM)?;
@@ -99,6 +101,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("INFO_KEYS", names(step_info_keys())?)?;
     m.add("START_INFO_KEYS", names(start_info_keys())?)?;
     m.add("TASKS", task_names())?;
+    m.add("STATE_FORMAT_VERSION", STATE_FORMAT_VERSION)?;
     let shorthands = PyDict::new(py);
     for (name, paths) in env_core::SHORTHANDS {
         shorthands.set_item(name, PyTuple::new(py, paths)?)?;

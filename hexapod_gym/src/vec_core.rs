@@ -15,7 +15,8 @@ use env_core::{CoreError, RobotConfig};
 use numpy::{PyArray2, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyAnyMethods, PyDict, PyList};
+use pyo3::pybacked::PyBackedBytes;
+use pyo3::types::{PyAnyMethods, PyBytes, PyDict, PyList};
 use pyo3_stub_gen::derive::{gen_stub_pyclass, gen_stub_pymethods};
 
 use std::sync::Arc;
@@ -283,6 +284,54 @@ impl PyVecCore {
              and a thread pool; pickle the environment instead (HexapodEnv, HexapodVectorEnv \
              and HexapodVecEnv pickle their constructor arguments) or build a new VecCore",
         ))
+    }
+
+    /// The whole state of each environment of `indices`, one `bytes` each, in
+    /// that order: its physics, servos, gait clock and modulation, random
+    /// generator, task tracker and time, with this core's bookkeeping of it (a
+    /// pending NextStep restart, the running return). `set_state` on any core of
+    /// the same configuration (another process included) continues from it bit
+    /// for bit. Not in it: the renderer's camera, the fault counters.
+    ///
+    /// Raises:
+    ///     StateError (ValueError): an index out of range.
+    fn get_state<'py>(
+        &self,
+        py: Python<'py>,
+        indices: Vec<usize>,
+    ) -> PyResult<Vec<Bound<'py, PyBytes>>> {
+        self.check_process()?;
+        let inner = &self.inner;
+        let states = py.detach(|| inner.snapshot(&indices)).map_err(to_py_err)?;
+        Ok(states.iter().map(|s| PyBytes::new(py, s)).collect())
+    }
+
+    /// Restores `states[k]` (from `get_state`) into environment `indices[k]`;
+    /// the other environments are untouched. Their rows of `observations()`,
+    /// `current_pose()` and `current_metrics()` then hold the restored state's.
+    ///
+    /// Raises:
+    ///     StateError (ValueError): a state truncated or corrupted, of another
+    ///         format or package version or of another configuration (the message
+    ///         says which, and of which state), an index out of range or named
+    ///         twice, or as many states as indices; nothing is restored then.
+    fn set_state(
+        &mut self,
+        py: Python<'_>,
+        indices: Vec<usize>,
+        #[gen_stub(override_type(
+            type_repr = "collections.abc.Sequence[bytes]",
+            imports = ("collections.abc")
+        ))]
+        states: Vec<PyBackedBytes>,
+    ) -> PyResult<()> {
+        self.check_process()?;
+        let inner = &mut self.inner;
+        py.detach(|| {
+            let states: Vec<&[u8]> = states.iter().map(|s| s.as_ref()).collect();
+            inner.restore(&indices, &states)
+        })
+        .map_err(to_py_err)
     }
 
     /// Control steps taken in each environment's current episode, uint32 [N].

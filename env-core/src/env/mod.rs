@@ -8,6 +8,7 @@ mod actuate;
 mod buffers;
 mod config;
 mod observe;
+mod snapshot;
 
 use std::f64::consts::PI;
 
@@ -57,11 +58,14 @@ pub const MAX_DISTANCE_M: f64 = 100.0;
 
 pub use buffers::{StepBuffers, StepOutcome, StepRecord};
 pub use config::EnvConfig;
+pub use snapshot::{config_hash, Bookkeeping, DecodedState, STATE_FORMAT_VERSION};
 
 /// One hexapod doing one task.
 #[derive(Clone)]
 pub struct Env {
     config: EnvConfig,
+    /// [`config_hash`] of `config`, which the states this env saves carry.
+    config_hash: u64,
     layout: ObsLayout,
     template: Hexapod,
     template_terrain: Terrain,
@@ -140,6 +144,7 @@ impl Env {
             last_pose: [0.0; POSE_DIM],
             last_foot_forces: [0.0; NUM_LEGS],
             panic_at_next_step: false,
+            config_hash: config_hash(&config),
             layout,
             config,
         };

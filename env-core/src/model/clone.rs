@@ -42,3 +42,11 @@ impl Clone for Hexapod {
         }
     }
 }
+
+impl Hexapod {
+    /// Takes the config of `previous`, the hexapod a decoded one replaces (a
+    /// saved state holds no config: it is the environment's).
+    pub(crate) fn adopt_config(&mut self, previous: &mut Hexapod) {
+        std::mem::swap(&mut self.config, &mut previous.config);
+    }
+}

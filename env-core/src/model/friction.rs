@@ -6,7 +6,7 @@ use rapier3d::prelude::*;
 use crate::config::RobotConfig;
 
 /// Static/kinetic Coulomb friction chosen from the slip speed, blended as ADAMS does.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub(super) struct SlipFriction {
     static_mu: Real,
     kinetic_mu: Real,

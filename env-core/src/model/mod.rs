@@ -41,7 +41,12 @@ const ANGULAR_X: usize = 3;
 const ROOT_DOFS: usize = 6;
 
 /// One simulated hexapod in its own rapier world.
+///
+/// Serialisable as a whole (world and servos) for the saved state of `env/snapshot.rs`.
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct Hexapod {
+    /// Not in a saved state: the environment's ([`Hexapod::adopt_config`]).
+    #[serde(skip)]
     config: RobotConfig,
     world: PhysicsWorld,
     friction: SlipFriction,

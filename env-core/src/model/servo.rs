@@ -8,7 +8,7 @@ use crate::config::RobotConfig;
 use crate::robot::LegAngles;
 
 /// Where a joint lives in the multibody, and the two links it turns.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 pub(super) struct ServoJoint {
     pub(super) link: usize,
     pub(super) dof: usize,
@@ -19,7 +19,7 @@ pub(super) struct ServoJoint {
 }
 
 /// The servo law of [`crate::config::ServoConfig`], scaled by the motor strength.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 pub(super) struct ServoGains {
     pub(super) stiffness: f64,
     /// Damping while tracking (back-EMF and derivative gain), N m s/rad.
@@ -96,7 +96,7 @@ impl ServoGains {
 }
 
 /// How a servo acts during one physics step.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(super) enum ServoMode {
     /// The PD law, as rapier's implicit joint spring and the dof's damping.
     Track,

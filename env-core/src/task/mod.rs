@@ -9,6 +9,7 @@ mod config;
 mod file;
 mod observation;
 mod route;
+mod snapshot;
 mod validate;
 
 pub use config::{
@@ -78,7 +79,7 @@ pub const METRICS: [&str; 10] = [
 ];
 
 /// One step's entry in the tracked speed's window.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 struct Sample {
     step: usize,
     gait_clock_s: f64,
@@ -128,8 +129,10 @@ pub struct EpisodeStart {
 }
 
 /// Per-episode bookkeeping: progress, speed, heading, height gained, success.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct TaskTracker {
+    /// Not in a saved state: the environment's (see `snapshot.rs`).
+    #[serde(skip, default = "snapshot::unsaved_config")]
     config: TaskConfig,
     /// This episode's route and target heading per phase (the config's,
     /// unless the layout was drawn).

@@ -3,7 +3,7 @@
 use crate::terrain::LayoutChange;
 
 /// A polyline of world (x, y) points in m; a single point means "stay here".
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Route {
     points: Vec<[f64; 2]>,
 }

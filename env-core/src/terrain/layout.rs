@@ -13,7 +13,7 @@ use super::stairs::{StairsConfig, StairsGeometry};
 use super::CourseConfig;
 
 /// The layout draws a terrain config asks for (besides the rise).
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(super) struct LayoutRanges {
     straight_length_m: Option<[f64; 2]>,
     corner_angle_rad: Option<[f64; 2]>,

@@ -55,7 +55,7 @@ fn terrain_groups() -> InteractionGroups {
 ///
 /// It describes the colliders of the world [`Terrain::build`] returned, and of
 /// any world whose collider set was cloned from that one (handles are kept).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Terrain {
     /// The ground slab's collider.
     ground: ColliderHandle,
@@ -65,7 +65,7 @@ pub struct Terrain {
 
 /// Stairs as built: geometry, one collider per step (as many as any episode
 /// has: those beyond this episode's count are parked), and the random ranges.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 struct BuiltStairs {
     geometry: StairsGeometry,
     colliders: Vec<ColliderHandle>,

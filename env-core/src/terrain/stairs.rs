@@ -196,7 +196,7 @@ fn require_rise(field: &str, value: f64) -> Result<()> {
 }
 
 /// The world axis along which a flight of stairs rises.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub(crate) enum StairsAxis {
     /// Rising along +x, the width along y (the stairs task).
     PlusX,
@@ -206,7 +206,7 @@ pub(crate) enum StairsAxis {
 }
 
 /// The exact shape of one flight of stairs in the world.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub(crate) struct StairsGeometry {
     /// World (x, y) in m from which `start_m` is measured; the width is centred on it.
     pub origin_m: [f64; 2],

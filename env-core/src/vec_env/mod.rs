@@ -40,6 +40,7 @@ use crate::error::{CoreError, Result};
 use crate::robot::mount::NUM_LEGS;
 
 pub mod info;
+mod snapshot;
 
 /// The batch buffers, row-major `[N, ...]`, overwritten by every step.
 #[derive(Clone, Debug, Default)]

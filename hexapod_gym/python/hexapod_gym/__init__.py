@@ -10,7 +10,8 @@
 All three run the same Rust core (``hexapod_gym._core.VecCore``). Errors about
 the input are :class:`HexapodError` subclasses that are also the standard
 types: :class:`ConfigError` and :class:`ActionError` are ``ValueError``,
-:class:`UnknownKeyError` is a ``TypeError``, :class:`ConfigReadError` an ``OSError``.
+:class:`UnknownKeyError` is a ``TypeError``, :class:`ConfigReadError` an ``OSError``,
+:class:`StateError` (a refused saved state, see ``HexapodEnv.get_state``) a ``ValueError``.
 :class:`EnvPanicError` (a ``RuntimeError``) is a Rust panic inside one environment's
 step, caught and named by the environment's index; that environment was reset.
 """
@@ -29,6 +30,7 @@ from hexapod_gym._core import (
     ConfigReadError,
     EnvPanicError,
     HexapodError,
+    StateError,
     UnknownKeyError,
     VecCore,
 )
@@ -51,6 +53,7 @@ __all__ = [
     "HexapodEnv",
     "HexapodError",
     "HexapodVectorEnv",
+    "StateError",
     "UnknownKeyError",
     "VecCore",
     "__version__",

@@ -104,6 +104,35 @@ class CoreFace:
         self._core = None
         self._renderer = None
 
+    def __getstate__(self) -> dict[str, Any]:
+        """The constructor arguments (EzPickle's) and the whole state of every environment.
+
+        ``pickle`` and ``copy.deepcopy`` therefore give an environment at the same
+        state, in this process or another (a closed one pickles its arguments only).
+        """
+        state: dict[str, Any] = EzPickle.__getstate__(self)  # type: ignore[arg-type]
+        if self._core is not None:
+            state["_hexapod_states"] = self._core.get_state(list(range(self._core.num_envs)))
+            state["_hexapod_face"] = self._face_state()
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        """Rebuilds the face from its arguments, then restores the saved states."""
+        state = dict(state)
+        saved = state.pop("_hexapod_states", None)
+        face = state.pop("_hexapod_face", None)
+        EzPickle.__setstate__(self, state)  # type: ignore[arg-type]
+        if saved is not None:
+            self._live_core().set_state(list(range(len(saved))), saved)
+            self._restore_face_state(face or {})
+
+    def _face_state(self) -> dict[str, Any]:
+        """What the Python face keeps beside the core's states (nothing by default)."""
+        return {}
+
+    def _restore_face_state(self, face: dict[str, Any]) -> None:
+        """Puts back what :meth:`_face_state` saved."""
+
     @property
     def task(self) -> str:
         """The kind of task, its file's ``task``: ``straight``, ``turn``, ``stairs``, ``course``."""
@@ -275,6 +304,19 @@ def check_no_options(options: Mapping[str, Any] | None, supported: Sequence[str]
     if unknown:
         valid = ", ".join(supported) if supported else "none"
         raise ValueError(f"reset options {unknown} are not supported (supported: {valid})")
+
+
+def check_state(state: Any, what: str = "state") -> bytes | bytearray:
+    """``state`` if it is ``bytes`` (or a ``bytearray``), as ``get_state`` returns.
+
+    Raises:
+        TypeError: anything else (a str, a list of ints, a numpy array...).
+    """
+    if not isinstance(state, bytes | bytearray):
+        raise TypeError(
+            f"{what} must be bytes (from get_state()), got {type(state).__name__}"
+        )
+    return state
 
 
 def render_fps(config: Config) -> int:

@@ -586,14 +586,44 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     env = gym.wrappers.RecordVideo(env, "videos")  # needs the video extra (moviepy)
     ```
 
+    ## Saved states
+
+    `get_state()` returns the whole state of the environment as `bytes`, and
+    `set_state(state)` (or `reset(options={"state": state})`) puts an
+    environment of the same configuration in it, in this process or another:
+    from there the same actions give the same observations, rewards,
+    terminations, truncations and infos, bit for bit (planning from snapshots,
+    replaying a failure from the step where it began, start-state curricula;
+    `baselines/plan_mpc.py` plans on the stairs this way).
+
+    A state holds everything the next step reads: the rapier world (bodies,
+    colliders, the multibody's joints, contacts with their solver warm starts,
+    islands, broad phase), the episode's drawn terrain and randomisation
+    (friction, mass, motor strength, slope, command), the servos' set-points and
+    modes, the gait's clock and phase and the modulation's lag, the previous
+    action, the random generator (so the next push and the next episode's draws),
+    the task's tracker (route, speed window, metrics, energy, success hold), the
+    episode's time and step count, and whether a restart is pending. It does not
+    hold the configuration (its hash is checked instead), the renderer's camera,
+    the fault counters (`physics_error_count`, `panic_count`), or any wrapper's
+    state (`TimeLimit`, `RecordEpisodeStatistics`...). A state is about 70 KB
+    and stays valid for the package version that wrote it.
+
+    A state from another configuration, another state format or package
+    version, or truncated or corrupted bytes (a checksum covers them) raises
+    `StateError` (a `ValueError`) saying which, e.g. "state was saved under a
+    different config (hash ...), this env's is ..."; the environment is then
+    unchanged.
+
     ### Copies and pickling
 
-    `pickle`, `copy.copy` and `copy.deepcopy` rebuild the environment from its
-    constructor arguments (Gymnasium's `EzPickle`, as the MuJoCo environments do):
-    the copy is a new environment at its first state, not a snapshot of the
-    current episode; reset both with the same seed to make them walk alike. The
-    Rust objects underneath (`VecCore`, `Renderer`) refuse to be pickled or copied
-    with a `TypeError` saying so; `Config` pickles as its full TOML text.
+    `pickle`, `copy.copy` and `copy.deepcopy` give an environment at the same
+    state (its constructor arguments, through Gymnasium's `EzPickle`, then its
+    saved state): in the same process or another, the copy continues as the
+    original does. A closed environment pickles its arguments only (a new
+    environment at its first state). The Rust objects underneath (`VecCore`,
+    `Renderer`) refuse to be pickled or copied with a `TypeError` saying so;
+    `Config` pickles as its full TOML text.
 
     ## Version History
 
@@ -639,6 +669,10 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
       `task.observation.phase_time_left` appends it (the group
       `phase_time_left`, last; on in `course_random`, whose observation has one
       more entry).
+      Saved states (same v1, package 0.2.1; episodes unchanged): `get_state()`,
+      `set_state(state)` and `reset(options={"state": ...})`; `pickle` and
+      `copy.deepcopy` give an environment at the same state (before: a new one at
+      its first state).
     * v0: initial version: four tasks of Table 2, three action modes, named
       observation layout and reward terms, Rust vector core.
       Rendering (same v0): `render_mode="rgb_array"` with `width`, `height` and
@@ -720,15 +754,29 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     ) -> tuple[NDArray[np.float32], dict[str, Any]]:
         """Starts a new episode; ``seed`` reseeds the environment's random numbers.
 
-        No reset options are supported; an unknown one raises ``ValueError``.
+        ``options={"state": state}`` puts the environment in a saved state
+        instead (bytes from :meth:`get_state`, see Saved states above) and returns
+        its observation and info (pose and metrics); no seed is taken with it
+        (the state holds the random generator). No other option is supported.
 
         Raises:
-            TypeError: ``seed`` is not None or an int.
-            ValueError: ``seed`` is outside [0, 2**64), or an unknown option.
+            TypeError: ``seed`` is not None or an int; a state that is not bytes.
+            ValueError: ``seed`` is outside [0, 2**64), an unknown option, or a seed
+                with a state.
+            StateError: a refused state (a ValueError; the environment is unchanged).
         """
         _common.check_seed(seed)
+        _common.check_no_options(options, supported=("state",))
+        if options is not None and "state" in options:
+            if seed is not None:
+                raise ValueError(
+                    "reset(seed=..., options={'state': ...}): the state holds the random "
+                    "generator; give one or the other"
+                )
+            self.set_state(options["state"])
+            core = self._live_core()
+            return core.observations()[0], core.start_info_rows()[0]
         super().reset(seed=seed)
-        _common.check_no_options(options)
         core = self._live_core()
         if seed is not None:
             obs = core.reset(seed)
@@ -759,6 +807,39 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
         if terminated or truncated:
             info["is_success"] = bool(batch.is_success[0])
         return batch.obs[0], float(batch.rewards[0]), terminated, truncated, info
+
+    def get_state(self) -> bytes:
+        """The whole state of the environment as bytes (see Saved states above).
+
+        :meth:`set_state` (or ``reset(options={"state": ...})``) on an environment
+        of the same configuration, in this process or another, continues from it
+        bit for bit: the same observations, rewards, terminations, truncations
+        and infos for the same actions.
+        """
+        return self._live_core().get_state([0])[0]
+
+    def set_state(self, state: bytes) -> None:
+        """Puts the environment in the state ``state`` (from :meth:`get_state`).
+
+        The next ``step`` continues from it; the next ``reset()`` without a seed
+        continues the state's random stream.
+
+        Raises:
+            TypeError: ``state`` is not bytes.
+            StateError: truncated or corrupted bytes, another format or package
+                version, or another configuration; the message says which (a
+                ValueError; the environment is unchanged).
+        """
+        self._live_core().set_state([0], [_common.check_state(state)])
+        self._seeded = True
+
+    def _face_state(self) -> dict[str, Any]:
+        return {"seeded": self._seeded, "np_random": self._np_random}
+
+    def _restore_face_state(self, face: dict[str, Any]) -> None:
+        self._seeded = bool(face.get("seeded", True))
+        if face.get("np_random") is not None:
+            self._np_random = face["np_random"]
 
     # Gymnasium 1.2 types the frame as an unbound TypeVar (an override error), 1.4 does not.
     def render(self) -> NDArray[np.uint8] | None:  # type: ignore[override, unused-ignore]

@@ -40,9 +40,16 @@ Faults stay in their environment: a physics fault ends that episode
 (``info["physics_error"]``, a done) and resets it; a Rust panic inside one
 environment raises ``EnvPanicError`` naming its index after resetting it.
 ``info["action_clipped"]`` counts the clipped entries of each action;
-``physics_error_count`` and ``panic_count`` count the faults. Pickling or
-copying rebuilds the VecEnv from its constructor arguments (the drawn seed
-included), at its first state.
+``physics_error_count`` and ``panic_count`` count the faults.
+
+Saved states: ``env_method("get_state", indices=...)`` returns one ``bytes`` per
+environment (its whole state, see ``HexapodEnv``'s Saved states), and
+``env_method("set_state", state, indices=...)`` restores that one state into each
+listed environment (the others are untouched); ``get_state(indices)`` and
+``set_state(states, indices)`` take one state per index. After a restore, the next
+step continues from it (an algorithm's own last observation is not updated: read
+``reset_infos`` or step). Pickling or copying gives a VecEnv at the same state (its
+constructor arguments, the drawn seed included, then every environment's state).
 
 This module needs Stable-Baselines3 (``pip install 'hexapod_gym[sb3]'``); the
 rest of ``hexapod_gym`` imports without it.
@@ -223,9 +230,54 @@ class HexapodVecEnv(CoreFace, VecEnv, EzPickle):
         indices: VecEnvIndices = None,
         **method_kwargs: Any,
     ) -> list[Any]:
-        """Calls this object's ``method_name`` once; its result once per requested environment."""
+        """Calls this object's ``method_name`` once; its result once per requested environment.
+
+        ``get_state`` and ``set_state`` are per environment instead: ``get_state``
+        returns each requested environment's state, ``set_state(state)`` restores the
+        one ``state`` into each of them (a list of None).
+        """
+        if method_name == "get_state":
+            return self.get_state(indices, *method_args, **method_kwargs)
+        if method_name == "set_state":
+            (state,) = method_args
+            chosen = list(self._get_indices(indices))
+            self.set_state([state] * len(chosen), chosen)
+            return [None for _ in chosen]
         result = getattr(self, method_name)(*method_args, **method_kwargs)
         return [result for _ in self._get_indices(indices)]
+
+    def get_state(self, indices: VecEnvIndices = None) -> list[bytes]:
+        """The whole state of each requested environment (default: all), in that order.
+
+        Raises:
+            StateError: an index out of range (a ValueError).
+        """
+        return self._live_core().get_state([int(i) for i in self._get_indices(indices)])
+
+    def set_state(self, states: Sequence[bytes], indices: VecEnvIndices = None) -> None:
+        """Restores ``states[k]`` into the k-th requested environment (default: all).
+
+        ``reset_infos`` of each restored environment becomes its state's pose and metrics.
+
+        Raises:
+            TypeError: a state that is not bytes.
+            StateError: a refused state, an index out of range or given twice, or
+                as many states as indices (a ValueError); nothing is restored then.
+        """
+        chosen = [int(i) for i in self._get_indices(indices)]
+        states = [_common.check_state(s, f"states[{k}]") for k, s in enumerate(states)]
+        core = self._live_core()
+        core.set_state(chosen, states)
+        starts = core.start_info_rows()
+        for i in chosen:
+            self.reset_infos[i] = starts[i]
+
+    def _face_state(self) -> dict[str, Any]:
+        return {"reset_infos": self.reset_infos}
+
+    def _restore_face_state(self, face: dict[str, Any]) -> None:
+        if "reset_infos" in face:
+            self.reset_infos = face["reset_infos"]
 
     def env_is_wrapped(
         self, wrapper_class: type[gym.Wrapper], indices: VecEnvIndices = None

@@ -45,8 +45,12 @@ step (their new observations: ``reset(options={"reset_mask": none_true})``
 returns them, or simply ``reset()``). ``info["action_clipped"]`` counts the
 entries of each environment's action that were outside [-1, 1] and clipped.
 
-Pickling or copying rebuilds the vector env from its constructor arguments
-(the drawn seed included), at its first state, as for ``HexapodEnv``.
+``get_state(indices)`` returns the whole state of each listed environment as
+``bytes`` and ``set_state(indices, states)`` restores them, into any index of any
+vector env of the same configuration (the others are untouched): see
+``HexapodEnv``'s Saved states for what a state holds. Pickling or copying gives a
+vector env at the same state (its constructor arguments, the drawn seed
+included, then every environment's state), as for ``HexapodEnv``.
 
 Do not wrap this in ``AsyncVectorEnv`` or SB3's ``SubprocVecEnv``: it is
 already parallel, and a rayon pool does not survive ``fork()``.
@@ -55,7 +59,7 @@ already parallel, and a rayon pool does not survive ``fork()``.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -208,6 +212,37 @@ class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
             batch.truncated,
             infos,
         )
+
+    def get_state(self, indices: Sequence[int] | None = None) -> list[bytes]:
+        """The whole state of each environment of ``indices`` (default: all), in that order.
+
+        Each is what ``HexapodEnv.get_state`` returns for one environment (with this
+        vector env's bookkeeping of it: a pending NEXT_STEP restart), and restores
+        into any index of a vector env, or a ``HexapodEnv``, of the same configuration.
+
+        Raises:
+            StateError: an index out of range (a ValueError).
+        """
+        return self._live_core().get_state(self._indices(indices))
+
+    def set_state(self, indices: Sequence[int] | None, states: Sequence[bytes]) -> None:
+        """Restores ``states[k]`` into environment ``indices[k]`` (None: all, in order).
+
+        The other environments are untouched; the next ``step`` continues each
+        restored one from its state, bit for bit.
+
+        Raises:
+            TypeError: a state that is not bytes.
+            StateError: a refused state (truncated, corrupted, another format or
+                package version, another configuration; the message names which
+                state and why), an index out of range or given twice, or as many
+                states as indices (a ValueError); nothing is restored then.
+        """
+        states = [_common.check_state(s, f"states[{k}]") for k, s in enumerate(states)]
+        self._live_core().set_state(self._indices(indices), states)
+
+    def _indices(self, indices: Sequence[int] | None) -> list[int]:
+        return list(range(self.num_envs)) if indices is None else [int(i) for i in indices]
 
     # Gymnasium 1.2 types the frame as an unbound TypeVar (an override error), 1.4 does not.
     def render(self) -> tuple[NDArray[np.uint8], ...] | None:  # type: ignore[override, unused-ignore]
