@@ -151,7 +151,7 @@ class Planner:
 
 def run_episode(env: HexapodEnv, seed: int, planner: Planner | None, replan: int) -> dict:
     """One episode of ``env`` from ``seed``: planned, or the gait with ``planner`` None."""
-    obs, info = env.reset(seed=seed)
+    env.reset(seed=seed)
     if planner is not None:
         planner.reset(seed)
     action = np.zeros(env.action_space.shape, dtype=np.float32)
@@ -161,7 +161,7 @@ def run_episode(env: HexapodEnv, seed: int, planner: Planner | None, replan: int
         if planner is not None and steps % replan == 0:
             action[MODULATION] = planner.plan(env.get_state())
             plans.append([round(float(v), 3) for v in action[MODULATION]])
-        obs, reward, terminated, truncated, info = env.step(action)
+        _, reward, terminated, truncated, info = env.step(action)
         total += reward
         steps += 1
         if terminated or truncated:
@@ -218,8 +218,11 @@ def parse_args() -> Args:
         if name == "overrides":
             continue
         if isinstance(default, bool):
-            parser.add_argument(f"--{name.replace('_', '-')}", action=argparse.BooleanOptionalAction,
-                                default=default)
+            parser.add_argument(
+                f"--{name.replace('_', '-')}",
+                action=argparse.BooleanOptionalAction,
+                default=default,
+            )
         else:
             kind = Path if name == "out" else type(default)
             parser.add_argument(f"--{name.replace('_', '-')}", type=kind, default=default)

@@ -128,7 +128,9 @@ def test_a_restore_into_another_index_continues_there_and_leaves_the_others_alon
         for got, want in ((r[0][2], p[0][0]), (r[0][0], p[0][0]), (r[0][1], p[0][1])):
             assert got.tobytes() == want.tobytes()
         assert r[1][2] == p[1][0] and r[1][1] == p[1][1]
-        assert {k: v[2] for k, v in r[4].items()}.keys() == {k: v[0] for k, v in p[4].items()}.keys()
+        assert {k: v[2] for k, v in r[4].items()}.keys() == {
+            k: v[0] for k, v in p[4].items()
+        }.keys()
         for key, column in p[4].items():
             assert as_bits(r[4][key][2]) == as_bits(column[0]), key
         assert r[0][2].tobytes() != p[0][2].tobytes()
@@ -266,10 +268,14 @@ def test_help_says_what_a_state_holds_and_what_it_does_not() -> None:
 
 def test_the_planners_rollouts_are_the_real_steps_and_beat_the_gait() -> None:
     sys.path.insert(0, str(REPO / "baselines"))
-    import plan_mpc  # noqa: PLC0415
+    import plan_mpc
 
     args = plan_mpc.Args(
-        candidates=6, cem_iterations=1, horizon_steps=25, replan_steps=25, gait=False,
+        candidates=6,
+        cem_iterations=1,
+        horizon_steps=25,
+        replan_steps=25,
+        gait=False,
         overrides={"duration_s": 6.0},
     )
     keys = plan_mpc.env_keys(args.overrides)

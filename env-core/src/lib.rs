@@ -13,7 +13,8 @@
 //! - [`terrain`]: flat road and pad, stairs, the paper's course;
 //! - [`walk`]: the paper's experiment, the analytic gait on flat ground;
 //! - [`task`]: routes, reward terms, metrics, success, the observation layout;
-//! - [`mod@env`]: one environment (reset, step, residual actions on the gait);
+//! - [`mod@env`]: one environment (reset, step, residual actions on the gait),
+//!   and its whole state as bytes ([`env::Env::snapshot`], [`env::Env::restore`]);
 //! - [`vec_env`]: many environments on a rayon pool, with preallocated
 //!   buffers and autoreset; results do not depend on the thread count.
 //! - [`render`]: headless software rendering of the robot on its terrain

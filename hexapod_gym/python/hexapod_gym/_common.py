@@ -313,9 +313,7 @@ def check_state(state: Any, what: str = "state") -> bytes | bytearray:
         TypeError: anything else (a str, a list of ints, a numpy array...).
     """
     if not isinstance(state, bytes | bytearray):
-        raise TypeError(
-            f"{what} must be bytes (from get_state()), got {type(state).__name__}"
-        )
+        raise TypeError(f"{what} must be bytes (from get_state()), got {type(state).__name__}")
     return state
 
 

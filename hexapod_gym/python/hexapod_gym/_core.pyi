@@ -16,6 +16,7 @@ __all__ = [
     "REWARD_TERMS",
     "SHORTHANDS",
     "START_INFO_KEYS",
+    "STATE_FORMAT_VERSION",
     "TASKS",
     "ActionError",
     "Batch",
@@ -25,6 +26,7 @@ __all__ = [
     "EnvPanicError",
     "HexapodError",
     "Renderer",
+    "StateError",
     "UnknownKeyError",
     "VecCore",
     "__version__",
@@ -38,6 +40,7 @@ POSE_DIM: builtins.int
 REWARD_TERMS: builtins.list[builtins.str]
 SHORTHANDS: dict[str, tuple[str, ...]]
 START_INFO_KEYS: tuple[str, ...]
+STATE_FORMAT_VERSION: builtins.int
 TASKS: builtins.list[builtins.str]
 __version__: builtins.str
 
@@ -349,6 +352,13 @@ class Renderer:
         """
     def __repr__(self) -> builtins.str: ...
 
+class StateError(HexapodError, builtins.ValueError):
+    r"""
+    A saved state was refused: truncated or corrupted bytes, another format or package version, another configuration, or a bad list of indices; the message says which, and the environment is as it was (also a ValueError).
+    """
+
+    ...
+
 class UnknownKeyError(HexapodError, builtins.TypeError):
     r"""
     An override named a key that is not in the configuration (a bare field name included: the message names its full path); it lists the valid keys (also a TypeError).
@@ -487,6 +497,36 @@ class VecCore:
     def _panic_at_next_step(self, index: builtins.int) -> None:
         r"""
         Test hook: environment `index` panics at its next step.
+        """
+    def get_state(
+        self, indices: typing.Sequence[builtins.int]
+    ) -> builtins.list[builtins.bytes]:
+        r"""
+        The whole state of each environment of `indices`, one `bytes` each, in
+        that order: its physics, servos, gait clock and modulation, random
+        generator, task tracker and time, with this core's bookkeeping of it (a
+        pending NextStep restart, the running return). `set_state` on any core of
+        the same configuration (another process included) continues from it bit
+        for bit. Not in it: the renderer's camera, the fault counters.
+
+        Raises:
+            StateError (ValueError): an index out of range.
+        """
+    def set_state(
+        self,
+        indices: typing.Sequence[builtins.int],
+        states: collections.abc.Sequence[bytes],
+    ) -> None:
+        r"""
+        Restores `states[k]` (from `get_state`) into environment `indices[k]`;
+        the other environments are untouched. Their rows of `observations()`,
+        `current_pose()` and `current_metrics()` then hold the restored state's.
+
+        Raises:
+            StateError (ValueError): a state truncated or corrupted, of another
+                format or package version or of another configuration (the message
+                says which, and of which state), an index out of range or named
+                twice, or as many states as indices; nothing is restored then.
         """
     def episode_steps(self) -> numpy.typing.NDArray[numpy.uint32]:
         r"""
