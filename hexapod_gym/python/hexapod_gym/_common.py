@@ -306,15 +306,15 @@ def check_no_options(options: Mapping[str, Any] | None, supported: Sequence[str]
         raise ValueError(f"reset options {unknown} are not supported (supported: {valid})")
 
 
-def check_state(state: Any, what: str = "state") -> bytes | bytearray:
-    """``state`` if it is ``bytes`` (or a ``bytearray``), as ``get_state`` returns.
+def check_state(state: Any, what: str = "state") -> bytes:
+    """``state`` if it is ``bytes`` (a ``bytearray`` is copied to bytes), as ``get_state`` returns.
 
     Raises:
         TypeError: anything else (a str, a list of ints, a numpy array...).
     """
     if not isinstance(state, bytes | bytearray):
         raise TypeError(f"{what} must be bytes (from get_state()), got {type(state).__name__}")
-    return state
+    return state if isinstance(state, bytes) else bytes(state)
 
 
 def render_fps(config: Config) -> int:

@@ -498,9 +498,7 @@ class VecCore:
         r"""
         Test hook: environment `index` panics at its next step.
         """
-    def get_state(
-        self, indices: typing.Sequence[builtins.int]
-    ) -> builtins.list[builtins.bytes]:
+    def get_state(self, indices: typing.Sequence[builtins.int]) -> builtins.list[builtins.bytes]:
         r"""
         The whole state of each environment of `indices`, one `bytes` each, in
         that order: its physics, servos, gait clock and modulation, random
