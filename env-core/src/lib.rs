@@ -13,7 +13,8 @@
 //! - [`terrain`]: flat road and pad, stairs, the paper's course;
 //! - [`walk`]: the paper's experiment, the analytic gait on flat ground;
 //! - [`task`]: routes, reward terms, metrics, success, the observation layout;
-//! - [`mod@env`]: one environment (reset, step, residual actions on the gait);
+//! - [`mod@env`]: one environment (reset, step, residual actions on the gait),
+//!   and its whole state as bytes ([`env::Env::snapshot`], [`env::Env::restore`]);
 //! - [`vec_env`]: many environments on a rayon pool, with preallocated
 //!   buffers and autoreset; results do not depend on the thread count.
 //! - [`render`]: headless software rendering of the robot on its terrain
@@ -54,6 +55,6 @@ pub mod vec_env;
 pub mod walk;
 
 pub use config::RobotConfig;
-pub use error::{CoreError, Result};
+pub use error::{CoreError, Result, StateProblem};
 pub use overrides::SHORTHANDS;
 pub use walk::{Walk, WalkSummary};

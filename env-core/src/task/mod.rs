@@ -9,6 +9,7 @@ mod config;
 mod file;
 mod observation;
 mod route;
+mod snapshot;
 mod validate;
 
 pub use config::{
@@ -86,7 +87,7 @@ pub const METRICS: [&str; 11] = [
 ];
 
 /// One step's entry in the tracked speed's window.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 struct Sample {
     step: usize,
     gait_clock_s: f64,
@@ -138,8 +139,10 @@ pub struct EpisodeStart {
 }
 
 /// Per-episode bookkeeping: progress, speed, heading, height gained, success.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct TaskTracker {
+    /// Not in a saved state: the environment's (see `snapshot.rs`).
+    #[serde(skip, default = "snapshot::unsaved_config")]
     config: TaskConfig,
     /// This episode's route and target heading per phase (the config's,
     /// unless the layout was drawn).
