@@ -414,7 +414,10 @@ fn a_push_changes_the_body_velocity_by_its_size() {
     // third of 0.2 x 0.04 m: the feet's friction and the legs arrest it), and the
     // step ends with the body still moving that way (0.021 m/s more: the state
     // the next step starts from).
-    assert!(moved_m > 0.002, "the push carried through the step: {moved_m} m");
+    assert!(
+        moved_m > 0.002,
+        "the push carried through the step: {moved_m} m"
+    );
     assert!(
         b.linvel_m_s[1] - a.linvel_m_s[1] > 0.01,
         "{:?} vs {:?}",

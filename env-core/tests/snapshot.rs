@@ -215,7 +215,7 @@ fn a_vector_env_continues_across_an_autoreset_in_either_mode() {
                 .collect()
         };
         let first = run(&mut venv);
-        let ended = venv.buffers().episode_length.iter().any(|&n| n == 50);
+        let ended = venv.buffers().episode_length.contains(&50);
         assert!(ended, "{mode:?}: an episode ended within the 30 steps");
         let refs: Vec<&[u8]> = states.iter().map(Vec::as_slice).collect();
         venv.restore(&[0, 1], &refs).unwrap();

@@ -104,9 +104,9 @@ pub struct Env {
     last_foot_forces: [f32; NUM_LEGS],
     /// The curriculum's level in [0, 1] for the episodes from the next reset
     /// ([`Env::set_difficulty`]); 1, the task's full ranges, by default.
+    next_difficulty: f64,
+    /// The level this episode was drawn at (its pushes too).
     difficulty: f64,
-    /// The level this episode was drawn at.
-    episode_difficulty: f64,
     /// Test hook: the next step panics (see [`Env::panic_at_next_step_for_testing`]).
     panic_at_next_step: bool,
 }
@@ -149,12 +149,12 @@ impl Env {
             last_metrics: [0.0; METRICS.len()],
             last_pose: [0.0; POSE_DIM],
             last_foot_forces: [0.0; NUM_LEGS],
-            difficulty: if config.task.curriculum.enabled {
+            next_difficulty: if config.task.curriculum.enabled {
                 config.task.curriculum.start_level
             } else {
                 1.0
             },
-            episode_difficulty: 1.0,
+            difficulty: 1.0,
             panic_at_next_step: false,
             config_hash: config_hash(&config),
             layout,
@@ -230,18 +230,18 @@ impl Env {
                 format!("must be in [0, 1] (got {level})"),
             ));
         }
-        self.difficulty = level;
+        self.next_difficulty = level;
         Ok(())
     }
 
     /// The curriculum's level the current episode was drawn at ([`Env::set_difficulty`]).
     pub fn difficulty(&self) -> f64 {
-        self.episode_difficulty
+        self.difficulty
     }
 
     /// The curriculum's level for the episodes from the next reset.
     pub fn next_difficulty(&self) -> f64 {
-        self.difficulty
+        self.next_difficulty
     }
 
     /// Starts a new episode, reseeding first if `seed` is given, and writes the
@@ -252,7 +252,7 @@ impl Env {
         }
         self.hexapod = self.template.clone();
         self.terrain = self.template_terrain.clone();
-        self.episode_difficulty = self.difficulty;
+        self.difficulty = self.next_difficulty;
         let layout = self.randomize_episode();
         self.steps = 0;
         self.previous_action.fill(0.0);
@@ -270,7 +270,7 @@ impl Env {
             command_m_s: self.command_m_s,
             goal_m: self.terrain.landing_middle_m(),
             layout,
-            difficulty: self.episode_difficulty,
+            difficulty: self.difficulty,
         };
         self.tracker.start(&body, &episode, &mut self.last_metrics);
         self.write_observation(&body, obs);
@@ -390,7 +390,7 @@ impl Env {
     fn move_curriculum(&mut self, succeeded: bool, fell: bool) {
         let curriculum = &self.config.task.curriculum;
         if curriculum.enabled {
-            self.difficulty = curriculum.next_level(self.episode_difficulty, succeeded, fell);
+            self.next_difficulty = curriculum.next_level(self.difficulty, succeeded, fell);
         }
     }
 
@@ -517,7 +517,7 @@ impl Env {
     /// Returns the drawn layout (None unless the terrain has layout ranges).
     fn randomize_episode(&mut self) -> Option<crate::terrain::LayoutChange> {
         let task = &self.config.task;
-        let level = self.episode_difficulty;
+        let level = self.difficulty;
         self.terrain
             .randomize(self.hexapod.world_mut(), &mut self.rng, level);
         let r = &task.randomization;

@@ -95,8 +95,8 @@ struct EnvState<'a> {
     last_metrics: [f32; NUM_METRICS],
     last_pose: [f32; POSE_DIM],
     last_foot_forces: [f32; NUM_LEGS],
+    next_difficulty: f64,
     difficulty: f64,
-    episode_difficulty: f64,
     bookkeeping: Bookkeeping,
 }
 
@@ -163,8 +163,8 @@ impl Env {
             last_metrics,
             last_pose,
             last_foot_forces,
+            next_difficulty,
             difficulty,
-            episode_difficulty,
             panic_at_next_step: _,
         } = self;
         let state = EnvState {
@@ -185,8 +185,8 @@ impl Env {
             last_metrics: *last_metrics,
             last_pose: *last_pose,
             last_foot_forces: *last_foot_forces,
+            next_difficulty: *next_difficulty,
             difficulty: *difficulty,
-            episode_difficulty: *episode_difficulty,
             bookkeeping,
         };
         let mut bytes = Vec::with_capacity(96 * 1024);
@@ -265,8 +265,8 @@ impl Env {
             last_metrics,
             last_pose,
             last_foot_forces,
+            next_difficulty,
             difficulty,
-            episode_difficulty,
             bookkeeping,
         } = state.0;
         let mut hexapod = hexapod.into_owned();
@@ -290,8 +290,8 @@ impl Env {
         self.last_metrics = last_metrics;
         self.last_pose = last_pose;
         self.last_foot_forces = last_foot_forces;
+        self.next_difficulty = next_difficulty;
         self.difficulty = difficulty;
-        self.episode_difficulty = episode_difficulty;
         bookkeeping
     }
 
