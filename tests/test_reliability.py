@@ -103,7 +103,7 @@ def test_unknown_reset_options_are_named_and_the_env_resets_fine_after() -> None
     single, vector = HexapodEnv(), HexapodVectorEnv(2, seed=0)
     venv = sb3.HexapodVecEnv(2, seed=0)
     with pytest.raises(
-        ValueError, match=r"reset options \['speed'\] are not supported \(supported: none\)"
+        ValueError, match=r"reset options \['speed'\] are not supported \(supported: state\)"
     ):
         single.reset(options={"speed": 1})
     with pytest.raises(
@@ -494,9 +494,14 @@ def test_every_face_pickles_and_copies_by_its_arguments() -> None:
             else:
                 np.testing.assert_array_equal(clone.reset(seed=5)[0], env.reset(seed=5)[0])
             clone.close()
-    # The vector env's drawn seed travels with it: the copy starts where it started.
+    # A copy is at the same state (saved states): a vector env with a drawn seed,
+    # copied mid-episode, steps on as the original does.
     drawn = HexapodVectorEnv(2, seed=None, **NOISY)
-    np.testing.assert_array_equal(copy.deepcopy(drawn).reset()[0], drawn.reset()[0])
+    drawn.reset()
+    actions = np.full(drawn.action_space.shape, 0.2, dtype=np.float32)
+    drawn.step(actions)
+    twin = copy.deepcopy(drawn)
+    np.testing.assert_array_equal(twin.step(actions)[0], drawn.step(actions)[0])
 
 
 def test_the_rust_objects_refuse_to_be_pickled_with_a_clear_message() -> None:
