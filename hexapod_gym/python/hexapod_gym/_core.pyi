@@ -490,6 +490,18 @@ class VecCore:
         r"""
         Panics caught in each environment since the core was built, uint64 [N].
         """
+    def set_difficulty(self, levels: typing.Sequence[builtins.float]) -> None:
+        r"""
+        Sets each environment's curriculum level, in [0, 1], for its episodes
+        from its next reset (autoresets included): 0 draws each of the task's
+        ranges at its easy end, 1 (the default) from the whole range. One level
+        per environment; a wrong length or a level outside [0, 1] raises
+        ValueError and changes none.
+        """
+    def difficulty(self) -> numpy.typing.NDArray[numpy.float64]:
+        r"""
+        Each environment's curriculum level for its coming episodes, float64 [N].
+        """
     def _corrupt_state(self, index: builtins.int) -> None:
         r"""
         Test hook: corrupts environment `index`'s physics state (NaN velocity).
@@ -498,7 +510,7 @@ class VecCore:
         r"""
         Test hook: environment `index` panics at its next step.
         """
-    def get_state(self, indices: typing.Sequence[builtins.int]) -> builtins.list[builtins.bytes]:
+    def get_state(self, indices: typing.Sequence[builtins.int]) -> builtins.list[bytes]:
         r"""
         The whole state of each environment of `indices`, one `bytes` each, in
         that order: its physics, servos, gait clock and modulation, random
@@ -511,9 +523,7 @@ class VecCore:
             StateError (ValueError): an index out of range.
         """
     def set_state(
-        self,
-        indices: typing.Sequence[builtins.int],
-        states: collections.abc.Sequence[bytes],
+        self, indices: typing.Sequence[builtins.int], states: collections.abc.Sequence[bytes]
     ) -> None:
         r"""
         Restores `states[k]` (from `get_state`) into environment `indices[k]`;
