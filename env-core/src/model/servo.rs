@@ -140,12 +140,13 @@ impl Hexapod {
             .get_mut(self.multibody)
             .expect("robot multibody")
             .0;
-        let solved = multibody.generalized_velocity().clone_owned();
-        self.speeds_before_cap = std::array::from_fn(|i| solved[dofs[i]] as f64);
-        let over = |v: &rapier3d::na::DVector<Real>| dofs.iter().any(|&d| v[d].abs() > cap);
-        if !over(&solved) {
+        let velocity = multibody.generalized_velocity();
+        self.speeds_before_cap = std::array::from_fn(|i| velocity[dofs[i]] as f64);
+        // Copied only when the cap acts: this runs every physics step.
+        if !dofs.iter().any(|&d| velocity[d].abs() > cap) {
             return;
         }
+        let solved = velocity.clone_owned();
         let Some((capped, impulses)) = capped_velocities(multibody, &solved, &dofs, cap) else {
             return;
         };
