@@ -224,12 +224,7 @@ impl Env {
     /// the pushes toward none. The command is drawn from its whole range at
     /// every level. Errors on a level outside [0, 1] and leave the level as it was.
     pub fn set_difficulty(&mut self, level: f64) -> Result<()> {
-        if !(0.0..=1.0).contains(&level) {
-            return Err(CoreError::config(
-                "difficulty",
-                format!("must be in [0, 1] (got {level})"),
-            ));
-        }
+        check_difficulty("difficulty", level)?;
         self.next_difficulty = level;
         Ok(())
     }
@@ -567,6 +562,17 @@ impl Env {
         self.terrain
             .randomize_layout(self.hexapod.world_mut(), &mut self.rng, level)
     }
+}
+
+/// A curriculum level must be in [0, 1]: else an error naming `field`.
+pub(crate) fn check_difficulty(field: &str, level: f64) -> Result<()> {
+    if (0.0..=1.0).contains(&level) {
+        return Ok(());
+    }
+    Err(CoreError::config(
+        field,
+        format!("must be in [0, 1] (got {level})"),
+    ))
 }
 
 fn write_pose(body: &BodyState, pose: &mut [f32]) {

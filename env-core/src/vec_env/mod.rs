@@ -255,18 +255,11 @@ impl VecEnv {
     /// of the wrong length or a level outside [0, 1]; then no level changes.
     pub fn set_difficulty(&mut self, levels: &[f64]) -> Result<()> {
         self.check_len("difficulty levels", levels.len())?;
-        if let Some((i, level)) = levels
-            .iter()
-            .enumerate()
-            .find(|(_, l)| !(0.0..=1.0).contains(*l))
-        {
-            return Err(CoreError::config(
-                format!("difficulty[{i}]"),
-                format!("must be in [0, 1] (got {level})"),
-            ));
+        for (i, &level) in levels.iter().enumerate() {
+            crate::env::check_difficulty(&format!("difficulty[{i}]"), level)?;
         }
         for (env, &level) in self.envs.iter_mut().zip(levels) {
-            env.set_difficulty(level)?;
+            env.set_difficulty(level)?; // checked above: cannot fail
         }
         Ok(())
     }
