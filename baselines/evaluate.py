@@ -67,7 +67,7 @@ from eval_gait import video_writer
 from hexapod_gym import Config
 from hexapod_gym.sb3 import HexapodVecEnv
 from references import REFERENCES, ScriptedPolicy
-from train_ppo import NO_CURRICULUM, SeedArgs, load_config
+from train_ppo import EVALUATION_OVERRIDES, SeedArgs, load_config
 
 
 class Predictor(Protocol):
@@ -421,7 +421,7 @@ def main() -> None:
         seeds = config.get("seeds", seeds)
     if args.seed is None:
         args.seed = getattr(seeds, args.seeds)
-    overrides = {**overrides, **dict(args.env), **NO_CURRICULUM}
+    overrides = {**overrides, **dict(args.env), **EVALUATION_OVERRIDES}
     if args.duration_s is not None:
         overrides = {**overrides, "duration_s": args.duration_s}
     args.overrides = physics_overrides(args.task, overrides, args.physics_dt, args.substeps)

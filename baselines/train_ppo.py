@@ -273,13 +273,14 @@ def make_venv(args: Args, num_envs: int, seed: int, evaluation: bool = False) ->
     )
 
 
-#: Every evaluation draws from the task's whole ranges: a training curriculum is off there.
-NO_CURRICULUM = {"task.curriculum.enabled": False}
+#: What every evaluation is, whatever training used: the task's whole ranges (a
+#: training curriculum is off) and every episode from the plan's start (t = 0).
+EVALUATION_OVERRIDES = {"task.curriculum.enabled": False, "task.start.along_plan": False}
 
 
 def eval_overrides(args: Args) -> dict[str, Any]:
-    """The task overrides of the evaluation: [env], then [eval.env] on top, no curriculum."""
-    return {**args.env, **args.eval.env, **NO_CURRICULUM}
+    """The evaluation's task overrides: [env], [eval.env] on top, EVALUATION_OVERRIDES last."""
+    return {**args.env, **args.eval.env, **EVALUATION_OVERRIDES}
 
 
 def first_episodes(venv: Any, policy: PPO | None, seed: int) -> dict[str, float]:

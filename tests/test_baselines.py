@@ -282,6 +282,7 @@ def test_a_curriculum_trains_on_its_range_and_is_judged_on_eval_env(tmp_path, mo
         "task.terrain.rise_range_m": [0.028, 0.028],
         "task.reward.lateral": 2.0,
         "task.curriculum.enabled": False,  # judged on the whole range, whatever [env] says
+        "task.start.along_plan": False,  # and from t = 0
     }
     # A range of one rise is a valid config: the judged episodes all have 28 mm steps.
     stairs = Config("stairs", judged).to_dict()["task"]["terrain"]

@@ -73,7 +73,8 @@ impl Env {
         let every = (r.push_interval_s / self.config.control_dt_s())
             .round()
             .max(1.0) as usize;
-        if self.steps % every != 0 {
+        // On the plan's time: a start along the plan keeps the plan's push times.
+        if (self.start_step + self.steps) % every != 0 {
             return;
         }
         let speed = self.rng.random_range(0.0..=r.push_speed_m_s);

@@ -8,6 +8,7 @@ mod actuate;
 mod buffers;
 mod config;
 mod observe;
+mod start;
 
 use std::f64::consts::PI;
 
@@ -71,7 +72,11 @@ pub struct Env {
     schedule: GaitSchedule,
     tracker: TaskTracker,
     rng: ChaCha8Rng,
+    /// Control steps taken in this episode.
     steps: usize,
+    /// The plan's control step this episode started at (0 unless
+    /// `start.along_plan`): the plan's time is `start_step + steps` steps.
+    start_step: usize,
     /// The previous step's action, [`EnvConfig::action_dim`] entries.
     previous_action: Vec<f32>,
     /// Gait modulation's clock: how far the gait's time runs ahead of the
@@ -133,6 +138,7 @@ impl Env {
             tracker,
             rng: ChaCha8Rng::seed_from_u64(seed),
             steps: 0,
+            start_step: 0,
             previous_action: vec![0.0; config.action_dim()],
             gait_clock_offset_s: 0.0,
             gait_clock_phase: 0,
@@ -175,9 +181,19 @@ impl Env {
         self.steps
     }
 
+    /// The plan time this episode started at, s (0 unless `start.along_plan`).
+    pub fn start_time_s(&self) -> f64 {
+        self.start_step as f64 * self.config.control_dt_s()
+    }
+
     /// The simulated robot.
     pub fn hexapod(&self) -> &Hexapod {
         &self.hexapod
+    }
+
+    /// The analytic gait's schedule: the walking plan's phases.
+    pub fn schedule(&self) -> &GaitSchedule {
+        &self.schedule
     }
 
     /// The task's bookkeeping: this episode's route and target headings.
@@ -241,6 +257,15 @@ impl Env {
 
     /// Starts a new episode, reseeding first if `seed` is given, and writes the
     /// first observation into `obs`.
+    ///
+    /// With `start.along_plan` the episode starts at a plan time t0 drawn
+    /// last ([`crate::task::StartConfig`]): the body on this episode's route
+    /// where the plan has it at t0, at the plan's heading, the joints at the
+    /// gait's targets (the reset's noise on both, as at t = 0), lowered until
+    /// its first collider touches the terrain and settled `start.settle_s`
+    /// with the joints held; the gait's clock at t0 and unmodulated (a zero
+    /// action's state); the phases, the command, success and truncation at
+    /// `duration_s` go on from t0. A draw of t0 = 0 starts as without the option.
     pub fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {
         if let Some(seed) = seed {
             self.rng = ChaCha8Rng::seed_from_u64(seed);
@@ -248,25 +273,37 @@ impl Env {
         self.hexapod = self.template.clone();
         self.terrain = self.template_terrain.clone();
         self.episode_difficulty = self.difficulty;
-        let layout = self.randomize_episode();
+        let (layout, noise) = self.randomize_episode();
         self.steps = 0;
+        self.start_step = self.draw_start_step();
         self.previous_action.fill(0.0);
         self.gait_clock_offset_s = 0.0;
         self.gait_clock_phase = 0;
         self.last_gait_targets = self.schedule.initial_pose();
         self.phase_start_pose = None;
         self.modulation_in_use = NO_MODULATION;
-        let body = self.hexapod.body_state();
-        let ground = self.ground_under(&body);
-        let top = self.terrain.top_height_m();
-        let episode = crate::task::EpisodeStart {
-            ground_m: ground,
-            top_height_m: top,
+        let mut episode = crate::task::EpisodeStart {
+            ground_m: 0.0,
+            top_height_m: self.terrain.top_height_m(),
             command_m_s: self.command_m_s,
             goal_m: self.terrain.landing_middle_m(),
             layout,
             difficulty: self.episode_difficulty,
+            start_s: 0.0,
+            phase: 0,
         };
+        if self.start_step > 0 {
+            let physics_steps = (self.start_step * self.config.task.action_repeat) as u64;
+            let t0_s = physics_steps as f64 * self.hexapod.dt_s();
+            self.tracker.lay_out_episode(&episode);
+            let planned = self.tracker.planned_pose(t0_s, &self.schedule);
+            self.last_gait_targets = self.place_along_plan(physics_steps, &planned, &noise);
+            self.gait_clock_phase = planned.phase;
+            episode.start_s = t0_s;
+            episode.phase = planned.phase;
+        }
+        let body = self.hexapod.body_state();
+        episode.ground_m = self.ground_under(&body);
         self.tracker.start(&body, &episode, &mut self.last_metrics);
         self.write_observation(&body, obs);
         self.last_obs.copy_from_slice(obs);
@@ -367,7 +404,8 @@ impl Env {
         self.last_obs.copy_from_slice(out.obs);
         self.last_metrics.copy_from_slice(out.metrics);
         let terminated = fallen || self.tracker.goal_held();
-        let truncated = self.steps >= self.config.max_episode_steps();
+        // At the plan's end, wherever along it the episode started.
+        let truncated = self.start_step + self.steps >= self.config.max_episode_steps();
         if terminated || truncated {
             self.move_curriculum(out.metrics[SUCCESS_METRIC] == 1.0, fallen);
         }
@@ -509,8 +547,9 @@ impl Env {
     }
 
     /// Per-episode randomisation: terrain, friction, mass, motors, start pose.
-    /// Returns the drawn layout (None unless the terrain has layout ranges).
-    fn randomize_episode(&mut self) -> Option<crate::terrain::LayoutChange> {
+    /// Returns the drawn layout (None unless the terrain has layout ranges)
+    /// and the reset's noise on the joints and the yaw (zeros without it).
+    fn randomize_episode(&mut self) -> (Option<crate::terrain::LayoutChange>, start::StartNoise) {
         let task = &self.config.task;
         let level = self.episode_difficulty;
         self.terrain
@@ -540,15 +579,21 @@ impl Env {
             self.hexapod.set_gravity_direction(self.gravity_direction);
         }
         let reset = &task.reset;
+        let mut noise = ([[0.0; 3]; NUM_LEGS], 0.0);
         if reset.joint_noise_rad > 0.0 || reset.yaw_noise_rad > 0.0 {
             let mut angles = self.schedule.initial_pose();
             let (joint, yaw) = (reset.joint_noise_rad, reset.yaw_noise_rad);
-            for q in angles.iter_mut().flatten() {
-                *q += self.rng.random_range(-joint..=joint);
+            for (q, n) in angles
+                .iter_mut()
+                .flatten()
+                .zip(noise.0.iter_mut().flatten())
+            {
+                *n = self.rng.random_range(-joint..=joint);
+                *q += *n;
             }
-            let yaw = self.rng.random_range(-yaw..=yaw);
+            noise.1 = self.rng.random_range(-yaw..=yaw);
             let ground = self.terrain.height_at(0.0, 0.0);
-            self.hexapod.set_pose(&angles, yaw, ground);
+            self.hexapod.set_pose(&angles, noise.1, ground);
         }
         // Drawn last, and only with a command: the other tasks' episodes stay as they were.
         self.command_m_s = task.command.forward_speed_m_s.map(|[lo, hi]| {
@@ -559,8 +604,10 @@ impl Env {
             }
         });
         // The layout (corner, step count, tread) after everything else, for the same reason.
-        self.terrain
-            .randomize_layout(self.hexapod.world_mut(), &mut self.rng, level)
+        let layout = self
+            .terrain
+            .randomize_layout(self.hexapod.world_mut(), &mut self.rng, level);
+        (layout, noise)
     }
 }
 

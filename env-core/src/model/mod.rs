@@ -11,11 +11,12 @@
 //! By concern: [`Hexapod`]'s state and readings here; the servo law in
 //! `servo.rs`; the slip-dependent friction hook in `friction.rs`; the body's
 //! state and its quaternion helpers in `state.rs`; building the multibody in
-//! `build.rs`; copying a world in `clone.rs`.
+//! `build.rs`; copying a world in `clone.rs`; placing it anywhere in `place.rs`.
 
 mod build;
 mod clone;
 mod friction;
+mod place;
 mod servo;
 mod state;
 #[cfg(test)]
@@ -131,18 +132,7 @@ impl Hexapod {
     /// lowest foot on ground at `ground_z_m`, legs at `angles`, clock at zero.
     pub fn set_pose(&mut self, angles: &LegAngles, yaw_rad: f64, ground_z_m: f64) {
         let z = ground_z_m + standing_height(&self.config, angles);
-        let pose = Pose::from_parts(
-            Vector::new(0.0, 0.0, z as Real),
-            Rotation::from_rotation_z(yaw_rad as Real),
-        );
-        self.world.bodies[self.body].set_position(pose, true);
-        self.multibody_mut().generalized_velocity_mut().fill(0.0);
-        self.pose_legs(angles);
-        self.modes = [ServoMode::Track; NUM_JOINTS];
-        self.laws = [(0.0, 0.0); NUM_JOINTS];
-        self.torques = [0.0; NUM_JOINTS];
-        self.speeds_before_cap = [0.0; NUM_JOINTS];
-        self.steps = 0;
+        self.set_pose_at(angles, [0.0, 0.0, z], yaw_rad);
     }
 
     /// Scales both friction coefficients of the feet (domain randomisation).

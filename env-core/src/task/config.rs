@@ -101,6 +101,41 @@ pub struct TaskConfig {
     /// A per-environment curriculum over the drawn ranges (default: off).
     #[serde(default)]
     pub curriculum: CurriculumConfig,
+    /// Episodes that start part-way along the walking plan (default: off).
+    #[serde(default)]
+    pub start: StartConfig,
+}
+
+/// Start states along the plan (DeepMimic's reference state initialisation):
+/// with `along_plan`, each episode starts at a plan time t0 drawn per episode,
+/// the robot where and as the paper's gait would have it then on the
+/// episode's drawn geometry (`Env::reset` says how it is placed); the plan
+/// (phases, command, success, truncation at `duration_s`) runs on from t0.
+/// For training only: an evaluation always starts at t = 0.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StartConfig {
+    /// Whether episodes start along the plan (default `false`: at t = 0, as before).
+    pub along_plan: bool,
+    /// A weight per phase, >= 0, not all 0: a phase is drawn by weight, then
+    /// t0 uniformly within it (the last phase ends at `duration_s`). Empty
+    /// (the default): t0 uniform over the plan's whole time. Either way t0 is
+    /// on the control grid and leaves at least one control step.
+    pub phase_weights: Vec<f64>,
+    /// How long the placed robot settles with its joints held before t0, s
+    /// (default `0.3`): the lowest collider is placed touching the ground and
+    /// the rest of the stance feet drop onto it and load.
+    pub settle_s: f64,
+}
+
+impl Default for StartConfig {
+    fn default() -> Self {
+        StartConfig {
+            along_plan: false,
+            phase_weights: Vec::new(),
+            settle_s: 0.3,
+        }
+    }
 }
 
 /// A terrain curriculum, legged_gym's rule: each environment's level moves up

@@ -13,8 +13,9 @@ mod validate;
 
 pub use config::{
     ActionConfig, ActionMode, CommandConfig, CurriculumConfig, ModulationConfig, ObservationConfig,
-    PhaseConfig, RandomizationConfig, ResetConfig, RewardWeights, SpeedKernel, SuccessConfig,
-    TaskConfig, TaskKind, TerminationConfig, JOINT_ACTIONS, MODULATION_ACTIONS, MODULATION_NAMES,
+    PhaseConfig, RandomizationConfig, ResetConfig, RewardWeights, SpeedKernel, StartConfig,
+    SuccessConfig, TaskConfig, TaskKind, TerminationConfig, JOINT_ACTIONS, MODULATION_ACTIONS,
+    MODULATION_NAMES,
 };
 pub use file::{builtin_text, task_names};
 pub use observation::{ObsGroup, ObsLayout, ObsOptions};
@@ -22,7 +23,7 @@ pub use route::{Route, RoutePosition};
 
 use std::collections::VecDeque;
 
-use crate::gait::GaitKind;
+use crate::gait::{GaitKind, GaitSchedule};
 use crate::model::BodyState;
 use crate::robot::kinematics::wrap_angle;
 use crate::terrain::LayoutChange;
@@ -70,8 +71,10 @@ const RATE_TERMS: [usize; 7] = [1, 2, 5, 6, 7, 8, 9];
 ///   with a full window so far (0 before, and without a command); its value at
 ///   the episode's last step is the episode's speed-tracking error;
 /// - `difficulty`: the curriculum's level this episode was drawn at, in [0, 1]
-///   (1: the task's full ranges, the default; `Env::set_difficulty`).
-pub const METRICS: [&str; 11] = [
+///   (1: the task's full ranges, the default; `Env::set_difficulty`);
+/// - `start_time`: the plan time this episode started at, s (0 unless
+///   `start.along_plan`).
+pub const METRICS: [&str; 12] = [
     "distance",
     "deviation",
     "yaw",
@@ -83,6 +86,7 @@ pub const METRICS: [&str; 11] = [
     "speed",
     "speed_error",
     "difficulty",
+    "start_time",
 ];
 
 /// One step's entry in the tracked speed's window.
@@ -135,6 +139,23 @@ pub struct EpisodeStart {
     pub layout: Option<LayoutChange>,
     /// The curriculum's level this episode was drawn at, in [0, 1].
     pub difficulty: f64,
+    /// The plan time the episode starts at, s (0 but with `start.along_plan`).
+    pub start_s: f64,
+    /// The plan's phase at `start_s`.
+    pub phase: usize,
+}
+
+/// Where and how the walking plan has the body at one time ([`TaskTracker::planned_pose`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlannedPose {
+    /// The route point, world (x, y) in m.
+    pub position_m: [f64; 2],
+    /// Its arc length along the route, m.
+    pub along_m: f64,
+    /// The heading, rad from world +x.
+    pub heading_rad: f64,
+    /// The plan's phase.
+    pub phase: usize,
 }
 
 /// Per-episode bookkeeping: progress, speed, heading, height gained, success.
@@ -154,6 +175,8 @@ pub struct TaskTracker {
     recent: VecDeque<Sample>,
     /// Control steps and gait-clock time since the start, s.
     steps: usize,
+    /// The plan time the episode started at, s.
+    start_s: f64,
     gait_clock_s: f64,
     last_phase: usize,
     speed_m_s: f64,
@@ -188,6 +211,7 @@ impl TaskTracker {
             commands_m_s: vec![None; config.phases.len()],
             recent: VecDeque::new(),
             steps: 0,
+            start_s: 0.0,
             gait_clock_s: 0.0,
             last_phase: 0,
             speed_m_s: 0.0,
@@ -210,23 +234,14 @@ impl TaskTracker {
 
     /// Starts an episode from `body` and `episode`; writes the starting metrics.
     pub fn start(&mut self, body: &BodyState, episode: &EpisodeStart, metrics: &mut [f32]) {
-        match &episode.layout {
-            Some(change) => self.lay_out(change),
-            // Back to the config's, should an earlier episode have been drawn.
-            None if self.laid_out => self.lay_out(&LayoutChange::default()),
-            None => {}
-        }
+        self.lay_out_episode(episode);
         let position = self.route.locate(body.position_m[0], body.position_m[1]);
         let ground_m = episode.ground_m;
-        self.top_height_m = episode.top_height_m;
-        self.commands_m_s = if self.config.command.paced_by_route {
-            self.paced_commands(episode.goal_m)
-        } else {
-            self.drawn_commands(episode.command_m_s)
-        };
+        let phase = episode.phase;
         self.steps = 0;
+        self.start_s = episode.start_s;
         self.gait_clock_s = 0.0;
-        self.last_phase = 0;
+        self.last_phase = phase;
         self.restart_speed_window(position.along_m);
         self.speed_m_s = 0.0;
         self.speed_error_sq_sum = 0.0;
@@ -238,13 +253,77 @@ impl TaskTracker {
         self.last_along_m = position.along_m;
         self.last_nearest_m = position.nearest_m;
         self.last_steering_error =
-            self.steering_error(0, self.heading_error(0), body, position.nearest_m);
+            self.steering_error(phase, self.heading_error(phase), body, position.nearest_m);
         self.energy_j = 0.0;
         self.difficulty = episode.difficulty;
         self.rate_terms_sum = 0.0;
         self.held_s = 0.0;
         self.success = false;
-        self.write_metrics(&position, 0, ground_m, metrics);
+        self.write_metrics(&position, phase, ground_m, metrics);
+    }
+
+    /// This episode's route, headings and commands from `episode`'s layout,
+    /// command and goal (what [`Self::start`] does first; before it, for
+    /// [`Self::planned_pose`]).
+    pub fn lay_out_episode(&mut self, episode: &EpisodeStart) {
+        match &episode.layout {
+            Some(change) => self.lay_out(change),
+            // Back to the config's, should an earlier episode have been drawn.
+            None if self.laid_out => self.lay_out(&LayoutChange::default()),
+            None => {}
+        }
+        self.top_height_m = episode.top_height_m;
+        self.commands_m_s = if self.config.command.paced_by_route {
+            self.paced_commands(episode.goal_m)
+        } else {
+            self.drawn_commands(episode.command_m_s)
+        };
+    }
+
+    /// Where and how the plan has the body at plan time `t_s`, on this
+    /// episode's route ([`Self::lay_out_episode`] first): a walking phase
+    /// walks along the route at its command (else at its gait's nominal
+    /// speed, `schedule`'s) and faces the phase's heading; a turn stays where
+    /// the walk before it stopped, its heading linear in time from the one
+    /// before (0, the start's, before the first phase) to its own; a stand
+    /// stays. With `command.paced_by_route` each walk ends where its phase
+    /// ends on the route (at the corner, on the landing's middle).
+    pub fn planned_pose(&self, t_s: f64, schedule: &GaitSchedule) -> PlannedPose {
+        let phases = &self.config.phases;
+        let (mut along_m, mut from_heading, mut start_s) = (0.0, 0.0, 0.0);
+        for (phase, config) in phases.iter().enumerate() {
+            let last = phase + 1 == phases.len();
+            let in_phase = last || t_s < start_s + config.duration_s;
+            let tau = if in_phase {
+                (t_s - start_s).max(0.0)
+            } else {
+                config.duration_s
+            };
+            let target = self.headings[phase];
+            let heading_rad = match config.gait {
+                GaitKind::Straight => {
+                    let speed = self.commands_m_s[phase]
+                        .unwrap_or_else(|| schedule.gait(phase).forward_speed_m_s());
+                    along_m += speed * tau;
+                    target
+                }
+                GaitKind::Turn => {
+                    from_heading + (target - from_heading) * (tau / config.duration_s).min(1.0)
+                }
+                GaitKind::Stand => target,
+            };
+            if in_phase {
+                return PlannedPose {
+                    position_m: self.route.point_at(along_m),
+                    along_m,
+                    heading_rad,
+                    phase,
+                };
+            }
+            from_heading = target;
+            start_s += config.duration_s;
+        }
+        unreachable!("the last phase holds every later time (a task has a phase)")
     }
 
     /// Target heading minus the current (unwrapped) heading, rad.
@@ -526,9 +605,14 @@ impl TaskTracker {
     }
 
     /// What a fall at this step costs: see [`Self::end_with_fall`].
+    ///
+    /// Both times count this episode: the pace is this episode's costs over
+    /// its own elapsed time, and the time left runs to the time limit, the
+    /// plan's `duration_s` (an episode started along the plan at t0 has
+    /// `duration_s - t0` in all, and that is what a fall cuts short).
     pub fn termination_penalty(&self, dt_s: f64) -> f64 {
         let elapsed_s = self.steps as f64 * dt_s;
-        let left_s = (self.config.duration_s - elapsed_s).max(0.0);
+        let left_s = (self.config.duration_s - self.start_s - elapsed_s).max(0.0);
         let cost_per_s = if elapsed_s > 0.0 {
             (-self.rate_terms_sum / elapsed_s).max(0.0)
         } else {
@@ -556,6 +640,7 @@ impl TaskTracker {
             self.speed_m_s,
             self.speed_error(),
             self.difficulty,
+            self.start_s,
         ];
         for (metric, value) in metrics.iter_mut().zip(values) {
             *metric = value as f32;

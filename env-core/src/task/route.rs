@@ -72,6 +72,22 @@ impl Route {
         lengths
     }
 
+    /// The route's point at arc length `along_m` from its start, world (x, y)
+    /// in m: clamped to the route's ends.
+    pub fn point_at(&self, along_m: f64) -> [f64; 2] {
+        let mut left_m = along_m.max(0.0);
+        for pair in self.points.windows(2) {
+            let ([ax, ay], [bx, by]) = (pair[0], pair[1]);
+            let length = (bx - ax).hypot(by - ay);
+            if left_m <= length && length > 0.0 {
+                let f = left_m / length;
+                return [ax + f * (bx - ax), ay + f * (by - ay)];
+            }
+            left_m -= length;
+        }
+        self.points[self.points.len() - 1]
+    }
+
     /// The nearest point of the route to `(x, y)`: its arc length and distance.
     pub fn locate(&self, x: f64, y: f64) -> RoutePosition {
         let first = self.points[0];
@@ -154,6 +170,21 @@ mod tests {
         // 3.0 m at 60 deg from +x.
         assert!((p2[0] - (0.94 + 1.5)).abs() < 1e-12, "{p2:?}");
         assert!((p2[1] - 3.0 * 0.75f64.sqrt()).abs() < 1e-12, "{p2:?}");
+    }
+
+    #[test]
+    fn point_at_walks_the_polyline_and_locate_undoes_it() {
+        let route = Route::new(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 2.0]]);
+        assert_eq!(route.point_at(-1.0), [0.0, 0.0]);
+        assert_eq!(route.point_at(0.5), [0.5, 0.0]);
+        assert_eq!(route.point_at(1.0), [1.0, 0.0]);
+        assert_eq!(route.point_at(2.5), [1.0, 1.5]);
+        assert_eq!(route.point_at(9.0), [1.0, 2.0]);
+        for along in [0.3, 1.2, 2.9] {
+            let [x, y] = route.point_at(along);
+            assert!((route.locate(x, y).along_m - along).abs() < 1e-12);
+        }
+        assert_eq!(Route::new(vec![[0.2, 0.1]]).point_at(1.0), [0.2, 0.1]);
     }
 
     #[test]

@@ -27,6 +27,7 @@ impl TaskConfig {
         self.validate_reset()?;
         self.validate_randomization()?;
         self.validate_command()?;
+        self.validate_start()?;
         let c = &self.curriculum;
         require_in_range("curriculum.start_level", c.start_level, 0.0, 1.0)?;
         require_in_range("curriculum.step", c.step, 1e-6, 1.0)
@@ -215,6 +216,35 @@ impl TaskConfig {
             0.0,
             std::f64::consts::PI,
         )
+    }
+
+    fn validate_start(&self) -> Result<()> {
+        let s = &self.start;
+        require_in_range("start.settle_s", s.settle_s, 0.0, 10.0)?;
+        let weights = &s.phase_weights;
+        if weights.is_empty() {
+            return Ok(());
+        }
+        if weights.len() != self.phases.len() {
+            return Err(CoreError::config(
+                "start.phase_weights",
+                format!(
+                    "needs one weight per phase ({} phases, got {} weights), or none",
+                    self.phases.len(),
+                    weights.len()
+                ),
+            ));
+        }
+        for (i, &w) in weights.iter().enumerate() {
+            require_in_range(&format!("start.phase_weights[{i}]"), w, 0.0, 1e6)?;
+        }
+        if weights.iter().sum::<f64>() <= 0.0 {
+            return Err(CoreError::config(
+                "start.phase_weights",
+                "needs a weight above 0",
+            ));
+        }
+        Ok(())
     }
 
     fn validate_randomization(&self) -> Result<()> {

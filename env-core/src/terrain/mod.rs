@@ -24,6 +24,7 @@ mod stairs;
 #[cfg(test)]
 mod tests;
 
+use rapier3d::parry::query::ShapeCastOptions;
 use rapier3d::prelude::*;
 
 pub use config::TerrainConfig;
@@ -238,4 +239,26 @@ pub fn ground_height_by_ray(world: &PhysicsWorld, x: f64, y: f64, from_z: f64) -
     world
         .cast_ray(&ray, RAY_LENGTH_M, true, filter)
         .map(|(_, toi)| (origin.z - toi) as f64)
+}
+
+/// How far `shape` at `pose` (world frame) can move straight down before it
+/// touches a terrain collider, m (0 if it touches or penetrates one already);
+/// None if it meets nothing within `max_m`. The same scene query as
+/// [`ground_height_by_ray`], with the same need for current terrain leaves.
+pub fn drop_to_terrain_m(
+    world: &PhysicsWorld,
+    shape: &dyn Shape,
+    pose: &Pose,
+    max_m: f64,
+) -> Option<f64> {
+    let query = InteractionGroups::new(ROBOT_GROUP, TERRAIN_GROUP, InteractionTestMode::And);
+    let filter = QueryFilter::default().groups(query);
+    let options = ShapeCastOptions {
+        max_time_of_impact: max_m as Real,
+        stop_at_penetration: true,
+        ..Default::default()
+    };
+    world
+        .cast_shape(pose, Vector::NEG_Z, shape, options, filter)
+        .map(|(_, hit)| hit.time_of_impact as f64)
 }

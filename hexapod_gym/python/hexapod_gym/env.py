@@ -423,7 +423,8 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     `speed_error` (RMS of (v - c) / c over the walking steps after the first
     window, so far: at the episode's end, its speed-tracking error),
     `difficulty` (the curriculum's level the episode was drawn at, 1 by default:
-    see `set_difficulty`), `physics_error` (bool),
+    see `set_difficulty`), `start_time` (s: the plan time the episode started at,
+    0 unless `start.along_plan`, see Starting State), `physics_error` (bool),
     `action_clipped` (int: entries of the action outside [-1, 1], clipped) and
     `foot_forces` (float32 array of 6: each foot's normal force in N, legs 1-6).
     The step that ends an episode adds `is_success` (bool: `success` at that
@@ -446,6 +447,19 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     off by default); `command.forward_speed_m_s` draws the speed command.
     `reset(seed=...)` seeds the environment's random numbers (in Rust) for
     reproducible noise.
+
+    With `start.along_plan` (off by default; for training: DeepMimic's reference
+    state initialisation), an episode instead starts at a plan time t0 drawn per
+    episode, uniformly over the plan or by `start.phase_weights` (one per phase),
+    on the control grid: the robot on the episode's route where the plan has it
+    at t0 (a walk at its command, else the gait's speed; a turn at its corner,
+    the heading linear in time), at the plan's heading, its joints at the gait's
+    targets (both with the reset noise), lowered until a collider touches the
+    terrain and settled for `start.settle_s` (0.3 s) with the joints held. The
+    gait's clock reads t0; the phases, the command, success and truncation at
+    `duration_s` run on from there (`info["start_time"]` is t0). Evaluation
+    (baselines/evaluate.py, train_ppo.py's periodic evaluation) always starts at
+    t = 0.
 
     ## Episode End
 

@@ -1,0 +1,288 @@
+//! Start states along the walking plan (`[start] along_plan`): the robot
+//! placed where and as the plan has it at a drawn time on the episode's drawn
+//! course, the gait going on from there, and the plan (phases, success,
+//! truncation, the fall's penalty) running on from that time.
+
+use env_core::env::{Env, EnvConfig, StepRecord};
+use env_core::model::BodyState;
+use env_core::task::{EpisodeStart, StepEvidence, TaskTracker, METRICS, REWARD_TERMS};
+
+const PHASE: usize = 5;
+const SUCCESS: usize = 6;
+const START_TIME: usize = 11;
+
+fn along_plan(task: &str, weights: &[f64]) -> EnvConfig {
+    let mut config = EnvConfig::from_task(task).unwrap();
+    config.task.start.along_plan = true;
+    config.task.start.phase_weights = weights.to_vec();
+    config
+}
+
+fn zero(env: &Env) -> Vec<f32> {
+    vec![0.0; env.action_dim()]
+}
+
+/// The lowest foot's gap to the terrain under its centre, m (negative: below it).
+fn lowest_foot_gap_m(env: &Env) -> f64 {
+    let radius = env.config().robot.links.foot_radius_m;
+    env.hexapod()
+        .foot_positions_m()
+        .iter()
+        .map(|&[x, y, z]| z - radius - env.terrain().height_at(x, y))
+        .fold(f64::INFINITY, f64::min)
+}
+
+#[test]
+fn a_start_along_the_plan_is_on_the_route_at_the_plans_place_and_heading() {
+    let mut phases = [0; 3];
+    for seed in 0..24 {
+        let mut c = along_plan("course_random", &[]);
+        c.task.start.settle_s = 0.0;
+        let env = Env::new(c, seed).unwrap();
+        let t0 = env.start_time_s();
+        assert!((0.0..80.0).contains(&t0), "seed {seed}: {t0}");
+        assert_eq!(env.metrics()[START_TIME], t0 as f32);
+        if t0 == 0.0 {
+            continue;
+        }
+        let plan = env.tracker().planned_pose(t0, env.schedule());
+        phases[plan.phase] += 1;
+        assert_eq!(env.metrics()[PHASE], plan.phase as f32, "seed {seed}");
+        let body = env.hexapod().body_state();
+        let [x, y, _] = body.position_m;
+        let at = env.tracker().route().locate(x, y);
+        // The settle moves the body a few mm; the reset's yaw noise is 0.03 rad.
+        assert!(
+            (at.along_m - plan.along_m).abs() < 0.02 && at.deviation_m < 0.02,
+            "seed {seed} t0 {t0}: {at:?} vs {plan:?}"
+        );
+        let heading_error = (body.rpy_rad[2] - plan.heading_rad).abs();
+        assert!(heading_error < 0.05, "seed {seed} t0 {t0}: {heading_error}");
+        // Settled, the feet sink into rapier's soft contacts under the load as
+        // the gait's own stance does (to 2-4 mm on `course` from t = 0).
+        let gap = lowest_foot_gap_m(&env);
+        assert!(gap > -4e-3 && gap < 2e-3, "seed {seed} t0 {t0}: gap {gap}");
+        // As placed, before the settle: no foot below the terrain, the lowest
+        // collider 0.5 mm above it.
+        let mut placed = along_plan("course_random", &[]);
+        placed.task.start.settle_s = 0.0;
+        let placed = Env::new(placed, seed).unwrap();
+        let gap = lowest_foot_gap_m(&placed);
+        assert!(
+            (0.0..2e-3).contains(&gap),
+            "seed {seed} t0 {t0}: placed gap {gap}"
+        );
+        assert!(body.tilt_rad() < 0.1, "seed {seed} t0 {t0}: tilt");
+    }
+    assert!(
+        phases.iter().all(|&n| n > 0),
+        "every phase drawn: {phases:?}"
+    );
+}
+
+#[test]
+fn phase_weights_pick_the_phase_and_the_same_seed_the_same_start() {
+    for seed in 0..12 {
+        let env = Env::new(along_plan("course_random", &[0.0, 1.0, 0.0]), seed).unwrap();
+        let t0 = env.start_time_s();
+        assert!((24.0..36.0).contains(&t0), "seed {seed}: {t0}");
+        let again = Env::new(along_plan("course_random", &[0.0, 1.0, 0.0]), seed).unwrap();
+        assert_eq!(again.start_time_s(), t0);
+        assert_eq!(again.hexapod().body_state(), env.hexapod().body_state());
+    }
+}
+
+#[test]
+fn the_start_is_drawn_last_so_the_episode_is_the_same_as_without_it() {
+    for seed in [3, 10_000] {
+        let on = Env::new(along_plan("course_random", &[]), seed).unwrap();
+        let off = Env::new(EnvConfig::from_task("course_random").unwrap(), seed).unwrap();
+        assert_eq!(off.start_time_s(), 0.0);
+        assert_eq!(on.terrain().stairs_layout(), off.terrain().stairs_layout());
+        assert_eq!(on.terrain().step_rise_m(), off.terrain().step_rise_m());
+        assert_eq!(on.tracker().route(), off.tracker().route());
+        assert_eq!(on.tracker().headings(), off.tracker().headings());
+    }
+}
+
+#[test]
+fn the_gait_goes_on_from_a_start_along_the_plan_as_from_t_0() {
+    // On `course`, where the gait from t = 0 walks the plan: at the same
+    // plan time, 6 s on, the started robot stands as high and as level.
+    let seconds = 6.0;
+    let mut fell = 0;
+    let seeds = 0..10;
+    for seed in seeds.clone() {
+        let mut started = Env::new(along_plan("course", &[]), seed).unwrap();
+        let k0 = (started.start_time_s() / started.config().control_dt_s()).round() as usize;
+        let n = (seconds / started.config().control_dt_s()).round() as usize;
+        let n = n.min(started.config().max_episode_steps() - k0);
+        let mut from_zero = Env::new(EnvConfig::from_task("course").unwrap(), seed).unwrap();
+        let mut record = StepRecord::new(started.obs_layout().dim());
+        let action = zero(&started);
+        let mut ended = false;
+        for _ in 0..k0 + n {
+            from_zero.step(&action, record.buffers()).unwrap();
+        }
+        for _ in 0..n {
+            let outcome = started.step(&action, record.buffers()).unwrap();
+            if outcome.terminated {
+                ended = true;
+                break;
+            }
+        }
+        if ended {
+            fell += 1;
+            continue;
+        }
+        let a = started.hexapod().body_state();
+        let b = from_zero.hexapod().body_state();
+        let height = |env: &Env, body: &BodyState| {
+            body.position_m[2]
+                - env
+                    .terrain()
+                    .height_at(body.position_m[0], body.position_m[1])
+        };
+        let (ha, hb) = (height(&started, &a), height(&from_zero, &b));
+        assert!((ha - hb).abs() < 0.015, "seed {seed}: height {ha} vs {hb}");
+        // The heading is the plan's, not the open-loop gait's drift from t = 0.
+        assert!(a.tilt_rad() < b.tilt_rad() + 0.1, "seed {seed}: tilt");
+    }
+    assert!(fell <= 1, "{fell} of {} fell", seeds.end);
+}
+
+#[test]
+fn on_the_drawn_course_the_gait_keeps_walking_from_most_starts() {
+    let mut fell = 0;
+    let seeds = 0..16;
+    for seed in seeds.clone() {
+        let mut env = Env::new(along_plan("course_random", &[]), seed).unwrap();
+        let mut record = StepRecord::new(env.obs_layout().dim());
+        let action = zero(&env);
+        for _ in 0..100 {
+            let outcome = env.step(&action, record.buffers()).unwrap();
+            if outcome.terminated {
+                fell += 1;
+            }
+            if outcome.terminated || outcome.truncated {
+                break;
+            }
+        }
+    }
+    assert!(fell <= 2, "{fell} of {} fell within 4 s", seeds.end);
+}
+
+#[test]
+fn a_start_in_the_climb_runs_to_the_plans_end_and_the_gait_reaches_the_top() {
+    let mut succeeded = 0;
+    let seeds = 0..6;
+    for seed in seeds.clone() {
+        let mut env = Env::new(along_plan("course", &[0.0, 0.0, 1.0]), seed).unwrap();
+        let t0 = env.start_time_s();
+        assert!((36.0..80.0).contains(&t0), "seed {seed}: {t0}");
+        let max = env.config().max_episode_steps();
+        let k0 = (t0 / env.config().control_dt_s()).round() as usize;
+        let mut record = StepRecord::new(env.obs_layout().dim());
+        let action = zero(&env);
+        loop {
+            let outcome = env.step(&action, record.buffers()).unwrap();
+            assert_eq!(record.metrics[PHASE], 2.0);
+            assert_eq!(record.metrics[START_TIME], t0 as f32);
+            if outcome.truncated {
+                // At the plan's end, 80 s, not t0 + 80 s.
+                assert_eq!(k0 + env.episode_steps(), max, "seed {seed}");
+                succeeded += usize::from(record.metrics[SUCCESS] == 1.0);
+                break;
+            }
+            assert!(!outcome.terminated, "seed {seed}: fell from t0 = {t0}");
+        }
+    }
+    assert!(succeeded >= 5, "{succeeded} of {} on the top", seeds.end);
+}
+
+#[test]
+fn a_fall_is_charged_the_rate_costs_until_the_plans_end() {
+    let config = EnvConfig::from_task("course").unwrap();
+    let env = Env::new(config.clone(), 0).unwrap();
+    // Level and on the route: the action terms are the only per-second costs.
+    let body = BodyState {
+        position_m: [0.5, 0.0, 0.084],
+        rpy_rad: [0.0; 3],
+        linvel_m_s: [0.0; 3],
+        angvel_rad_s: [0.0; 3],
+        rotation_xyzw: [0.0, 0.0, 0.0, 1.0],
+    };
+    let dt = config.control_dt_s();
+    let penalty_after = |start_s: f64| {
+        let mut tracker = TaskTracker::new(&config.task);
+        let episode = EpisodeStart {
+            ground_m: 0.0,
+            top_height_m: env.terrain().top_height_m(),
+            command_m_s: None,
+            goal_m: None,
+            layout: None,
+            difficulty: 1.0,
+            start_s,
+            phase: 2,
+        };
+        let mut terms = [0.0; REWARD_TERMS.len()];
+        let mut metrics = [0.0; METRICS.len()];
+        tracker.start(&body, &episode, &mut metrics);
+        // 10 s of a full action: the `action` term costs 0.05 per s.
+        let action = vec![1.0f32; 18];
+        for _ in 0..250 {
+            let step = StepEvidence {
+                body: &body,
+                ground_m: 0.0,
+                phase: 2,
+                work_j: 0.0,
+                action: &action,
+                previous_action: &action,
+                dt_s: dt,
+                clock_rate: 1.0,
+            };
+            tracker.update(&step, &mut terms, &mut metrics);
+        }
+        tracker.termination_penalty(dt) - config.task.reward.termination
+    };
+    // From t0 = 0: 70 s left at 0.05 per s; from t0 = 60 s: 10 s left.
+    assert!((penalty_after(0.0) - 0.05 * 70.0).abs() < 1e-3);
+    assert!((penalty_after(60.0) - 0.05 * 10.0).abs() < 1e-3);
+    assert!(
+        penalty_after(75.0).abs() < 1e-12,
+        "past the plan's end: none left"
+    );
+}
+
+#[test]
+fn bad_start_options_are_errors_naming_the_key() {
+    let cases = [
+        (
+            "[start]\nphase_weights = [1.0, 1.0]\n",
+            "start.phase_weights: needs one weight per phase (3 phases, got 2 weights)",
+        ),
+        (
+            "[start]\nphase_weights = [0.0, 0.0, 0.0]\n",
+            "start.phase_weights: needs a weight above 0",
+        ),
+        (
+            "[start]\nphase_weights = [1.0, -1.0, 0.0]\n",
+            "start.phase_weights[1]: must be in [0,",
+        ),
+        (
+            "[start]\nsettle_s = -0.1\n",
+            "start.settle_s: must be in [0, 10]",
+        ),
+        (
+            "[start]\nalong = true\n",
+            "start.along: unknown field `along`",
+        ),
+    ];
+    for (table, expected) in cases {
+        let text = format!("extends = \"course_random\"\n{table}");
+        let message = env_core::task::TaskConfig::from_toml_str(&text, "task.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(message.contains(expected), "{table}: {message}");
+    }
+}
