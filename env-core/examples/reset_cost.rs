@@ -1,4 +1,5 @@
-//! What a reset costs with and without `start.along_plan`, and what replaying
+//! What a reset costs with and without `start.along_plan` (and without its
+//! settle: the placement alone), and what replaying
 //! the gait from t = 0 to the same plan time would cost instead.
 //!
 //! ```text
@@ -26,9 +27,11 @@ fn main() {
     let off = EnvConfig::from_task(&task).expect("a task");
     let mut on = off.clone();
     on.task.start.along_plan = true;
-    let mut envs = [Env::new(off, 0).unwrap(), Env::new(on, 0).unwrap()];
+    let mut unsettled = on.clone();
+    unsettled.task.start.settle_s = 0.0;
+    let mut envs = [off, on, unsettled].map(|c| Env::new(c, 0).unwrap());
     let mut obs = vec![0.0; envs[0].obs_layout().dim()];
-    let mut times = [vec![], vec![]];
+    let mut times = [vec![], vec![], vec![]];
     let mut start_s = vec![];
     for k in 0..resets {
         for (env, samples) in envs.iter_mut().zip(&mut times) {
@@ -52,12 +55,16 @@ fn main() {
     let step_us = began.elapsed().as_secs_f64() * 1e6 / steps as f64;
     let mean_t0 = start_s.iter().sum::<f64>() / start_s.len() as f64;
     let replay_us = step_us * mean_t0 / env.config().control_dt_s();
-    let [off_us, on_us] = times.map(median_us);
+    let [off_us, on_us, placed_us] = times.map(median_us);
     println!("{task}: {resets} resets each");
     println!("  option off (t = 0):        median {off_us:9.1} us");
     println!(
         "  start.along_plan:          median {on_us:9.1} us  ({:.1} x), mean t0 {mean_t0:.1} s",
         on_us / off_us
+    );
+    println!(
+        "  ... with settle_s = 0:     median {placed_us:9.1} us  ({:.1} x): the placement alone",
+        placed_us / off_us
     );
     println!(
         "  replaying the gait to t0:  about {replay_us:9.0} us  ({:.0} x; {step_us:.0} us a control step)",
