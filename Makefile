@@ -3,7 +3,7 @@
 # A pipe fails when any command in it does (the stub generator piped into ruff).
 SHELL := /bin/bash
 .SHELLFLAGS := -o pipefail -c
-.PHONY: all install build-dev train train-stairs test test-fast test-rust test-python test-wheel wheel lint stub format bench bench-python walk
+.PHONY: all install build-dev train train-stairs train-course test test-fast test-rust test-python test-wheel wheel lint stub format bench bench-python walk
 
 CARGO ?= cargo
 PYTHON ?= python3.11
@@ -48,6 +48,18 @@ train-stairs: $(TRAIN_STAMP)
 	$(VPY) baselines/evaluate.py --config configs/train/stairs_hard.toml --name $(TRAIN_NAME) \
 		--episodes 100 --video \
 		--model $(TRAIN_RUN)/best_model.zip --vecnormalize $(TRAIN_RUN)/best_vecnormalize.pkl
+
+# PPO alone on the randomised course (configs/train/course_random.toml: start states along
+# the plan, no clone, no scripted reference), then its best policy against the gait on 100
+# held-out seeds: `make train-course SEED=1 COURSE_NAME=course_s1`.
+COURSE_NAME ?= course
+COURSE_RUN := runs/$(COURSE_NAME)
+train-course: $(TRAIN_STAMP)
+	$(VPY) baselines/train_ppo.py --config configs/train/course_random.toml --name $(COURSE_NAME) \
+		--seed $(SEED) --no-progress-bar
+	$(VPY) baselines/evaluate.py --config configs/train/course_random.toml --name $(COURSE_NAME) \
+		--episodes 100 --video \
+		--model $(COURSE_RUN)/best_model.zip --vecnormalize $(COURSE_RUN)/best_vecnormalize.pkl
 
 # The paper's straight (24 s) and turning (12 s) phases, printed once per simulated second.
 walk:

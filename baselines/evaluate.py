@@ -31,7 +31,7 @@ Usage::
     python baselines/evaluate.py --config configs/train/straight.toml \\
         --model runs/s0/best_model.zip --vecnormalize runs/s0/best_vecnormalize.pkl \\
         --model runs/s1/best_model.zip --vecnormalize runs/s1/best_vecnormalize.pkl
-    python baselines/evaluate.py --config configs/train/straight_random.toml \\
+    python baselines/evaluate.py --config configs/train/straight_random_clone.toml \\
         --reference steering          # a scripted rule (baselines/references.py) beside the gait
 
 ``--config`` evaluates on the task and the ``[env]`` overrides of a training
@@ -67,7 +67,7 @@ from eval_gait import video_writer
 from hexapod_gym import Config
 from hexapod_gym.sb3 import HexapodVecEnv
 from references import REFERENCES, ScriptedPolicy
-from train_ppo import NO_CURRICULUM, SeedArgs, load_config
+from train_ppo import EVALUATION_OVERRIDES, SeedArgs, load_config
 
 
 class Predictor(Protocol):
@@ -437,7 +437,7 @@ def main() -> None:
         seeds = config.get("seeds", seeds)
     if args.seed is None:
         args.seed = getattr(seeds, args.seeds)
-    overrides = {**overrides, **dict(args.env), **NO_CURRICULUM}
+    overrides = {**overrides, **dict(args.env), **EVALUATION_OVERRIDES}
     if args.duration_s is not None:
         overrides = {**overrides, "duration_s": args.duration_s}
     args.overrides = physics_overrides(args.task, overrides, args.physics_dt, args.substeps)

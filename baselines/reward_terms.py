@@ -8,7 +8,7 @@ road, |yaw|, energy and speed error at the end, the mean and spread of the
 actions after the 18 joints' (gait modulation's stride, step_height, period,
 turn), and each episode's speed error beside its command:
 
-    python baselines/reward_terms.py --config configs/train/straight_random.toml \\
+    python baselines/reward_terms.py --config configs/train/straight_random_clone.toml \\
         runs/sr_s0/checkpoints/ppo_499968_steps.zip
 
 Each checkpoint is read with the VecNormalize statistics saved beside it.

@@ -59,7 +59,11 @@ fn config(task: &str) -> EnvConfig {
 /// Snapshot at step `k`, run `m` steps, restore (into the same env and into a
 /// fresh one of another seed), run them again: the same bits.
 fn assert_continues(task: &str, k: usize, m: usize, scale: f32) {
-    let mut env = Env::new(config(task), 11).unwrap();
+    assert_config_continues(task, config(task), k, m, scale);
+}
+
+fn assert_config_continues(task: &str, config: EnvConfig, k: usize, m: usize, scale: f32) {
+    let mut env = Env::new(config.clone(), 11).unwrap();
     run(&mut env, 0, k, scale);
     let state = env.snapshot();
     let first = run(&mut env, k, m, scale);
@@ -67,9 +71,10 @@ fn assert_continues(task: &str, k: usize, m: usize, scale: f32) {
     assert_eq!(env.episode_steps(), k, "{task}: step count restored");
     let again = run(&mut env, k, m, scale);
     assert_eq!(first, again, "{task}: same env, k = {k}");
-    let mut other = Env::new(config(task), 99).unwrap();
+    let mut other = Env::new(config, 99).unwrap();
     run(&mut other, 0, 3, scale);
     other.restore(&state).unwrap();
+    assert_eq!(other.start_time_s(), env.start_time_s(), "{task}: plan time restored");
     let elsewhere = run(&mut other, k, m, scale);
     assert_eq!(first, elsewhere, "{task}: another env, k = {k}");
     // Not vacuous: the continuation moved the robot and paid something.
@@ -89,6 +94,17 @@ fn every_task_continues_bit_for_bit_mid_episode() {
     // modulation's lag; course_random's geometry is drawn per episode.
     for task in task_names() {
         assert_continues(task, 60, 40, 0.3);
+    }
+}
+
+#[test]
+fn a_start_along_the_plan_continues_bit_for_bit() {
+    // The other env's seed draws another start time: the state must carry it
+    // (its truncation and the plan's phases run from it).
+    for task in ["course_random", "straight_random"] {
+        let mut config = config(task);
+        config.task.start.along_plan = true;
+        assert_config_continues(task, config, 20, 30, 0.3);
     }
 }
 

@@ -83,6 +83,7 @@ struct EnvState<'a> {
     tracker: Cow<'a, TaskTracker>,
     rng: Cow<'a, ChaCha8Rng>,
     steps: usize,
+    start_step: usize,
     previous_action: Cow<'a, [f32]>,
     gait_clock_offset_s: f64,
     gait_clock_phase: usize,
@@ -151,6 +152,7 @@ impl Env {
             tracker,
             rng,
             steps,
+            start_step,
             previous_action,
             gait_clock_offset_s,
             gait_clock_phase,
@@ -173,6 +175,7 @@ impl Env {
             tracker: Cow::Borrowed(tracker),
             rng: Cow::Borrowed(rng),
             steps: *steps,
+            start_step: *start_step,
             previous_action: Cow::Borrowed(previous_action),
             gait_clock_offset_s: *gait_clock_offset_s,
             gait_clock_phase: *gait_clock_phase,
@@ -253,6 +256,7 @@ impl Env {
             tracker,
             rng,
             steps,
+            start_step,
             previous_action,
             gait_clock_offset_s,
             gait_clock_phase,
@@ -278,6 +282,7 @@ impl Env {
         self.tracker = tracker;
         self.rng = rng.into_owned();
         self.steps = steps;
+        self.start_step = start_step;
         self.previous_action = previous_action.into_owned();
         self.gait_clock_offset_s = gait_clock_offset_s;
         self.gait_clock_phase = gait_clock_phase;
