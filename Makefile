@@ -38,14 +38,14 @@ SEED ?= 0
 TRAIN_NAME ?= train
 TRAIN_RUN := runs/$(TRAIN_NAME)
 train: train-stairs
-	$(VPY) baselines/eval_gait.py --name eval_gait
+	$(VPY) -m baselines.evaluate.gait --name eval_gait
 	@echo "reports: $(TRAIN_RUN)/evaluate.md (policy vs gait), $(TRAIN_RUN)/curve.png, runs/eval_gait/report.md (Table 2)"
 
 # The main job's training and evaluation alone: `make train-stairs SEED=1 TRAIN_NAME=train_s1`.
 train-stairs: $(TRAIN_STAMP)
-	$(VPY) baselines/train_ppo.py --config configs/train/stairs_hard.toml --name $(TRAIN_NAME) \
+	$(VPY) -m baselines.train.ppo --config configs/train/stairs_hard.toml --name $(TRAIN_NAME) \
 		--seed $(SEED) --no-progress-bar
-	$(VPY) baselines/evaluate.py --config configs/train/stairs_hard.toml --name $(TRAIN_NAME) \
+	$(VPY) -m baselines.evaluate.policy --config configs/train/stairs_hard.toml --name $(TRAIN_NAME) \
 		--episodes 100 --video \
 		--model $(TRAIN_RUN)/best_model.zip --vecnormalize $(TRAIN_RUN)/best_vecnormalize.pkl
 
@@ -55,9 +55,9 @@ train-stairs: $(TRAIN_STAMP)
 COURSE_NAME ?= course
 COURSE_RUN := runs/$(COURSE_NAME)
 train-course: $(TRAIN_STAMP)
-	$(VPY) baselines/train_ppo.py --config configs/train/course_random.toml --name $(COURSE_NAME) \
+	$(VPY) -m baselines.train.ppo --config configs/train/course_random.toml --name $(COURSE_NAME) \
 		--seed $(SEED) --no-progress-bar
-	$(VPY) baselines/evaluate.py --config configs/train/course_random.toml --name $(COURSE_NAME) \
+	$(VPY) -m baselines.evaluate.policy --config configs/train/course_random.toml --name $(COURSE_NAME) \
 		--episodes 100 --video \
 		--model $(COURSE_RUN)/best_model.zip --vecnormalize $(COURSE_RUN)/best_vecnormalize.pkl
 
@@ -173,7 +173,7 @@ bench: bench-python
 # env-steps/s of the Python SB3 VecEnv against the core alone (N = 64, 2 threads).
 bench-python: $(EXT_STAMP)
 	$(CARGO) build --release -p env-core --example bench_vec
-	$(VPY) baselines/bench.py
+	$(VPY) -m baselines.bench.faces
 
 # The peers' extra (Gymnasium's MuJoCo Ant, envpool) on top of the test set-up.
 BENCH_STAMP := $(VENV)/.bench-installed
@@ -186,4 +186,4 @@ $(BENCH_STAMP): $(EXT_STAMP)
 # a null VecEnv): runs/bench_peers.md; figures in docs/BENCHMARKS.md. Needs idle cores.
 bench-peers: $(BENCH_STAMP)
 	$(CARGO) build --release -p env-core --example bench_vec
-	$(VPY) baselines/bench_peers.py --repeats 5 --markdown runs/bench_peers.md --ppo
+	$(VPY) -m baselines.bench.peers --repeats 5 --markdown runs/bench_peers.md --ppo

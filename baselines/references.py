@@ -1,8 +1,8 @@
 """Scripted references: gait-modulation actions computed from the observation alone.
 
 They are what feedback without learning can do on a commanded task, the bar a
-learned policy is measured against (baselines/reward_terms.py), and the
-teachers a policy can be cloned from before PPO (baselines/pretrain.py). Each
+learned policy is measured against (baselines/diagnose/reward_terms.py), and the
+teachers a policy can be cloned from before PPO (baselines/train/pretrain.py). Each
 is a function of the raw (unnormalised) observation batch, so a policy that
 sees the same observation can represent it.
 """

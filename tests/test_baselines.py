@@ -1,4 +1,4 @@
-"""baselines/evaluate.py end to end: a tiny trained policy against the analytic gait."""
+"""baselines/evaluate/policy.py end to end: a tiny trained policy against the analytic gait."""
 
 import json
 import math
@@ -15,7 +15,13 @@ from stable_baselines3.common.vec_env import VecMonitor, VecNormalize
 from hexapod_gym import Config
 from hexapod_gym.sb3 import HexapodVecEnv
 
-BASELINES = Path(__file__).resolve().parent.parent / "baselines"
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def run(command: list[str], **kwargs) -> subprocess.CompletedProcess:
+    """`command` from the repository's root, where ``python -m baselines...`` finds the package."""
+    return subprocess.run(command, cwd=ROOT, **kwargs)
+
 
 # Most of these run a script end to end (trainings, evaluations): `make test-fast` leaves them out.
 pytestmark = pytest.mark.heavy
@@ -34,7 +40,8 @@ def test_evaluate_compares_a_saved_policy_with_the_gait_and_writes_videos(tmp_pa
     save_tiny_model(tmp_path)
     command = [
         sys.executable,
-        str(BASELINES / "evaluate.py"),
+        "-m",
+        "baselines.evaluate.policy",
         "--model",
         str(tmp_path / "model.zip"),
         "--vecnormalize",
@@ -47,7 +54,7 @@ def test_evaluate_compares_a_saved_policy_with_the_gait_and_writes_videos(tmp_pa
         "--runs",
         str(tmp_path),
     ]
-    subprocess.run(command, check=True, capture_output=True, timeout=240)
+    run(command, check=True, capture_output=True, timeout=240)
     out = tmp_path / "evaluate"
     report = (out / "evaluate.md").read_text()
     assert "| analytic gait |" in report and "| residual PPO |" in report
@@ -91,7 +98,7 @@ def test_evaluate_at_a_finer_physics_step_keeps_the_control_period_and_episodes(
     save_tiny_model(tmp_path)
     command = [
         sys.executable,
-        str(BASELINES / "evaluate.py"),
+        "-m", "baselines.evaluate.policy",
         "--model", str(tmp_path / "model.zip"),
         "--vecnormalize", str(tmp_path / "vecnormalize.pkl"),
         "--episodes", "2",
@@ -99,7 +106,7 @@ def test_evaluate_at_a_finer_physics_step_keeps_the_control_period_and_episodes(
         "--runs", str(tmp_path),
     ]  # fmt: skip
     finer = [*command, "--physics-dt", "0.01", "--substeps", "2"]
-    subprocess.run(finer, check=True, capture_output=True, timeout=240)
+    run(finer, check=True, capture_output=True, timeout=240)
     out = tmp_path / "evaluate"
     summary = json.loads((out / "evaluate.json").read_text())
     assert summary["physics"] == {
@@ -119,7 +126,7 @@ def test_evaluate_at_a_finer_physics_step_keeps_the_control_period_and_episodes(
     assert [e["steps"] for e in episodes["analytic gait"]] == [25, 25]
 
     # A step that does not divide the 40 ms control period is refused before any episode.
-    result = subprocess.run([*command, "--physics-dt", "0.015"], capture_output=True, text=True)
+    result = run([*command, "--physics-dt", "0.015"], capture_output=True, text=True)
     assert result.returncode != 0
     assert "--physics-dt 0.015 does not divide the control period 0.04 s" in result.stderr
 
@@ -131,7 +138,7 @@ def test_evaluate_reports_several_models_and_each_episode_is_its_seeds(tmp_path)
         save_tiny_model(tmp_path / name)
     command = [
         sys.executable,
-        str(BASELINES / "evaluate.py"),
+        "-m", "baselines.evaluate.policy",
         "--duration-s", "1",
         "--runs", str(tmp_path),
     ]  # fmt: skip
@@ -140,7 +147,7 @@ def test_evaluate_reports_several_models_and_each_episode_is_its_seeds(tmp_path)
         models += ["--model", str(tmp_path / name / "model.zip")]
         models += ["--vecnormalize", str(tmp_path / name / "vecnormalize.pkl")]
     run = [*command, *models, "--episodes", "3", "--name", "both"]
-    subprocess.run(run, check=True, capture_output=True, timeout=240)
+    run(run, check=True, capture_output=True, timeout=240)
     summary = json.loads((tmp_path / "both" / "evaluate.json").read_text())
     policies = summary["policies"]
     assert list(policies) == ["analytic gait", "residual PPO (s0)", "residual PPO (s1)"]
@@ -157,7 +164,7 @@ def test_evaluate_reports_several_models_and_each_episode_is_its_seeds(tmp_path)
 
     # Episode 2 of the side-by-side run is the one a run of its own on seed 10002 gives.
     alone = [*command, *models[:4], "--episodes", "1", "--seed", "10002", "--name", "alone"]
-    subprocess.run(alone, check=True, capture_output=True, timeout=240)
+    run(alone, check=True, capture_output=True, timeout=240)
     single = json.loads((tmp_path / "alone" / "evaluate.json").read_text())["policies"]
     assert single["analytic gait"]["episodes"][0] == policies["analytic gait"]["episodes"][2]
     # (The policy's batch of 3 and of 1 may round differently in torch's kernels.)
@@ -168,7 +175,7 @@ def test_evaluate_reports_several_models_and_each_episode_is_its_seeds(tmp_path)
 
     # A --vecnormalize per --model, or none.
     bad = [*command, *models[:4], "--model", str(tmp_path / "s1" / "model.zip")]
-    result = subprocess.run(bad, capture_output=True, text=True, timeout=240)
+    result = run(bad, capture_output=True, text=True, timeout=240)
     assert result.returncode != 0
     assert "1 --vecnormalize for 2 --model" in result.stderr
 
@@ -176,7 +183,7 @@ def test_evaluate_reports_several_models_and_each_episode_is_its_seeds(tmp_path)
 def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path, monkeypatch):
     train = [
         sys.executable,
-        str(BASELINES / "train_ppo.py"),
+        "-m", "baselines.train.ppo",
         "--task", "straight",
         "--runs", str(tmp_path),
         "--name", "tiny",
@@ -190,7 +197,7 @@ def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path, monkeyp
         "--no-progress-bar",
         "--no-tensorboard",
     ]  # fmt: skip
-    subprocess.run([*train, "--total-timesteps", "1024"], check=True, capture_output=True)
+    run([*train, "--total-timesteps", "1024"], check=True, capture_output=True)
     out = tmp_path / "tiny"
     summary = json.loads((out / "train.json").read_text())
     assert summary["timesteps"] == 1024
@@ -202,43 +209,42 @@ def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path, monkeyp
     assert 1.0 < summary["gait"]["distance_m"] < 1.3
     # A budget inside a rollout stops there (not at the rollout's end, 1024).
     cut = [*("cut" if a == "tiny" else a for a in train), "--total-timesteps", "640"]
-    subprocess.run(cut, check=True, capture_output=True)
+    run(cut, check=True, capture_output=True)
     history = json.loads((tmp_path / "cut" / "train.json").read_text())["history"]
     assert [h["timesteps"] for h in history] == [512, 640]
     # Both runs' curves in one figure.
-    plot = [sys.executable, str(BASELINES / "plot_curves.py"), str(out), str(tmp_path / "cut")]
-    subprocess.run([*plot, "--out", str(tmp_path / "curves.png")], check=True, capture_output=True)
+    plot = [sys.executable, "-m", "baselines.train.curves", str(out), str(tmp_path / "cut")]
+    run([*plot, "--out", str(tmp_path / "curves.png")], check=True, capture_output=True)
     assert (tmp_path / "curves.png").stat().st_size > 1000
     # ... and against env steps, up to a budget both reached.
     by_steps = [*plot, "--against", "steps", "--until", "512", "--out", str(tmp_path / "s.png")]
-    subprocess.run(by_steps, check=True, capture_output=True)
+    run(by_steps, check=True, capture_output=True)
     assert (tmp_path / "s.png").stat().st_size > 1000
     checkpoint = out / "checkpoints" / "ppo_512_steps.zip"
     assert (out / "checkpoints" / "ppo_vecnormalize_512_steps.pkl").exists()
     # Every model the run wrote has its statistics where reward_terms.py and --resume look.
-    monkeypatch.syspath_prepend(str(BASELINES))
-    from train_ppo import vecnormalize_beside
+    from baselines.train.ppo import vecnormalize_beside
 
     for model in [out / "model.zip", out / "best_model.zip", checkpoint]:
         assert vecnormalize_beside(model).exists(), model
 
     # Resuming continues the step count from the checkpoint's 512.
     resumed = [*train, "--total-timesteps", "1536", "--resume", str(checkpoint)]
-    subprocess.run(resumed, check=True, capture_output=True)
+    run(resumed, check=True, capture_output=True)
     assert json.loads((out / "train.json").read_text())["timesteps"] == 1536
 
     # The saved model and its statistics reload and evaluate on the training config's episodes.
     evaluate = [
         sys.executable,
-        str(BASELINES / "evaluate.py"),
-        "--config", str(BASELINES.parent / "configs" / "train" / "straight.toml"),
+        "-m", "baselines.evaluate.policy",
+        "--config", str(ROOT / "configs" / "train" / "straight.toml"),
         "--model", str(out / "model.zip"),
         "--vecnormalize", str(out / "vecnormalize.pkl"),
         "--episodes", "2",
         "--duration-s", "2",
         "--runs", str(tmp_path),
     ]  # fmt: skip
-    subprocess.run(evaluate, check=True, capture_output=True)
+    run(evaluate, check=True, capture_output=True)
     report = (tmp_path / "evaluate" / "evaluate.md").read_text()
     assert "| residual PPO |" in report and "| analytic gait |" in report
 
@@ -246,8 +252,8 @@ def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path, monkeyp
 def test_train_ppo_rejects_an_unknown_config_key(tmp_path):
     config = tmp_path / "bad.toml"
     config.write_text('task = "straight"\nnum_env = 4\n')
-    command = [sys.executable, str(BASELINES / "train_ppo.py"), "--config", str(config)]
-    result = subprocess.run(command, capture_output=True, text=True)
+    command = [sys.executable, "-m", "baselines.train.ppo", "--config", str(config)]
+    result = run(command, capture_output=True, text=True)
     assert result.returncode != 0
     assert "unknown key 'num_env'" in result.stderr
 
@@ -255,8 +261,7 @@ def test_train_ppo_rejects_an_unknown_config_key(tmp_path):
 def test_a_task_without_a_train_config_trains_on_the_built_in_defaults_and_says_so(
     capsys, monkeypatch
 ):
-    monkeypatch.syspath_prepend(str(BASELINES))
-    import train_ppo
+    from baselines.train import ppo as train_ppo
 
     turn = train_ppo.parse_args(["--task", "turn"])
     assert (turn.task, turn.config, turn.name) == ("turn", None, "turn")
@@ -271,8 +276,7 @@ def test_a_task_without_a_train_config_trains_on_the_built_in_defaults_and_says_
 
 
 def test_a_curriculum_trains_on_its_range_and_is_judged_on_eval_env(tmp_path, monkeypatch):
-    monkeypatch.syspath_prepend(str(BASELINES))
-    import train_ppo
+    from baselines.train import ppo as train_ppo
 
     config = tmp_path / "curriculum.toml"
     config.write_text(
@@ -295,8 +299,7 @@ def test_a_curriculum_trains_on_its_range_and_is_judged_on_eval_env(tmp_path, mo
 
 
 def test_training_seeds_have_disjoint_environments_and_the_seed_sets_do_not_overlap(monkeypatch):
-    monkeypatch.syspath_prepend(str(BASELINES))
-    import train_ppo
+    from baselines.train import ppo as train_ppo
 
     seeds = train_ppo.SeedArgs()
     firsts = [seeds.training_env_seed(s, 64) for s in range(3)]
@@ -307,7 +310,7 @@ def test_training_seeds_have_disjoint_environments_and_the_seed_sets_do_not_over
         for env_seeds in environments:
             assert name == "training" or not env_seeds & set(span), name
     # Every shipped training config names its sets, and they are disjoint.
-    for path in sorted((BASELINES.parent / "configs" / "train").glob("*.toml")):
+    for path in sorted((ROOT / "configs" / "train").glob("*.toml")):
         args = train_ppo.parse_args(["--config", str(path)])
         args.seeds.check()
         assert args.seeds.held_out == 10_000 and args.seeds.design != args.seeds.held_out, path
@@ -325,13 +328,13 @@ def test_bench_ppo_splits_ppo_time_into_environment_and_learner(tmp_path):
     table = tmp_path / "bench_ppo.md"
     command = [
         sys.executable,
-        str(BASELINES / "bench_ppo.py"),
+        "-m", "baselines.bench.ppo",
         "--config", str(config),
         "--repeats", "1",
         "--rollouts", "2",
         "--markdown", str(table),
     ]  # fmt: skip
-    subprocess.run(command, check=True, capture_output=True, timeout=240)
+    run(command, check=True, capture_output=True, timeout=240)
     rows = {
         cells[0]: cells[1:]
         for line in table.read_text().splitlines()
@@ -353,7 +356,7 @@ def test_ppo_vector_trains_saves_and_evaluates_against_the_gait(tmp_path):
 
     command = [
         sys.executable,
-        str(BASELINES / "ppo_vector.py"),
+        "-m", "baselines.train.ppo_vector",
         "--runs", str(tmp_path),
         "--name", "tiny",
         "--total-timesteps", "512",
@@ -362,7 +365,7 @@ def test_ppo_vector_trains_saves_and_evaluates_against_the_gait(tmp_path):
         "--eval-episodes", "2",
         "--duration-s", "1",
     ]  # fmt: skip
-    subprocess.run(command, check=True, capture_output=True, timeout=120)
+    run(command, check=True, capture_output=True, timeout=120)
     out = tmp_path / "tiny"
     summary = json.loads((out / "summary.json").read_text())
     assert summary["global_step"] == 512
@@ -392,7 +395,7 @@ def test_evaluate_takes_more_task_keywords_and_reports_the_command(tmp_path):
     # The gait alone on straight_random, its command fixed at the gait's own speed.
     command = [
         sys.executable,
-        str(BASELINES / "evaluate.py"),
+        "-m", "baselines.evaluate.policy",
         "--task", "straight_random",
         "--env", "task.command.forward_speed_m_s=[0.0475, 0.0475]",
         "--env", "reset_noise_scale=0.0",
@@ -400,7 +403,7 @@ def test_evaluate_takes_more_task_keywords_and_reports_the_command(tmp_path):
         "--duration-s", "6",
         "--runs", str(tmp_path),
     ]  # fmt: skip
-    subprocess.run(command, check=True, capture_output=True, timeout=240)
+    run(command, check=True, capture_output=True, timeout=240)
     summary = json.loads((tmp_path / "evaluate" / "evaluate.json").read_text())
     episodes = summary["policies"]["analytic gait"]["episodes"]
     assert [e["command_speed_m_s"] for e in episodes] == [pytest.approx(0.0475)] * 2
@@ -409,21 +412,21 @@ def test_evaluate_takes_more_task_keywords_and_reports_the_command(tmp_path):
     assert all(e["deviation_m"] >= 0.0 for e in episodes)
     report = (tmp_path / "evaluate" / "evaluate.md").read_text()
     assert "| Command / (mm/s) | Speed error |" in report and "47.50 +/- 0.00" in report
-    bad = subprocess.run([*command, "--env", "novalue"], capture_output=True, text=True)
+    bad = run([*command, "--env", "novalue"], capture_output=True, text=True)
     assert bad.returncode != 0 and "expected KEY=VALUE" in bad.stderr
 
 
 def test_action_noise_measures_what_exploration_costs_the_gait():
     command = [
         sys.executable,
-        str(BASELINES / "action_noise.py"),
+        "-m", "baselines.diagnose.action_noise",
         "--task", "straight_random",
         "--std", "0.37",
         "--groups", "joints", "stride",
         "--episodes", "2",
         "--env", "duration_s=2",
     ]  # fmt: skip
-    out = subprocess.run(command, check=True, capture_output=True, text=True, timeout=240).stdout
+    out = run(command, check=True, capture_output=True, text=True, timeout=240).stdout
     rows = [line.split("|")[1:-1] for line in out.splitlines() if line.startswith("| ")][1:]
     names = [r[0].strip() for r in rows]
     assert names == ["nothing (the gait)", "joints, 0.37", "stride, 0.37"]
@@ -433,21 +436,21 @@ def test_action_noise_measures_what_exploration_costs_the_gait():
     assert noisy > stride > gait, out
     # One modulation action of a task without modulation: an error that says so.
     no_modulation = [*command[:3], "turn", *command[4:6], "--groups", "stride"]
-    failed = subprocess.run(no_modulation, capture_output=True, text=True, timeout=240)
+    failed = run(no_modulation, capture_output=True, text=True, timeout=240)
     assert failed.returncode != 0
     assert "--groups stride needs task.action.modulation.enabled" in failed.stderr
 
 
 def reward_terms_on_straight_random(*options: str) -> str:
-    """baselines/reward_terms.py's report on 2 held-out episodes of the training config."""
+    """baselines/diagnose/reward_terms.py's report on 2 held-out episodes of the training config."""
     command = [
         sys.executable,
-        str(BASELINES / "reward_terms.py"),
-        "--config", str(BASELINES.parent / "configs" / "train" / "straight_random.toml"),
+        "-m", "baselines.diagnose.reward_terms",
+        "--config", str(ROOT / "configs" / "train" / "straight_random.toml"),
         "--episodes", "2",
         *options,
     ]  # fmt: skip
-    return subprocess.run(command, check=True, capture_output=True, text=True, timeout=240).stdout
+    return run(command, check=True, capture_output=True, text=True, timeout=240).stdout
 
 
 def test_reward_terms_splits_the_gaits_return_by_term():
@@ -472,8 +475,7 @@ def test_reward_terms_steering_reference_holds_the_road_the_gait_leaves():
 
 
 def test_anneal_lr_takes_the_learning_rate_linearly_to_zero(tmp_path, monkeypatch):
-    monkeypatch.syspath_prepend(str(BASELINES))
-    import train_ppo
+    from baselines.train import ppo as train_ppo
 
     config = tmp_path / "anneal.toml"
     config.write_text(
@@ -492,10 +494,9 @@ def test_anneal_lr_takes_the_learning_rate_linearly_to_zero(tmp_path, monkeypatc
 
 
 def test_pretrain_clones_the_steering_reference_on_the_clones_own_walk(tmp_path, monkeypatch):
-    monkeypatch.syspath_prepend(str(BASELINES))
-    import pretrain
-    import train_ppo
-    from references import steering
+    from baselines.references import steering
+    from baselines.train import ppo as train_ppo
+    from baselines.train import pretrain
 
     config = tmp_path / "clone.toml"
     config.write_text(
@@ -527,8 +528,7 @@ def test_pretrain_clones_the_steering_reference_on_the_clones_own_walk(tmp_path,
 
 
 def test_discounted_returns_stop_at_a_fall_and_go_on_past_the_time_limit(monkeypatch):
-    monkeypatch.syspath_prepend(str(BASELINES))
-    from pretrain import Walk, discounted_returns
+    from baselines.train.pretrain import Walk, discounted_returns
 
     steps, gamma = 4, 0.5
     rewards = np.ones((steps, 2))
@@ -543,8 +543,7 @@ def test_discounted_returns_stop_at_a_fall_and_go_on_past_the_time_limit(monkeyp
 
 
 def test_pretrain_names_what_its_reference_needs(monkeypatch):
-    monkeypatch.syspath_prepend(str(BASELINES))
-    from references import reference_named
+    from baselines.references import reference_named
 
     straight = HexapodVecEnv(num_envs=1, task="straight", seed=0)
     with pytest.raises(SystemExit, match="needs the observation group"):
@@ -563,8 +562,7 @@ def test_pretrain_names_what_its_reference_needs(monkeypatch):
 
 
 def test_the_course_rule_paces_the_turn_by_the_time_left_where_steering_overshoots(monkeypatch):
-    monkeypatch.syspath_prepend(str(BASELINES))
-    from references import course, steering
+    from baselines.references import course, steering
 
     def heading_error_at_the_turns_end(rule) -> np.ndarray:
         env = HexapodVecEnv(num_envs=8, task="course_random", seed=20)
@@ -585,8 +583,7 @@ def test_the_course_rule_paces_the_turn_by_the_time_left_where_steering_overshoo
 
 
 def test_the_course_rule_lowers_its_step_before_the_turn_and_enters_it_upright(monkeypatch):
-    monkeypatch.syspath_prepend(str(BASELINES))
-    import references
+    from baselines import references
 
     settle_s = references.COURSE_SETTLE_S
 
@@ -611,8 +608,7 @@ def test_the_course_rule_lowers_its_step_before_the_turn_and_enters_it_upright(m
 
 
 def test_train_ppo_with_pretrain_judges_and_saves_the_clone_as_step_0(tmp_path, monkeypatch):
-    monkeypatch.syspath_prepend(str(BASELINES))
-    import train_ppo
+    from baselines.train import ppo as train_ppo
 
     config = tmp_path / "clone.toml"
     config.write_text(
@@ -633,7 +629,8 @@ def test_train_ppo_with_pretrain_judges_and_saves_the_clone_as_step_0(tmp_path, 
 def test_evaluate_reports_a_scripted_reference_beside_the_gait(tmp_path):
     command = [
         sys.executable,
-        str(BASELINES / "evaluate.py"),
+        "-m",
+        "baselines.evaluate.policy",
         "--config",
         "configs/train/straight_random_clone.toml",
         "--reference",
@@ -647,12 +644,12 @@ def test_evaluate_reports_a_scripted_reference_beside_the_gait(tmp_path):
         "--runs",
         str(tmp_path),
     ]
-    subprocess.run(command, check=True, capture_output=True, timeout=240)
+    run(command, check=True, capture_output=True, timeout=240)
     report = json.loads((tmp_path / "evaluate" / "evaluate.json").read_text())
     gait, rule = report["policies"]["analytic gait"], report["policies"]["steering rule (scripted)"]
     assert "over_models" not in report  # a rule is not a training seed
     assert len(rule["episodes"]) == 2
     # The rule's stride walks the command; the gait walks its own 47.5 mm/s, a third short.
     assert gait["speed_error_mean"] > 0.25 and rule["speed_error_mean"] < 0.1, (gait, rule)
-    bad = subprocess.run([*command[:4], "--reference", "steer"], capture_output=True, text=True)
+    bad = run([*command[:4], "--reference", "steer"], capture_output=True, text=True)
     assert bad.returncode != 0 and "invalid choice: 'steer'" in bad.stderr

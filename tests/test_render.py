@@ -264,7 +264,8 @@ def test_eval_gait_video_writes_a_nonempty_mp4(tmp_path: Path) -> None:
     subprocess.run(
         [
             sys.executable,
-            str(ROOT / "baselines" / "eval_gait.py"),
+            "-m",
+            "baselines.evaluate.gait",
             "--video",
             "--duration-s",
             "1",
@@ -274,6 +275,7 @@ def test_eval_gait_video_writes_a_nonempty_mp4(tmp_path: Path) -> None:
         check=True,
         capture_output=True,
         timeout=120,
+        cwd=ROOT,
     )
     video = tmp_path / "eval_gait" / "course.mp4"
     assert video.stat().st_size > 10_000

@@ -34,7 +34,7 @@ from hexapod_gym import HexapodVectorEnv
 from hexapod_gym.rllib import RunnerSeeds, make_runner_env, ppo_config
 
 LOOPBACK = "127.0.0.1"
-BASELINES = Path(__file__).resolve().parent.parent / "baselines"
+ROOT = Path(__file__).resolve().parent.parent
 NODE = {"num_cpus": 1, "node_ip_address": LOOPBACK, "object_store_memory": 100 * 2**20}
 
 pytestmark = [
@@ -118,12 +118,13 @@ def test_runner_seeds_are_spaced_by_the_number_of_environments() -> None:
 def test_train_rllib_trains_checkpoints_and_evaluates_against_the_gait(tmp_path: Path) -> None:
     command = [
         sys.executable,
-        str(BASELINES / "train_rllib.py"),
+        "-m",
+        "baselines.train.rllib",
         *("--iterations", "2", "--train-batch", "400", "--minibatch", "100", "--epochs", "1"),
         *("--num-env-runners", "1", "--num-envs-per-env-runner", "4", "--checkpoint-every", "1"),
         *("--episodes", "2", "--duration-s", "1.0", "--runs", str(tmp_path), "--name", "r"),
     ]
-    subprocess.run(command, check=True, capture_output=True, timeout=240)
+    subprocess.run(command, check=True, capture_output=True, timeout=240, cwd=ROOT)
     run = tmp_path / "r"
     train = json.loads((run / "train.json").read_text())
     assert train["env_steps"] >= 800 and train["wall_s"] > 0

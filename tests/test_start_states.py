@@ -3,15 +3,12 @@ plan's time limit, and evaluation's overrides forcing t = 0."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
 
 from hexapod_gym import HexapodEnv
 
 ALONG_PLAN = {"task.start.along_plan": True}
-BASELINES = Path(__file__).resolve().parents[1] / "baselines"
 
 
 def test_a_start_along_the_plan_reports_its_time_and_ends_at_the_plans_end() -> None:
@@ -38,8 +35,7 @@ def test_the_option_is_off_by_default_and_evaluation_turns_it_off(monkeypatch) -
     assert env.reset(seed=5)[1]["start_time"] == 0.0
     env.close()
     pytest.importorskip("stable_baselines3")
-    monkeypatch.syspath_prepend(str(BASELINES))
-    from train_ppo import EVALUATION_OVERRIDES
+    from baselines.train.ppo import EVALUATION_OVERRIDES
 
     judged = HexapodEnv(task="course_random", **{**ALONG_PLAN, **EVALUATION_OVERRIDES})
     assert all(judged.reset(seed=s)[1]["start_time"] == 0.0 for s in range(5))

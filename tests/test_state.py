@@ -267,8 +267,7 @@ def test_help_says_what_a_state_holds_and_what_it_does_not() -> None:
 
 
 def test_the_planners_rollouts_are_the_real_steps_and_beat_the_gait() -> None:
-    sys.path.insert(0, str(REPO / "baselines"))
-    import plan_mpc
+    from baselines.evaluate import plan_mpc
 
     args = plan_mpc.Args(
         candidates=6,

@@ -1,4 +1,4 @@
-//! Env-steps per second of the vector env alone, for `baselines/bench.py`:
+//! Env-steps per second of the vector env alone, for `baselines/bench/faces.py`:
 //! `num_envs` environments on `threads` threads, zero actions (the paper's gait),
 //! `steps` batch steps after `warmup` steps, timed once.
 //!

@@ -439,7 +439,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     `reset.yaw_noise_rad` (0.03 rad) on the heading, so different seeds give
     different episodes, as Gymnasium's MuJoCo envs do with `reset_noise_scale`.
     The paper's experiment sets both to 0 (`reset_noise_scale=0.0`;
-    baselines/eval_gait.py does). The
+    baselines/evaluate/gait.py does). The
     `randomization.*_scale` ranges draw friction, body-mass and servo-strength
     scales per episode, `randomization.slope_rad` a slope (gravity tilted by up
     to that angle away from a random uphill direction; the observed gravity is
@@ -458,7 +458,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     terrain and settled for `start.settle_s` (0.3 s) with the joints held. The
     gait's clock reads t0; the phases, the command, success and truncation at
     `duration_s` run on from there (`info["start_time"]` is t0). Evaluation
-    (baselines/evaluate.py, train_ppo.py's periodic evaluation) always starts at
+    (baselines/evaluate/policy.py, baselines.train.ppo's periodic evaluation) always starts at
     t = 0.
 
     ## Episode End
@@ -609,7 +609,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     from there the same actions give the same observations, rewards,
     terminations, truncations and infos, bit for bit (planning from snapshots,
     replaying a failure from the step where it began, start-state curricula;
-    `baselines/plan_mpc.py` plans on the stairs this way).
+    `baselines/evaluate/plan_mpc.py` plans on the stairs this way).
 
     A state holds everything the next step reads: the rapier world (bodies,
     colliders, the multibody's joints, contacts with their solver warm starts,

@@ -20,13 +20,13 @@ Memory: each contender is built in a fresh subprocess that reports its resident 
 before and after building N environments (and stepping them a little); the Rust core's
 peak resident set comes from the kernel for the example's process.
 
-``--ppo`` also runs ``baselines/bench_ppo.py`` (SB3 PPO fps on our VecEnv against a null
+``--ppo`` also runs ``baselines/bench/ppo.py`` (SB3 PPO fps on our VecEnv against a null
 VecEnv, the learner's own ceiling) and appends its table.
 
 Usage (``make bench-peers``)::
 
-    python baselines/bench_peers.py --repeats 5 --markdown runs/bench_peers.md
-    python baselines/bench_peers.py --quick       # a smoke test: tiny sizes, one repeat
+    python -m baselines.bench.peers --repeats 5 --markdown runs/bench_peers.md
+    python -m baselines.bench.peers --quick       # a smoke test: tiny sizes, one repeat
 """
 
 from __future__ import annotations
@@ -45,11 +45,10 @@ from pathlib import Path
 
 import numpy as np
 
-from bench import ROOT, RUST_BENCH, rust_env_steps_per_s, timed
+from baselines.bench.faces import ROOT, RUST_BENCH, rust_env_steps_per_s, timed
 
 # Ant's control period: frame_skip 5 x timestep 0.01 s (Ant-v4 and Ant-v5 alike).
 ANT_DT_S = 0.05
-HERE = Path(__file__).resolve().parent
 
 
 @dataclass
@@ -231,8 +230,17 @@ def memory_child(kind: str, num_envs: int, task: str) -> None:
 
 def child_rss(kind: str, num_envs: int, task: str) -> dict[str, float] | None:
     """RSS before/after building ``num_envs`` envs of ``kind`` in a fresh interpreter."""
-    cmd = [sys.executable, __file__, "--memory-child", kind, str(num_envs), "--task", task]
-    done = subprocess.run(cmd, capture_output=True, text=True, check=False)
+    cmd = [
+        sys.executable,
+        "-m",
+        __spec__.name,
+        "--memory-child",
+        kind,
+        str(num_envs),
+        "--task",
+        task,
+    ]
+    done = subprocess.run(cmd, capture_output=True, text=True, check=False, cwd=ROOT)
     if done.returncode != 0:
         print(f"note: memory of {kind} x{num_envs} failed: {done.stderr.strip()[-300:]}")
         return None
@@ -369,11 +377,8 @@ def criteria(rows: list[Contender], args: argparse.Namespace) -> list[str]:
 
 
 def ppo_report(args: argparse.Namespace) -> list[str]:
-    """The table of ``baselines/bench_ppo.py`` (PPO fps, ours against the null VecEnv)."""
-    script = HERE / "bench_ppo.py"
-    if not script.exists():
-        return [f"(no {script.name}: PPO fps skipped)"]
-    cmd = [sys.executable, str(script.relative_to(ROOT)), *args.ppo_args]
+    """The table of ``baselines/bench/ppo.py`` (PPO fps, ours against the null VecEnv)."""
+    cmd = [sys.executable, "-m", "baselines.bench.ppo", *args.ppo_args]
     done = subprocess.run(cmd, capture_output=True, text=True, check=False, cwd=ROOT)
     if done.returncode != 0:
         return [f"`{' '.join(cmd[1:])}` failed: {done.stderr.strip()[-500:]}"]
@@ -392,7 +397,7 @@ def main() -> None:
     )
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--no-memory", action="store_true", help="skip the RSS subprocesses")
-    parser.add_argument("--ppo", action="store_true", help="also run baselines/bench_ppo.py")
+    parser.add_argument("--ppo", action="store_true", help="also run baselines/bench/ppo.py")
     parser.add_argument(
         "--ppo-args", nargs=argparse.REMAINDER, default=[], help="passed to bench_ppo.py"
     )

@@ -36,7 +36,7 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
-from references import Reference, reference_named
+from baselines.references import Reference, reference_named
 
 
 @dataclass

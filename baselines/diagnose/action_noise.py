@@ -5,7 +5,7 @@ measures that starting point on held-out episodes, with the noise on every
 action, on the 18 joint actions only, on gait modulation's 4 only, or on one
 of those (``stride``, ``lift``, ``period``, ``turn``):
 
-    python baselines/action_noise.py --task straight_random --std 0.37 0.135 \\
+    python -m baselines.diagnose.action_noise --task straight_random --std 0.37 0.135 \\
         --env task.action.residual_scale_rad=0.1
 
 prints one row per (noise, actions) pair: mean energy in J, distance from the
@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from evaluate import env_override
+from baselines.evaluate.policy import env_override
 from hexapod_gym import HexapodVectorEnv
 from hexapod_gym._core import ACTION_DIM
 

@@ -16,7 +16,7 @@ In that mode:
 
 The policy is a residual on the paper's analytic gait (the task's action mode):
 a zero action walks the gait, so the actor's last layer starts near zero. The
-defaults are baselines/train_ppo.py's on ``configs/train/straight.toml`` (its
+defaults are baselines/train/ppo.py's on ``configs/train/straight.toml`` (its
 [env] overrides: the 10 m road, reset noise, physics randomisation; and its PPO
 settings: a constant 1e-4, 16 x 256 steps, 4 minibatches, 5 epochs, [128, 128],
 log std -1), for 1 M steps instead of 1.5 M. What differs from CleanRL: restart
@@ -30,9 +30,9 @@ held-out evaluation against the gait).
 
 Usage::
 
-    .venv/bin/python baselines/ppo_vector.py                     # Straight-v2, 1 M steps: ~6 min
-    .venv/bin/python baselines/ppo_vector.py --seed 1 --name s1  # runs/s1/
-    .venv/bin/python baselines/ppo_vector.py --help              # every option
+    .venv/bin/python -m baselines.train.ppo_vector                    # Straight-v2, 1 M steps
+    .venv/bin/python -m baselines.train.ppo_vector --seed 1 --name s1 # runs/s1/
+    .venv/bin/python -m baselines.train.ppo_vector --help             # every option
 """
 
 from __future__ import annotations
@@ -60,7 +60,7 @@ from torch.utils.tensorboard import SummaryWriter
 
 import hexapod_gym  # noqa: F401  (registers the hexapod_gym/* ids)
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 #: A foot bears weight above this normal force (as in the foot-contact observation).
 FOOT_DOWN_N = 0.1
@@ -85,7 +85,7 @@ class Args:
     env_id: str = "hexapod_gym/Straight-v2"
     """the id of the environment"""
     env_config: Path | None = ROOT / "configs" / "train" / "straight.toml"
-    """a TOML whose [env] table overrides the task config (that of baselines/train_ppo.py)"""
+    """a TOML whose [env] table overrides the task config (that of baselines/train/ppo.py)"""
     duration_s: float | None = None
     """cut every episode (training and evaluation) to this many seconds (tests)"""
     num_threads: int = 2
@@ -129,7 +129,7 @@ class Args:
     log_std_init: float = -1.0
     """the initial log std of the actions: std 0.37 of [-1, 1], the gait survives exploration"""
 
-    # Held-out evaluation, as baselines/evaluate.py
+    # Held-out evaluation, as baselines/evaluate/policy.py
     eval_episodes: int = 20
     """held-out episodes, seeds eval_seed, eval_seed + 1, ... (policy and gait on the same)"""
     eval_seed: int = 10_000
@@ -233,7 +233,7 @@ def normalize_obs(obs: np.ndarray, stats: dict[str, Any]) -> np.ndarray:
 def first_episodes(args: Args, agent: Agent | None, stats: dict[str, Any]) -> dict[str, Any]:
     """Each held-out environment's first episode, `agent` deterministic (None: the gait).
 
-    Environment i is seeded with eval_seed + i, as baselines/evaluate.py's i-th
+    Environment i is seeded with eval_seed + i, as baselines/evaluate/policy.py's i-th
     episode. Returns are the task's raw reward, undiscounted. In NEXT_STEP mode the
     ending step's observation and info are the episode's last, so they need no
     special case; the steps after it (a restart, then the next episode) are ignored.

@@ -18,8 +18,8 @@ whether PPO's loop makes the environment slower than it is by itself.
 
 Usage::
 
-    python baselines/bench_ppo.py                       # straight, 3 repeats of 5 rollouts
-    python baselines/bench_ppo.py --task stairs --config configs/train/stairs_hard.toml
+    python -m baselines.bench.ppo                       # straight, 3 repeats of 5 rollouts
+    python -m baselines.bench.ppo --task stairs --config configs/train/stairs_hard.toml
 """
 
 from __future__ import annotations
@@ -35,8 +35,8 @@ import numpy as np
 import torch
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor
 
+from baselines.train.ppo import Args, UpdateThreads, make_venv, new_model, task_defaults
 from hexapod_gym.sb3 import HexapodVecEnv
-from train_ppo import Args, UpdateThreads, make_venv, new_model, task_defaults
 
 
 class NullVecEnv(VecEnv):

@@ -13,7 +13,7 @@ driver), which is what the scaling arithmetic for N machines needs.
 
 Usage::
 
-    python baselines/bench_rllib.py --repeats 3 --iterations 5 --markdown runs/bench_rllib.md
+    python -m baselines.bench.rllib --repeats 3 --iterations 5 --markdown runs/bench_rllib.md
 """
 
 from __future__ import annotations
@@ -28,9 +28,9 @@ from typing import Any
 import ray
 import torch
 
-from bench_ppo import ppo_timing
-from train_ppo import make_venv, task_defaults
-from train_rllib import build, nested, start_ray
+from baselines.bench.ppo import ppo_timing
+from baselines.train.ppo import make_venv, task_defaults
+from baselines.train.rllib import build, nested, start_ray
 
 #: RLlib's timers of one iteration (seconds), under result["timers"].
 SAMPLE_TIMER = "env_runner_sampling_timer"

@@ -15,7 +15,7 @@ a share of the core's median step time.
 
 Zero actions (the paper's gait) on the ``straight`` task, each repeat from a fresh
 reset so that every face steps the same physics; prints a markdown table of medians:
-``python baselines/bench.py --num-envs 64 --threads 2 --repeats 5``.
+``python -m baselines.bench.faces --num-envs 64 --threads 2 --repeats 5``.
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ import numpy as np
 import hexapod_gym
 from hexapod_gym import HexapodVectorEnv, VecCore
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 RUST_BENCH = ROOT / "target" / "release" / "examples" / "bench_vec"
 
 

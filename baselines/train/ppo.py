@@ -8,7 +8,7 @@ and any option given on the command line wins over the file. A run writes, under
 ``runs/<name>/``:
 
 - ``model.zip`` and ``vecnormalize.pkl``: the final policy and its observation
-  statistics (load both to evaluate: ``baselines/evaluate.py``);
+  statistics (load both to evaluate: ``baselines/evaluate/policy.py``);
 - ``best_model.zip`` and ``best_vecnormalize.pkl``: the best evaluation so far;
 - ``checkpoints/ppo_<steps>_steps.zip`` and ``ppo_vecnormalize_<steps>_steps.pkl``;
 - ``tb/``: TensorBoard logs (``rollout/``, ``train/``, ``time/fps`` and the
@@ -19,13 +19,13 @@ and any option given on the command line wins over the file. A run writes, under
 
 Usage::
 
-    python baselines/train_ppo.py --task straight             # configs/train/straight.toml
-    python baselines/train_ppo.py --config configs/train/stairs_hard.toml --name stairs
-    python baselines/train_ppo.py --resume runs/straight/checkpoints/ppo_500000_steps.zip
-    python baselines/train_ppo.py --help                      # every option
+    python -m baselines.train.ppo --task straight             # configs/train/straight.toml
+    python -m baselines.train.ppo --config configs/train/stairs_hard.toml --name stairs
+    python -m baselines.train.ppo --resume runs/straight/checkpoints/ppo_500000_steps.zip
+    python -m baselines.train.ppo --help                      # every option
 
 With ``[pretrain] reference = "steering"``, the policy starts as a clone of that
-scripted rule (baselines/pretrain.py: DAgger, the value function fitted too),
+scripted rule (baselines/train/pretrain.py: DAgger, the value function fitted too),
 judged on the evaluation seeds and saved as ``checkpoints/ppo_0_steps.zip``
 before PPO's first step; ``train.json``'s ``pretrain`` has what it measured.
 
@@ -56,11 +56,11 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
+from baselines.train.pretrain import PretrainArgs, clone_reference
 from hexapod_gym import ACTION_DIM
 from hexapod_gym.sb3 import HexapodVecEnv
-from pretrain import PretrainArgs, clone_reference
 
-CONFIGS = Path(__file__).resolve().parent.parent / "configs" / "train"
+CONFIGS = Path(__file__).resolve().parents[2] / "configs" / "train"
 
 
 @dataclass

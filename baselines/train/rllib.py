@@ -12,17 +12,17 @@ Writes, under ``runs/<name>/``:
 - ``train.json``: the command, the cluster's nodes and CPUs, wall time, env steps;
 - ``evaluate.md``, ``evaluate.json``, ``evaluate.png``: the final policy (its mean
   action, observations through the runners' merged filter) against the analytic gait
-  on the held-out seeds, by ``baselines/evaluate.py``'s own code.
+  on the held-out seeds, by ``baselines/evaluate/policy.py``'s own code.
 
 Usage::
 
-    python baselines/train_rllib.py --config configs/train/straight.toml --iterations 40
+    python -m baselines.train.rllib --config configs/train/straight.toml --iterations 40
     ray start --head --port=6379                      # on the head machine, then on others:
     ray start --address=<head>:6379                   # with the same hexapod_gym wheel
-    python baselines/train_rllib.py --address auto --num-env-runners 8 --num-threads 2
+    python -m baselines.train.rllib --address auto --num-env-runners 8 --num-threads 2
 
 ``--config`` takes the task and the ``[env]`` overrides of a training config of
-``baselines/train_ppo.py`` (its PPO settings are SB3's and are not read). Ray's usage
+``baselines/train/ppo.py`` (its PPO settings are SB3's and are not read). Ray's usage
 statistics and dashboard are off.
 """
 
@@ -54,9 +54,9 @@ from ray.rllib.core.rl_module.rl_module import RLModule
 from ray.rllib.utils.filter import MeanStdFilter, RunningStat
 from torch.utils.tensorboard import SummaryWriter
 
-from evaluate import physics_overrides, report_against_the_gait
+from baselines.evaluate.policy import physics_overrides, report_against_the_gait
+from baselines.train.ppo import load_config
 from hexapod_gym.rllib import ppo_config
-from train_ppo import load_config
 
 #: Scalars of an iteration's result written to TensorBoard (path in the result -> tag).
 SCALARS = {

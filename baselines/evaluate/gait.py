@@ -17,9 +17,9 @@ extra: ``pip install 'hexapod_gym[video]'``; imageio-ffmpeg ships its own ffmpeg
 
 Usage::
 
-    python baselines/eval_gait.py                  # runs/eval_gait/
-    python baselines/eval_gait.py --name mine --seed 3
-    python baselines/eval_gait.py --video          # runs/eval_gait/course.mp4 too
+    python -m baselines.evaluate.gait                  # runs/eval_gait/
+    python -m baselines.evaluate.gait --name mine --seed 3
+    python -m baselines.evaluate.gait --video          # runs/eval_gait/course.mp4 too
 
 The paper's frame calls the road's direction "Y"; ours is x (z up, y to the
 left: the world frame of HexapodEnv's docs).

@@ -6,10 +6,10 @@ figure (the first run's) beside them: how a recipe behaves over training seeds.
 
 Usage::
 
-    python baselines/plot_curves.py runs/train_stairs_s0 runs/train_stairs_s1 \\
+    python -m baselines.train.curves runs/train_stairs_s0 runs/train_stairs_s1 \\
         runs/train_stairs_s2 --out docs/frames/stairs_v1_curves.png
     # recipes compared on one seed, against env steps, up to the same budget:
-    python baselines/plot_curves.py runs/a runs/b --against steps --until 1999872 --out c.png
+    python -m baselines.train.curves runs/a runs/b --against steps --until 1999872 --out c.png
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ import argparse
 import json
 from pathlib import Path
 
-from train_ppo import plot_curve
+from baselines.train.ppo import plot_curve
 
 
 def main() -> None:

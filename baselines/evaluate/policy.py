@@ -23,26 +23,26 @@ the foot-contact observation.
 
 Usage::
 
-    python baselines/evaluate.py --task straight                      # analytic gait only
-    python baselines/evaluate.py --task stairs --model runs/x/model.zip \\
+    python -m baselines.evaluate.policy --task straight                      # analytic gait only
+    python -m baselines.evaluate.policy --task stairs --model runs/x/model.zip \\
         --vecnormalize runs/x/vecnormalize.pkl --video
-    python baselines/evaluate.py --config configs/train/stairs_hard.toml \\
+    python -m baselines.evaluate.policy --config configs/train/stairs_hard.toml \\
         --model runs/stairs_hard/model.zip --vecnormalize runs/stairs_hard/vecnormalize.pkl
-    python baselines/evaluate.py --config configs/train/straight.toml \\
+    python -m baselines.evaluate.policy --config configs/train/straight.toml \\
         --model runs/s0/best_model.zip --vecnormalize runs/s0/best_vecnormalize.pkl \\
         --model runs/s1/best_model.zip --vecnormalize runs/s1/best_vecnormalize.pkl
-    python baselines/evaluate.py --config configs/train/straight_random_clone.toml \\
+    python -m baselines.evaluate.policy --config configs/train/straight_random_clone.toml \\
         --reference steering          # a scripted rule (baselines/references.py) beside the gait
 
 ``--config`` evaluates on the task and the ``[env]`` overrides of a training
-config (baselines/train_ppo.py), i.e. on the episodes the policy was trained for,
+config (baselines/train/ppo.py), i.e. on the episodes the policy was trained for,
 with its ``[eval.env]`` on top (the judged episodes of a curriculum).
 ``--physics-dt`` and ``--substeps`` evaluate it with another physics step or more
 solver iterations (rapier's ``num_solver_iterations``) than it was trained with, at
 the same control period: ``action_repeat`` is rescaled so that ``action_repeat x
 dt`` stays the task's control period, and episodes keep their length in steps::
 
-    python baselines/evaluate.py --config configs/train/straight.toml --physics-dt 0.005 \\
+    python -m baselines.evaluate.policy --config configs/train/straight.toml --physics-dt 0.005 \\
         --model runs/train/best_model.zip --vecnormalize runs/train/best_vecnormalize.pkl
 """
 
@@ -63,11 +63,11 @@ import numpy as np
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
-from eval_gait import video_writer
+from baselines.evaluate.gait import video_writer
+from baselines.references import REFERENCES, ScriptedPolicy
+from baselines.train.ppo import EVALUATION_OVERRIDES, SeedArgs, load_config
 from hexapod_gym import Config
 from hexapod_gym.sb3 import HexapodVecEnv
-from references import REFERENCES, ScriptedPolicy
-from train_ppo import EVALUATION_OVERRIDES, SeedArgs, load_config
 
 
 class Predictor(Protocol):

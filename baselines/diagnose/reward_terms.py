@@ -8,7 +8,7 @@ road, |yaw|, energy and speed error at the end, the mean and spread of the
 actions after the 18 joints' (gait modulation's stride, step_height, period,
 turn), and each episode's speed error beside its command:
 
-    python baselines/reward_terms.py --config configs/train/straight_random_clone.toml \\
+    python -m baselines.diagnose.reward_terms --config configs/train/straight_random_clone.toml \\
         runs/sr_s0/checkpoints/ppo_499968_steps.zip
 
 Each checkpoint is read with the VecNormalize statistics saved beside it.
@@ -29,10 +29,10 @@ import numpy as np
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
+from baselines.references import GAIT_SPEED_M_S, REFERENCES
+from baselines.train.ppo import load_config, vecnormalize_beside
 from hexapod_gym import ACTION_DIM
 from hexapod_gym.sb3 import HexapodVecEnv
-from references import GAIT_SPEED_M_S, REFERENCES
-from train_ppo import load_config, vecnormalize_beside
 
 SCRIPTED = ("feed-forward", "steering")
 AT_THE_END = ("deviation", "yaw", "energy", "speed_error", "success", "command_speed")

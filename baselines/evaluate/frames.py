@@ -7,15 +7,15 @@ For each task, runs the analytic gait (zero residual) through
 (12 s on the road, 6 s into the turn, 30 s and 60 s on the stairs).
 
 With ``--video``, it instead picks frames out of a recorded episode (an MP4 of
-``baselines/evaluate.py --video``) at the times ``--at`` gives and writes them
+``baselines/evaluate/policy.py --video``) at the times ``--at`` gives and writes them
 side by side to ``--png``: how the figures of a trained policy in docs/RESULTS.md
 are made.
 
 Usage::
 
-    python baselines/render_frames.py                 # docs/frames/*.png
-    python baselines/render_frames.py --out /tmp/frames --task stairs
-    python baselines/render_frames.py --video runs/train_stairs/residual_PPO.mp4 \\
+    python -m baselines.evaluate.frames                 # docs/frames/*.png
+    python -m baselines.evaluate.frames --out /tmp/frames --task stairs
+    python -m baselines.evaluate.frames --video runs/train_stairs/residual_PPO.mp4 \\
         --at 0 2 4 6 --png docs/frames/stairs_v1_policy.png
 
 Needs imageio (the ``video`` extra) to write PNGs.

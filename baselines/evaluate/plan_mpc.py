@@ -24,7 +24,7 @@ where the gait climbs none; its randomisation and reset noise) with gait
 modulation on. Its parameters were chosen on seeds 50000+ (``--seed 50000``);
 the report's figures are of the held-out seeds 10000-10009 (docs/RESULTS.md):
 
-    .venv/bin/python baselines/plan_mpc.py --seed 10000 --episodes 10 --out runs/plan_mpc
+    .venv/bin/python -m baselines.evaluate.plan_mpc --seed 10000 --episodes 10 --out runs/plan_mpc
 
 writes ``runs/plan_mpc/plan_mpc.json`` (each episode's success, return, steps
 and wall time, and the gait's on the same seeds).
@@ -44,7 +44,7 @@ import numpy as np
 
 from hexapod_gym import HexapodEnv, HexapodVectorEnv
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 #: The hard stairs' environment keys (and their held-out seeds, 10000+).
 STAIRS_HARD = ROOT / "configs" / "train" / "stairs_hard.toml"
 #: The modulation's four factors follow the 18 joint (or foot) actions.

@@ -1,0 +1,1 @@
+"""Benchmarks: the Python faces (``faces``), the peers (``peers``), PPO and RLlib throughput."""

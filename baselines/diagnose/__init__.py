@@ -1,0 +1,1 @@
+"""Diagnostics: where a return comes from (``reward_terms``), what noise costs."""

@@ -1,0 +1,1 @@
+"""Training: SB3 PPO (``ppo``), Ray RLlib (``rllib``), single-file PPO (``ppo_vector``)."""
