@@ -180,7 +180,7 @@ def test_evaluate_reports_several_models_and_each_episode_is_its_seeds(tmp_path)
     assert "1 --vecnormalize for 2 --model" in result.stderr
 
 
-def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path, monkeypatch):
+def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path):
     train = [
         sys.executable,
         "-m", "baselines.train.ppo",
@@ -258,24 +258,22 @@ def test_train_ppo_rejects_an_unknown_config_key(tmp_path):
     assert "unknown key 'num_env'" in result.stderr
 
 
-def test_a_task_without_a_train_config_trains_on_the_built_in_defaults_and_says_so(
-    capsys, monkeypatch
-):
-    from baselines.train import ppo as train_ppo
+def test_a_task_without_a_train_config_trains_on_the_built_in_defaults_and_says_so(capsys):
+    from baselines import config
 
-    turn = train_ppo.parse_args(["--task", "turn"])
+    turn = config.parse_args(["--task", "turn"])
     assert (turn.task, turn.config, turn.name) == ("turn", None, "turn")
-    assert turn.ppo == train_ppo.PPOArgs() and turn.env == {}
+    assert turn.ppo == config.PPOArgs() and turn.env == {}
     note = capsys.readouterr().err
-    assert "turn.toml" in note and "built-in defaults" in note
-    straight = train_ppo.parse_args(["--task", "straight"])
+    assert "trains 'turn'" in note and "built-in defaults" in note
+    straight = config.parse_args(["--task", "straight"])
     assert straight.config is not None and straight.config.name == "straight.toml"
-    assert straight.ppo != train_ppo.PPOArgs() and capsys.readouterr().err == ""
+    assert straight.ppo != config.PPOArgs() and capsys.readouterr().err == ""
     with pytest.raises(SystemExit, match="no such file"):
-        train_ppo.parse_args(["--config", "missing.toml"])
+        config.parse_args(["--config", "missing.toml"])
 
 
-def test_a_curriculum_trains_on_its_range_and_is_judged_on_eval_env(tmp_path, monkeypatch):
+def test_a_curriculum_trains_on_its_range_and_is_judged_on_eval_env(tmp_path):
     from baselines.train import ppo as train_ppo
 
     config = tmp_path / "curriculum.toml"
@@ -285,7 +283,7 @@ def test_a_curriculum_trains_on_its_range_and_is_judged_on_eval_env(tmp_path, mo
     )
     args = train_ppo.parse_args(["--config", str(config)])
     assert args.env["task.terrain.rise_range_m"] == [0.02, 0.03]
-    judged = train_ppo.eval_overrides(args)
+    judged = args.judged_env()
     assert judged == {
         "task.terrain.rise_range_m": [0.028, 0.028],
         "task.reward.lateral": 2.0,
@@ -298,10 +296,10 @@ def test_a_curriculum_trains_on_its_range_and_is_judged_on_eval_env(tmp_path, mo
     train_ppo.make_venv(args, 1, 0, evaluation=True).close()
 
 
-def test_training_seeds_have_disjoint_environments_and_the_seed_sets_do_not_overlap(monkeypatch):
-    from baselines.train import ppo as train_ppo
+def test_training_seeds_have_disjoint_environments_and_the_seed_sets_do_not_overlap():
+    from baselines import config
 
-    seeds = train_ppo.SeedArgs()
+    seeds = config.SeedArgs()
     firsts = [seeds.training_env_seed(s, 64) for s in range(3)]
     environments = [set(range(first, first + 64)) for first in firsts]
     assert not (environments[0] & environments[1] or environments[1] & environments[2])
@@ -311,11 +309,11 @@ def test_training_seeds_have_disjoint_environments_and_the_seed_sets_do_not_over
             assert name == "training" or not env_seeds & set(span), name
     # Every shipped training config names its sets, and they are disjoint.
     for path in sorted((ROOT / "configs" / "train").glob("*.toml")):
-        args = train_ppo.parse_args(["--config", str(path)])
+        args = config.parse_args(["--config", str(path)])
         args.seeds.check()
         assert args.seeds.held_out == 10_000 and args.seeds.design != args.seeds.held_out, path
     with pytest.raises(SystemExit, match=r"held_out .* overlap"):
-        train_ppo.SeedArgs(design=10_050).check()
+        config.SeedArgs(design=10_050).check()
     with pytest.raises(SystemExit, match="seed must be in"):
         seeds.training_env_seed(100, 64)
 
@@ -474,7 +472,7 @@ def test_reward_terms_steering_reference_holds_the_road_the_gait_leaves():
     assert turn_std > 0.01, out  # it steers: the turn action moves
 
 
-def test_anneal_lr_takes_the_learning_rate_linearly_to_zero(tmp_path, monkeypatch):
+def test_anneal_lr_takes_the_learning_rate_linearly_to_zero(tmp_path):
     from baselines.train import ppo as train_ppo
 
     config = tmp_path / "anneal.toml"
@@ -493,7 +491,7 @@ def test_anneal_lr_takes_the_learning_rate_linearly_to_zero(tmp_path, monkeypatc
     venv.close()
 
 
-def test_pretrain_clones_the_steering_reference_on_the_clones_own_walk(tmp_path, monkeypatch):
+def test_pretrain_clones_the_steering_reference_on_the_clones_own_walk(tmp_path):
     from baselines.references import steering
     from baselines.train import ppo as train_ppo
     from baselines.train import pretrain
@@ -527,7 +525,7 @@ def test_pretrain_clones_the_steering_reference_on_the_clones_own_walk(tmp_path,
     norm.close()
 
 
-def test_discounted_returns_stop_at_a_fall_and_go_on_past_the_time_limit(monkeypatch):
+def test_discounted_returns_stop_at_a_fall_and_go_on_past_the_time_limit():
     from baselines.train.pretrain import Walk, discounted_returns
 
     steps, gamma = 4, 0.5
@@ -542,7 +540,7 @@ def test_discounted_returns_stop_at_a_fall_and_go_on_past_the_time_limit(monkeyp
     assert returns[:, 1] == pytest.approx([3.125, 4.25, 2.125, 2.25])
 
 
-def test_pretrain_names_what_its_reference_needs(monkeypatch):
+def test_pretrain_names_what_its_reference_needs():
     from baselines.references import reference_named
 
     straight = HexapodVecEnv(num_envs=1, task="straight", seed=0)
@@ -561,7 +559,7 @@ def test_pretrain_names_what_its_reference_needs(monkeypatch):
     blind.close()
 
 
-def test_the_course_rule_paces_the_turn_by_the_time_left_where_steering_overshoots(monkeypatch):
+def test_the_course_rule_paces_the_turn_by_the_time_left_where_steering_overshoots():
     from baselines.references import course, steering
 
     def heading_error_at_the_turns_end(rule) -> np.ndarray:
@@ -607,7 +605,7 @@ def test_the_course_rule_lowers_its_step_before_the_turn_and_enters_it_upright(m
         assert ends_entering_the_turn(seed, 0.0), seed
 
 
-def test_train_ppo_with_pretrain_judges_and_saves_the_clone_as_step_0(tmp_path, monkeypatch):
+def test_train_ppo_with_pretrain_judges_and_saves_the_clone_as_step_0(tmp_path):
     from baselines.train import ppo as train_ppo
 
     config = tmp_path / "clone.toml"

@@ -30,12 +30,12 @@ def test_a_start_along_the_plan_reports_its_time_and_ends_at_the_plans_end() -> 
     env.close()
 
 
-def test_the_option_is_off_by_default_and_evaluation_turns_it_off(monkeypatch) -> None:
+def test_the_option_is_off_by_default_and_evaluation_turns_it_off() -> None:
     env = HexapodEnv(task="course_random")
     assert env.reset(seed=5)[1]["start_time"] == 0.0
     env.close()
     pytest.importorskip("stable_baselines3")
-    from baselines.train.ppo import EVALUATION_OVERRIDES
+    from baselines.config import EVALUATION_OVERRIDES
 
     judged = HexapodEnv(task="course_random", **{**ALONG_PLAN, **EVALUATION_OVERRIDES})
     assert all(judged.reset(seed=s)[1]["start_time"] == 0.0 for s in range(5))

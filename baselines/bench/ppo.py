@@ -35,7 +35,9 @@ import numpy as np
 import torch
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor
 
-from baselines.train.ppo import Args, UpdateThreads, make_venv, new_model, task_defaults
+from baselines.config import TrainArgs as Args
+from baselines.config import task_defaults
+from baselines.train.ppo import UpdateThreads, make_venv, new_model
 from hexapod_gym.sb3 import HexapodVecEnv
 
 

@@ -29,7 +29,8 @@ import ray
 import torch
 
 from baselines.bench.ppo import ppo_timing
-from baselines.train.ppo import make_venv, task_defaults
+from baselines.config import task_defaults
+from baselines.train.ppo import make_venv
 from baselines.train.rllib import build, nested, start_ray
 
 #: RLlib's timers of one iteration (seconds), under result["timers"].
@@ -80,7 +81,7 @@ def main() -> None:
     parser.add_argument("--markdown", type=Path, default=None, help="also write the table here")
     cli = parser.parse_args()
     sb3_args, _ = task_defaults("straight", None)
-    cli.overrides = dict(sb3_args.env)  # the same episodes for both: the file's [env]
+    cli.overrides = sb3_args.training_env()  # the same episodes for both: the file's [env]
     torch.set_num_threads(1)
     start_ray(None)
     algo = build(rllib_args(cli))

@@ -29,8 +29,9 @@ import numpy as np
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
+from baselines.config import load
 from baselines.references import GAIT_SPEED_M_S, REFERENCES
-from baselines.train.ppo import load_config, vecnormalize_beside
+from baselines.train.ppo import vecnormalize_beside
 from hexapod_gym import ACTION_DIM
 from hexapod_gym.sb3 import HexapodVecEnv
 
@@ -112,8 +113,8 @@ def main() -> None:
     parser.add_argument("--feed-forward", action="store_true", help="the speed reference too")
     parser.add_argument("--steering", action="store_true", help="the steering reference too")
     args = parser.parse_args()
-    config = load_config(args.config)
-    task, overrides = config["task"], dict(config.get("env", {}))
+    recipe = load(args.config)
+    task, overrides = recipe.task, recipe.training_env()
     wanted = {"feed-forward": args.feed_forward, "steering": args.steering}
     scripted = [name for name in SCRIPTED if wanted[name]]
     for model in [None, *scripted, *args.models]:

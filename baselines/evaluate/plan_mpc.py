@@ -35,18 +35,17 @@ from __future__ import annotations
 import argparse
 import json
 import time
-import tomllib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from baselines.config import CONFIGS, load
 from hexapod_gym import HexapodEnv, HexapodVectorEnv
 
-ROOT = Path(__file__).resolve().parents[2]
 #: The hard stairs' environment keys (and their held-out seeds, 10000+).
-STAIRS_HARD = ROOT / "configs" / "train" / "stairs_hard.toml"
+STAIRS_HARD = CONFIGS / "stairs_hard.toml"
 #: The modulation's four factors follow the 18 joint (or foot) actions.
 MODULATION = slice(18, 22)
 
@@ -83,8 +82,7 @@ class Args:
 
 def env_keys(overrides: dict[str, Any]) -> dict[str, Any]:
     """The hard stairs' environment keys with gait modulation on, then ``overrides``."""
-    with STAIRS_HARD.open("rb") as f:
-        keys = dict(tomllib.load(f)["env"])
+    keys = load(STAIRS_HARD).training_env()
     keys["task.action.modulation.enabled"] = True
     keys.update(overrides)
     return keys

@@ -63,9 +63,9 @@ import numpy as np
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
+from baselines.config import TrainArgs, load
 from baselines.evaluate.gait import video_writer
 from baselines.references import REFERENCES, ScriptedPolicy
-from baselines.train.ppo import EVALUATION_OVERRIDES, SeedArgs, load_config
 from hexapod_gym import Config
 from hexapod_gym.sb3 import HexapodVecEnv
 
@@ -427,17 +427,12 @@ def main() -> None:
             f"{len(args.vecnormalize)} --vecnormalize for {len(args.model)} --model: "
             "give one per model, in the same order, or none"
         )
-    overrides: dict[str, Any] = {}
-    seeds = SeedArgs()
-    if args.config is not None:
-        config = load_config(args.config)
-        args.task, overrides = config.get("task", args.task), config.get("env", {})
-        if "eval" in config:  # [eval.env]: the episodes the policy is judged on
-            overrides = {**overrides, **config["eval"].env}
-        seeds = config.get("seeds", seeds)
+    # The recipe's judged episodes ([env], [eval.env]), then --env: TrainArgs.judged_env.
+    recipe = TrainArgs(task=args.task) if args.config is None else load(args.config)
+    args.task = recipe.task
     if args.seed is None:
-        args.seed = getattr(seeds, args.seeds)
-    overrides = {**overrides, **dict(args.env), **EVALUATION_OVERRIDES}
+        args.seed = getattr(recipe.seeds, args.seeds)
+    overrides = recipe.judged_env(dict(args.env))
     if args.duration_s is not None:
         overrides = {**overrides, "duration_s": args.duration_s}
     args.overrides = physics_overrides(args.task, overrides, args.physics_dt, args.substeps)

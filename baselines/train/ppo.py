@@ -38,249 +38,32 @@ the update alternate, they do not overlap, so the gradient epochs can take
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
-import itertools
 import json
 import sys
 import time
-import tomllib
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import torch
-import tyro
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
-from baselines.train.pretrain import PretrainArgs, clone_reference
+from baselines.config import TrainArgs as Args
+from baselines.config import parse_args
+from baselines.train.pretrain import clone_reference
 from hexapod_gym import ACTION_DIM
 from hexapod_gym.sb3 import HexapodVecEnv
 
-CONFIGS = Path(__file__).resolve().parents[2] / "configs" / "train"
-
-
-@dataclass
-class PPOArgs:
-    """stable_baselines3.PPO hyperparameters (``net_arch``, ``log_std_init``: policy_kwargs).
-
-    ``log_std_init_modulation``, when set, starts the gait modulation's 4 actions
-    (the last 4 with ``task.action.modulation.enabled``) at their own log std: the
-    environment's lag on the factors averages their noise away (a 0.5 s time
-    constant keeps a fifth of a step's std), so they need more than the joints.
-    """
-
-    learning_rate: float = 3e-4
-    n_steps: int = 256
-    batch_size: int = 1024
-    n_epochs: int = 5
-    gamma: float = 0.99
-    gae_lambda: float = 0.95
-    clip_range: float = 0.2
-    ent_coef: float = 0.0
-    vf_coef: float = 0.5
-    max_grad_norm: float = 0.5
-    net_arch: tuple[int, ...] = (128, 128)
-    log_std_init: float = -1.0
-    log_std_init_modulation: float | None = None
-    use_sde: bool = False
-    sde_sample_freq: int = -1
-    target_kl: float | None = None
-    """stop an update's epochs once the approximate KL to the rollout's policy passes
-    1.5 x this (SB3's early stop; None: every epoch runs)."""
-    anneal_lr: bool = False
-    """the learning rate falls linearly from learning_rate to 0 over the run (cleanrl's
-    anneal_lr): the last updates move the policy less, so its last checkpoints differ less."""
-
-
-@dataclass
-class EvalArgs:
-    """The periodic evaluation: deterministic policy and analytic gait on the same seeds."""
-
-    every_steps: int = 250_000
-    episodes: int = 8
-    """the selection set's first seeds ([seeds] selection) the policy is judged on."""
-    select: str = "return"
-    """what makes best_model.zip: "return", or "success" (success rate, then return)."""
-    env: tyro.conf.Suppress[dict[str, Any]] = field(default_factory=dict)
-    """overrides on top of [env] for the evaluation only ([eval.env]): the episodes the
-    policy is judged on, when training draws from a wider range (a curriculum)."""
-
-
-#: Environment seeds between two training seeds' sets: training seed s steps environments
-#: ``seeds.training + s * TRAINING_SEED_STRIDE + i`` (i < num_envs), so no two training
-#: seeds share an environment (with ``seed + i`` seeds 0, 1 and 2 shared 62 of 64).
-TRAINING_SEED_STRIDE = 1_000
-#: Training seeds 0-99; each other set spans this many seeds from its first.
-TRAINING_SEEDS = 100
-SET_SPAN = 10_000
-
-
-@dataclass
-class SeedArgs:
-    """Disjoint sets of environment seeds, each named by its first: a set's episode k is
-    the first episode of an environment seeded with ``first + k``."""
-
-    training: int = 100_000
-    """training seed s steps environments training + 1000 s + i (seeds 0-99)."""
-    selection: int = 1_000_000
-    """the periodic evaluation that picks best_model.zip ([eval] episodes of them)."""
-    design: int = 50_000
-    """for choosing a change (a recipe's setting, a rule's variant): evaluate.py --seeds design."""
-    held_out: int = 10_000
-    """the final report only: evaluate.py's default (100 of them), never to choose a change."""
-
-    def spans(self) -> dict[str, range]:
-        """Each set's seeds."""
-        return {
-            "training": range(self.training, self.training + TRAINING_SEEDS * TRAINING_SEED_STRIDE),
-            "selection": range(self.selection, self.selection + SET_SPAN),
-            "design": range(self.design, self.design + SET_SPAN),
-            "held_out": range(self.held_out, self.held_out + SET_SPAN),
-        }
-
-    def check(self) -> None:
-        """Refuses sets that overlap, naming both and where."""
-        spans = sorted(self.spans().items(), key=lambda item: item[1].start)
-        for (a, first), (b, second) in itertools.pairwise(spans):
-            if first.stop > second.start:
-                raise SystemExit(
-                    f"[seeds] {a} ({first.start}-{first.stop - 1}) and {b} "
-                    f"({second.start}-{second.stop - 1}) overlap: the sets must be disjoint"
-                )
-
-    def training_env_seed(self, seed: int, num_envs: int) -> int:
-        """The first environment seed of training seed `seed`."""
-        if not 0 <= seed < TRAINING_SEEDS:
-            raise SystemExit(f"seed must be in [0, {TRAINING_SEEDS}), got {seed}")
-        if num_envs > TRAINING_SEED_STRIDE:
-            raise SystemExit(f"num_envs must be at most {TRAINING_SEED_STRIDE}, got {num_envs}")
-        return self.training + seed * TRAINING_SEED_STRIDE
-
-
-@dataclass
-class CheckpointArgs:
-    every_steps: int = 250_000
-
-
-@dataclass
-class Args:
-    """Residual PPO on a hexapod_gym task; defaults from ``configs/train/<task>.toml``."""
-
-    task: str = "straight"
-    """straight, turn, stairs or course."""
-    config: Path | None = None
-    """the TOML of defaults (default: configs/train/<task>.toml)."""
-    name: str | None = None
-    """the run's folder under --runs (default: the config file's name)."""
-    runs: Path = Path("runs")
-    total_timesteps: int = 1_500_000
-    seed: int = 0
-    num_envs: int = 16
-    num_threads: int = 2
-    """rayon threads stepping the environments."""
-    torch_threads: int = 1
-    """torch threads in the rollout (policy inference, beside rayon's threads)."""
-    update_threads: int | None = None
-    """torch threads in the gradient epochs, when rayon is idle (default: torch_threads)."""
-    env: tyro.conf.Suppress[dict[str, Any]] = field(default_factory=dict)
-    """the task's keyword arguments (knobs by name, other keys by full dotted path): the
-    file's [env] table only."""
-    ppo: PPOArgs = field(default_factory=PPOArgs)
-    eval: EvalArgs = field(default_factory=EvalArgs)
-    seeds: SeedArgs = field(default_factory=SeedArgs)
-    checkpoint: CheckpointArgs = field(default_factory=CheckpointArgs)
-    pretrain: PretrainArgs = field(default_factory=PretrainArgs)
-    resume: Path | None = None
-    """a checkpoint .zip to continue from (its ppo_vecnormalize_<steps>_steps.pkl beside it;
-    [pretrain] is then skipped: the checkpoint has it)."""
-    progress_bar: bool = True
-    tensorboard: bool = True
-
-
-def config_path(task: str, config: Path | None) -> Path:
-    return config if config is not None else CONFIGS / f"{task}.toml"
-
-
-def load_config(path: Path) -> dict[str, Any]:
-    """The TOML file as Args fields; a key that is not an option is an error."""
-    with path.open("rb") as f:
-        data = tomllib.load(f)
-    known = {f.name: f for f in dataclasses.fields(Args)}
-    sections = {
-        "ppo": PPOArgs,
-        "eval": EvalArgs,
-        "seeds": SeedArgs,
-        "checkpoint": CheckpointArgs,
-        "pretrain": PretrainArgs,
-    }
-    for key, value in data.items():
-        if key not in known:
-            raise SystemExit(f"{path}: unknown key {key!r}; options: {', '.join(known)}")
-        if key in sections:
-            names = {f.name for f in dataclasses.fields(sections[key])}
-            unknown = set(value) - names
-            if unknown:
-                raise SystemExit(f"{path}: unknown key(s) {sorted(unknown)} in [{key}]")
-            data[key] = sections[key](**value)
-    if isinstance(data.get("ppo"), PPOArgs):
-        data["ppo"].net_arch = tuple(data["ppo"].net_arch)
-    return data
-
-
-def task_defaults(task: str, config: Path | None) -> tuple[Args, Path | None]:
-    """The options of ``config``, else of configs/train/<task>.toml, else Args' own.
-
-    Only some tasks have a file (straight, stairs_hard); the others train with
-    this script's built-in defaults, which a note on stderr says.
-    """
-    path = config_path(task, config)
-    if path.exists():
-        return Args(**load_config(path)), path
-    if config is not None:
-        raise SystemExit(f"--config {path}: no such file")
-    print(
-        f"note: no {path}: {task!r} uses train_ppo.py's built-in defaults (see --help) "
-        "and the task's own episodes",
-        file=sys.stderr,
-    )
-    return Args(task=task), None
-
-
-def parse_args(argv: list[str]) -> Args:
-    """Args from the config file (chosen by --task / --config), then the command line."""
-    peek = argparse.ArgumentParser(add_help=False)
-    peek.add_argument("--task", default=Args.task)
-    peek.add_argument("--config", type=Path, default=None)
-    known, _ = peek.parse_known_args(argv)
-    defaults, path = task_defaults(known.task, known.config)
-    args = tyro.cli(Args, default=defaults, args=argv)
-    args.config = path
-    args.seeds.check()
-    if args.name is None:
-        args.name = config_path(known.task, known.config).stem
-    return args
-
 
 def make_venv(args: Args, num_envs: int, seed: int, evaluation: bool = False) -> HexapodVecEnv:
-    """The training episodes ([env]), or with `evaluation` the judged ones ([env] + [eval.env])."""
-    overrides = eval_overrides(args) if evaluation else args.env
+    """The training episodes ([env]), or with `evaluation` the judged ones (judged_env)."""
+    overrides = args.judged_env() if evaluation else args.training_env()
     return HexapodVecEnv(
         num_envs=num_envs, task=args.task, seed=seed, num_threads=args.num_threads, **overrides
     )
-
-
-#: What every evaluation is, whatever training used: the task's whole ranges (a
-#: training curriculum is off) and every episode from the plan's start (t = 0).
-EVALUATION_OVERRIDES = {"task.curriculum.enabled": False, "task.start.along_plan": False}
-
-
-def eval_overrides(args: Args) -> dict[str, Any]:
-    """The evaluation's task overrides: [env], [eval.env] on top, EVALUATION_OVERRIDES last."""
-    return {**args.env, **args.eval.env, **EVALUATION_OVERRIDES}
 
 
 def first_episodes(venv: Any, policy: PPO | None, seed: int) -> dict[str, float]:

@@ -45,7 +45,6 @@ import os
 import random
 import sys
 import time
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -59,8 +58,7 @@ from torch.distributions.normal import Normal
 from torch.utils.tensorboard import SummaryWriter
 
 import hexapod_gym  # noqa: F401  (registers the hexapod_gym/* ids)
-
-ROOT = Path(__file__).resolve().parents[2]
+from baselines.config import CONFIGS, load
 
 #: A foot bears weight above this normal force (as in the foot-contact observation).
 FOOT_DOWN_N = 0.1
@@ -84,7 +82,7 @@ class Args:
     # Environment
     env_id: str = "hexapod_gym/Straight-v2"
     """the id of the environment"""
-    env_config: Path | None = ROOT / "configs" / "train" / "straight.toml"
+    env_config: Path | None = CONFIGS / "straight.toml"
     """a TOML whose [env] table overrides the task config (that of baselines/train/ppo.py)"""
     duration_s: float | None = None
     """cut every episode (training and evaluation) to this many seconds (tests)"""
@@ -146,10 +144,7 @@ class Args:
 
 def env_overrides(args: Args) -> dict[str, Any]:
     """The task config overrides: the TOML's [env] table, then --duration-s."""
-    overrides: dict[str, Any] = {}
-    if args.env_config is not None:
-        with args.env_config.open("rb") as f:
-            overrides = dict(tomllib.load(f).get("env", {}))
+    overrides = {} if args.env_config is None else load(args.env_config).training_env()
     if args.duration_s is not None:
         overrides["duration_s"] = args.duration_s
     return overrides

@@ -36,25 +36,8 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
+from baselines.config import PretrainArgs
 from baselines.references import Reference, reference_named
-
-
-@dataclass
-class PretrainArgs:
-    """``[pretrain]``: clone a scripted reference before PPO (off unless ``reference`` is set)."""
-
-    reference: str | None = None
-    """"steering", "feed-forward" or "course" (baselines/references.py); None: PPO from scratch."""
-    rounds: int = 3
-    """walks to record: the reference's, then the clone's (DAgger), each fitted after."""
-    steps_per_round: int = 600
-    """steps of each environment in a round (600: one 24 s straight episode)."""
-    noise: float = 0.1
-    """std of the Gaussian noise on the walker's actions (the labels stay clean)."""
-    epochs: int = 20
-    """passes over the recorded data after each round."""
-    batch_size: int = 1024
-    learning_rate: float = 1e-3
 
 
 @dataclass

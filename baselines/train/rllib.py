@@ -54,8 +54,8 @@ from ray.rllib.core.rl_module.rl_module import RLModule
 from ray.rllib.utils.filter import MeanStdFilter, RunningStat
 from torch.utils.tensorboard import SummaryWriter
 
-from baselines.evaluate.policy import physics_overrides, report_against_the_gait
-from baselines.train.ppo import load_config
+from baselines.config import TrainArgs, load
+from baselines.evaluate.policy import report_against_the_gait
 from hexapod_gym.rllib import ppo_config
 
 #: Scalars of an iteration's result written to TensorBoard (path in the result -> tag).
@@ -128,10 +128,9 @@ def parse_args() -> argparse.Namespace:
     add("--name", default="train_rllib", help="folder under --runs")
     add("--runs", type=Path, default=Path("runs"), help="where run folders go")
     args = parser.parse_args()
-    args.overrides = {}
-    if args.config is not None:
-        config = load_config(args.config)
-        args.task, args.overrides = config.get("task", args.task), dict(config.get("env", {}))
+    args.recipe = TrainArgs(task=args.task) if args.config is None else load(args.config)
+    args.task = args.recipe.task
+    args.overrides = args.recipe.training_env()
     if args.duration_s is not None:
         args.overrides["duration_s"] = args.duration_s
     return args
@@ -244,7 +243,8 @@ def main() -> None:
     print(f"trained: {stats['env_steps']} env steps in {stats['wall_s']:.0f} s; {final}")
     # Held-out evaluation against the gait, as evaluate.py does it.
     args.seed, args.video = args.eval_seed, False
-    args.overrides = physics_overrides(args.task, args.overrides, None, None)
+    duration = {} if args.duration_s is None else {"duration_s": args.duration_s}
+    args.overrides = args.recipe.judged_env(duration)
     policies = {"analytic gait": None, "residual PPO (RLlib)": CheckpointPolicy(final)}
     report_against_the_gait(policies, args, out)
 

@@ -1,0 +1,57 @@
+"""baselines.config: the training-config schema, in process (no training)."""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("tyro")
+
+from baselines import config
+
+
+def test_task_finds_its_recipe_by_name_or_as_the_tasks_only_one() -> None:
+    # A recipe by its name: its task is the file's, the run is named after it.
+    hard = config.parse_args(["--task", "stairs_hard"])
+    assert (hard.task, hard.name) == ("stairs", "stairs_hard")
+    assert hard.config == config.CONFIGS / "stairs_hard.toml"
+    # A task with one recipe of its own name.
+    assert config.find_recipe("straight_random") == config.CONFIGS / "straight_random.toml"
+    # The command line still wins over the recipe.
+    assert config.parse_args(["--task=stairs_hard", "--num-envs", "4"]).num_envs == 4
+
+
+def test_a_task_that_several_recipes_train_is_refused_with_their_names() -> None:
+    several = r"--task stairs: 2 recipes train it \(stairs_hard, stairs_hard_curriculum\)"
+    with pytest.raises(SystemExit, match=several):
+        config.parse_args(["--task", "stairs"])
+    with pytest.raises(SystemExit, match=r"neither a task \(straight, .*\) nor a recipe .*stairs_"):
+        config.find_recipe("stairz")
+
+
+def test_every_recipe_loads_into_the_schema_and_names_a_task() -> None:
+    import hexapod_gym
+
+    shipped = config.recipes()
+    assert "stairs_hard" in shipped and "straight" in shipped
+    for name, path in shipped.items():
+        recipe = config.load(path)
+        assert recipe.task in hexapod_gym.TASKS, name
+        assert isinstance(recipe.ppo, config.PPOArgs) and isinstance(recipe.ppo.net_arch, tuple)
+
+
+def test_the_judged_episodes_are_env_then_eval_env_then_the_callers_then_evaluations() -> None:
+    recipe = config.TrainArgs(
+        env={"a": 1, "b": 1, "task.start.along_plan": True},
+        eval=config.EvalArgs(env={"b": 2}),
+    )
+    assert recipe.training_env() == {"a": 1, "b": 1, "task.start.along_plan": True}
+    judged = recipe.judged_env({"a": 3, "task.curriculum.enabled": True})
+    assert judged == {"a": 3, "b": 2, **config.EVALUATION_OVERRIDES}
+    assert recipe.env == {"a": 1, "b": 1, "task.start.along_plan": True}  # not modified
+
+
+def test_option_reads_both_spellings() -> None:
+    assert config.option(["--x", "1", "--task", "turn"], "--task") == "turn"
+    assert config.option(["--task=turn"], "--task") == "turn"
+    assert config.option(["--task"], "--task") is None
+    assert config.option(["--tasks", "a"], "--task") is None
