@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from baselines.evaluate.policy import env_override
-from hexapod_gym import HexapodVectorEnv
+from baselines.rollout import first_episodes, make_env
 from hexapod_gym._core import ACTION_DIM
 
 # The modulation's actions, in order after the 18 joints' (HexapodEnv's Action Space).
@@ -43,34 +43,35 @@ def noisy(group: str, dim: int) -> np.ndarray:
     return mask
 
 
+class Noise:
+    """A "policy" of zero-mean Gaussian actions of std `std` on the actions `mask` picks,
+    zero on the others, drawn from a generator seeded with `seed`."""
+
+    def __init__(self, std: float, mask: np.ndarray, seed: int) -> None:
+        self.std, self.mask, self.rng = std, mask, np.random.default_rng(seed)
+
+    def predict(
+        self, observation: np.ndarray, deterministic: bool = True
+    ) -> tuple[np.ndarray, None]:
+        actions = self.rng.normal(0.0, self.std, (len(observation), len(self.mask)))
+        actions = actions.astype(np.float32)
+        actions[:, ~self.mask] = 0.0
+        return actions, None
+
+
 def noisy_episodes(
     task: str, std: float, group: str, episodes: int, seed: int, overrides: dict[str, Any]
 ) -> dict[str, float]:
     """One episode per environment under N(0, std) actions on ``group``; the means at the end."""
-    env = HexapodVectorEnv(episodes, task=task, seed=seed, **overrides)
-    env.reset(seed=seed)
-    dim = env.single_action_space.shape[0]
-    rng = np.random.default_rng(seed)
-    ended = np.zeros(episodes, dtype=bool)
-    last: dict[str, np.ndarray] = {
-        key: np.zeros(episodes) for key in ("energy", "deviation", "yaw", "speed_error")
-    }
-    quiet = ~noisy(group, dim)
-    while not ended.all():
-        actions = rng.normal(0.0, std, (episodes, dim)).astype(np.float32)
-        actions[:, quiet] = 0.0
-        _, _, terminated, truncated, info = env.step(actions)
-        # Each environment's first episode, read on the step it ends (a fall included).
-        now = (terminated | truncated) & ~ended
-        for key in last:
-            last[key][now] = np.asarray(info[key])[now]
-        ended |= now
+    env = make_env(task, episodes, seed, overrides)
+    noise = Noise(std, noisy(group, env.action_space.shape[0]), seed)
+    ended = first_episodes(env, noise)
     env.close()
     return {
-        "energy_j": float(last["energy"].mean()),
-        "deviation_m": float(last["deviation"].mean()),
-        "abs_yaw_deg": float(np.degrees(np.abs(last["yaw"])).mean()),
-        "speed_error": float(last["speed_error"].mean()),
+        "energy_j": float(np.mean([e.energy_j for e in ended])),
+        "deviation_m": float(np.mean([e.deviation_m for e in ended])),
+        "abs_yaw_deg": float(np.mean([abs(e.final_yaw_deg) for e in ended])),
+        "speed_error": float(np.mean([e.speed_error for e in ended])),
     }
 
 

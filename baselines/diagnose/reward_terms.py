@@ -30,64 +30,57 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
 from baselines.config import load
-from baselines.references import GAIT_SPEED_M_S, REFERENCES
+from baselines.references import GAIT_SPEED_M_S, ScriptedPolicy
+from baselines.rollout import Episode, Predictor, Step, first_episodes, make_env
 from baselines.train.ppo import vecnormalize_beside
 from hexapod_gym import ACTION_DIM
-from hexapod_gym.sb3 import HexapodVecEnv
 
 SCRIPTED = ("feed-forward", "steering")
-AT_THE_END = ("deviation", "yaw", "energy", "speed_error", "success", "command_speed")
 
 
-def first_episodes(
+def run(
     model: Path | str | None, task: str, overrides: dict[str, Any], episodes: int, seed: int
 ) -> dict[str, Any]:
     """Each environment's first episode under `model`: a checkpoint, None for the
-    zero action (the gait), or "feed-forward" / "steering" for the scripted references."""
-    env = HexapodVecEnv(num_envs=episodes, task=task, seed=seed, **overrides)
-    env.seed(seed)
-    obs = env.reset()
-    checkpoint = model if isinstance(model, Path) else None
-    policy = None if checkpoint is None else PPO.load(checkpoint, device="cpu")
-    norm = (
-        None if checkpoint is None else VecNormalize.load(str(vecnormalize_beside(checkpoint)), env)
-    )
-    terms: dict[str, np.ndarray] = {}
-    last = {key: np.zeros(episodes) for key in AT_THE_END}
-    ended = np.zeros(episodes, dtype=bool)
-    actions = []
-    while not ended.all():
-        if isinstance(model, str):
-            action = REFERENCES[model](obs, env.obs_slices, env.action_space.shape[0])
-        elif policy is None or norm is None:
-            action = np.zeros((episodes, *env.action_space.shape), dtype=np.float32)
-        else:
-            action, _ = policy.predict(norm.normalize_obs(obs), deterministic=True)
-        actions.append(action[~ended])
-        obs, _, done, infos = env.step(action)
-        for i, info in enumerate(infos):
-            if ended[i]:
-                continue
-            for key, value in info.items():
-                if key.startswith("reward_"):
-                    terms.setdefault(key.removeprefix("reward_"), np.zeros(episodes))[i] += value
-            if done[i]:
-                ended[i] = True
-                for key in AT_THE_END:
-                    last[key][i] = info[key]
+    zero action (the gait), or "feed-forward" / "steering" for the scripted references;
+    and the actions of the episodes' steps."""
+    env = make_env(task, episodes, seed, overrides)
+    policy: Predictor | None = None
+    norm = None
+    if isinstance(model, Path):
+        policy = PPO.load(model, device="cpu")
+        norm = VecNormalize.load(str(vecnormalize_beside(model)), env)
+    elif model is not None:
+        policy = ScriptedPolicy(model, env.obs_slices, env.action_space.shape[0])
+    actions: list[np.ndarray] = []
+
+    def keep_actions(step: Step) -> None:
+        actions.append(step.action[step.live])
+
+    ended = first_episodes(env, policy, norm=norm, on_step=keep_actions)
     env.close()
-    return {"terms": terms, "last": last, "actions": np.concatenate(actions)}
+    return {"episodes": ended, "actions": np.concatenate(actions)}
 
 
 def report(name: str, run: dict[str, Any]) -> None:
-    terms, last, actions = run["terms"], run["last"], run["actions"]
+    episodes: list[Episode] = run["episodes"]
+    actions = run["actions"]
+    terms = {k: np.array([e.reward_terms[k] for e in episodes]) for k in episodes[0].reward_terms}
+    last = {
+        "success": np.array([e.success for e in episodes]),
+        "deviation": np.array([e.deviation_m for e in episodes]),
+        "yaw_deg": np.array([e.final_yaw_deg for e in episodes]),
+        "energy": np.array([e.energy_j for e in episodes]),
+        "speed_error": np.array([e.speed_error for e in episodes]),
+        "command_speed": np.array([e.command_speed_m_s for e in episodes]),
+    }
     total = sum(v.mean() for v in terms.values())
     paid = ", ".join(f"{k} {v.mean():.2f}" for k, v in terms.items() if abs(v.mean()) >= 0.005)
     print(f"{name}\n  return {total:.2f}: {paid}")
     print(
         f"  at the end: success {last['success'].mean():.0%}, "
         f"{last['deviation'].mean():.3f} m off the road, "
-        f"|yaw| {np.degrees(np.abs(last['yaw'])).mean():.1f} deg, "
+        f"|yaw| {np.abs(last['yaw_deg']).mean():.1f} deg, "
         f"{last['energy'].mean():.1f} J, speed error {last['speed_error'].mean():.3f}"
     )
     if actions.shape[1] > ACTION_DIM:
@@ -118,8 +111,10 @@ def main() -> None:
     wanted = {"feed-forward": args.feed_forward, "steering": args.steering}
     scripted = [name for name in SCRIPTED if wanted[name]]
     for model in [None, *scripted, *args.models]:
-        run = first_episodes(model, task, overrides, args.episodes, args.seed)
-        report("analytic gait" if model is None else str(model), run)
+        report(
+            "analytic gait" if model is None else str(model),
+            run(model, task, overrides, args.episodes, args.seed),
+        )
 
 
 if __name__ == "__main__":

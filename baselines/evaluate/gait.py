@@ -31,7 +31,6 @@ import argparse
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import matplotlib
 
@@ -39,7 +38,7 @@ matplotlib.use("Agg")  # headless: no display needed
 import matplotlib.pyplot as plt
 import numpy as np
 
-import hexapod_gym
+from baselines.rollout import Step, first_episodes, make_env
 
 #: Table 2 of the paper: (phase, detail, target, unit, duration in s).
 TABLE_2 = [
@@ -84,53 +83,33 @@ def run_analytic_gait(
     """One whole episode of `task` with zero actions (optionally cut to `duration_s`).
 
     With `video`, also writes the episode there as an MP4: the start, then one
-    frame after each step.
+    frame after each step but the last.
     """
     # The paper's experiment: no reset noise (the v1 tasks' default is 0.03 rad).
     overrides: dict[str, float] = {"reset_noise_scale": 0.0}
     if duration_s is not None:
         overrides["duration_s"] = duration_s
-    render_mode = None if video is None else "rgb_array"
-    env = hexapod_gym.HexapodEnv(task=task, render_mode=render_mode, **overrides)
-    obs, info = env.reset(seed=seed)
-    writer = None if video is None else video_writer(video, env.metadata["render_fps"])
-    if writer is not None:
-        writer.append_data(env.render())
-    angles = env.unwrapped.obs_slices["joint_angles"]
-    trace = Trace(task=task, dt=env.unwrapped.dt)
-    zero = np.zeros(env.action_space.shape, dtype=np.float32)
-    while True:
-        obs, _, terminated, truncated, info = env.step(zero)
+    env = make_env(task, 1, seed, overrides, num_threads=1, render=video is not None)
+    angles = env.obs_slices["joint_angles"]
+    trace = Trace(task=task, dt=env.dt)
+
+    def record(step: Step) -> None:
+        if not step.live[0]:
+            return
+        info = step.infos[0]
         trace.time.append(len(trace.time) * trace.dt + trace.dt)
         trace.position.append(
             np.array([info["x_position"], info["y_position"], info["z_position"]])
         )
         trace.attitude.append(np.array([info["roll"], info["pitch"], info["yaw"]]))
-        trace.leg5_angles.append(np.asarray(obs[angles])[3 * LEG5 : 3 * LEG5 + 3].copy())
+        trace.leg5_angles.append(step.last_obs[0, angles][3 * LEG5 : 3 * LEG5 + 3].copy())
         trace.leg5_force.append(float(info["foot_forces"][LEG5]))
-        if terminated or truncated:
-            # No frame of this step: the core has already started the next episode.
-            trace.success = float(info["success"])
-            trace.fell = bool(terminated)
-            env.close()
-            if writer is not None:
-                writer.close()
-            return trace
-        if writer is not None:
-            writer.append_data(env.render())
 
-
-def video_writer(path: Path, fps: int) -> Any:
-    """An imageio MP4 writer (H.264, through the ffmpeg binary imageio-ffmpeg ships)."""
-    try:
-        import imageio.v2 as imageio
-    except ImportError as e:
-        raise SystemExit(
-            "--video needs imageio and imageio-ffmpeg: pip install 'hexapod_gym[video]'"
-        ) from e
-    return imageio.get_writer(
-        path, fps=fps, codec="libx264", quality=7, macro_block_size=16, ffmpeg_log_level="error"
-    )
+    (episode,) = first_episodes(env, video=video, on_step=record)
+    env.close()
+    trace.success = float(episode.success)
+    trace.fell = episode.ended_early
+    return trace
 
 
 def course_phases(course: Trace) -> list[float]:

@@ -51,9 +51,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any
 
 import matplotlib
 
@@ -64,70 +63,10 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
 from baselines.config import TrainArgs, load
-from baselines.evaluate.gait import video_writer
 from baselines.references import REFERENCES, ScriptedPolicy
+from baselines.rollout import Episode, Predictor, first_episodes, make_env, summarise
 from hexapod_gym import Config
 from hexapod_gym.sb3 import HexapodVecEnv
-
-
-class Predictor(Protocol):
-    """What an evaluated policy offers: SB3's ``predict`` (an SB3 PPO, or an adapter)."""
-
-    def predict(self, observation: Any, deterministic: bool = ...) -> tuple[Any, Any]: ...
-
-
-#: A foot bears weight when its normal force exceeds this, as in the foot-contact observation.
-FOOT_DOWN_N = 0.1
-
-#: Per-episode values whose mean and std each policy reports as ``<name>_mean``, ``<name>_std``.
-SPREAD = (
-    "distance_m",
-    "deviation_m",
-    "final_yaw_deg",
-    "energy_per_m_j",
-    "max_joint_speed_rad_s",
-    "p99_joint_speed_rad_s",
-    "few_feet_share",
-    "no_feet_share",
-    "at_cap_share",
-    "speed_error",
-    "command_speed_m_s",
-)
-
-
-@dataclass
-class Episode:
-    """What one episode achieved."""
-
-    ret: float
-    distance_m: float
-    deviation_m: float  # the distance from the route at the end
-    final_yaw_deg: float  # the heading at the end, unwrapped (a full turn reads 360)
-    success: bool
-    ended_early: bool  # terminated: a fall, body contact, or the stairs' success hold
-    energy_j: float
-    steps: int
-    max_joint_speed_rad_s: float  # the largest |joint velocity|, all joints and steps
-    p99_joint_speed_rad_s: float  # its 99th percentile over all joints and steps
-    few_feet_share: float  # share of steps with fewer than 3 feet on the ground
-    no_feet_share: float  # share of steps with no foot on the ground
-    at_cap_share: float  # share of joint-steps at the gearbox's speed cap (within 1 %)
-    command_speed_m_s: float  # the episode's commanded speed (0: no command)
-    speed_error: float  # RMS of (speed - command) / command over the episode (0: no command)
-
-    @property
-    def fell(self) -> bool:
-        """Ended early without reaching the goal: a fall or body contact on the way."""
-        return self.ended_early and not self.success
-
-    @property
-    def energy_per_m_j(self) -> float:
-        """Energy per metre of distance along the route (J/m; the distance floored at 1 mm)."""
-        return self.energy_j / max(abs(self.distance_m), 1e-3)
-
-    def record(self) -> dict[str, Any]:
-        """The episode as a JSON-ready dict, energy per metre included."""
-        return asdict(self) | {"energy_per_m_j": self.energy_per_m_j}
 
 
 def physics_overrides(
@@ -161,97 +100,6 @@ def physics_of(config: Config) -> dict[str, Any]:
     }
 
 
-def make_env(
-    task: str, seed: int, num_envs: int, render: bool, overrides: dict[str, Any]
-) -> HexapodVecEnv:
-    """``num_envs`` environments, environment ``i`` seeded with ``seed + i``."""
-    env = HexapodVecEnv(
-        num_envs=num_envs,
-        task=task,
-        seed=seed,
-        render_mode="rgb_array" if render else None,
-        **overrides,
-    )
-    env.seed(seed)
-    return env
-
-
-def speed_cap(config: Config) -> float:
-    """The gearbox's cap on a joint's speed, rad/s: the no-load speed x (1 + overspeed margin)."""
-    servo = config.to_dict()["robot"]["servo"]
-    return float(servo["speed_limit_rad_s"] * (1.0 + servo["overspeed_margin"]))
-
-
-class EpisodeTracker:
-    """One environment's first episode, step by step, until it ends."""
-
-    def __init__(self, cap_rad_s: float) -> None:
-        self.ret, self.speeds, self.feet_down = 0.0, [], []
-        self.at_cap = 0.99 * cap_rad_s
-        self.done: Episode | None = None
-
-    def record(self, reward: float, obs: np.ndarray, info: dict[str, Any], done: bool) -> None:
-        if self.done is not None:
-            return
-        self.ret += reward
-        self.speeds.append(np.abs(obs))
-        self.feet_down.append(int(np.count_nonzero(info["foot_forces"] > FOOT_DOWN_N)))
-        if done:
-            self.done = Episode(
-                ret=self.ret,
-                distance_m=float(info["distance"]),
-                deviation_m=float(info["deviation"]),
-                final_yaw_deg=float(np.degrees(info["yaw"])),
-                success=bool(info["success"]),
-                ended_early=not info.get("TimeLimit.truncated", False),
-                energy_j=float(info["energy"]),
-                steps=len(self.feet_down),
-                max_joint_speed_rad_s=float(np.max(self.speeds)),
-                p99_joint_speed_rad_s=float(np.percentile(self.speeds, 99)),
-                few_feet_share=float(np.mean(np.less(self.feet_down, 3))),
-                no_feet_share=float(np.mean(np.equal(self.feet_down, 0))),
-                at_cap_share=float(np.mean(np.greater_equal(self.speeds, self.at_cap))),
-                command_speed_m_s=float(info["command_speed"]),
-                speed_error=float(info["speed_error"]),
-            )
-
-
-def run_episodes(
-    policy: Predictor | None,
-    env: HexapodVecEnv,
-    norm: VecNormalize | None,
-    video: Path | None = None,
-) -> list[Episode]:
-    """Every environment's first episode, side by side; `policy` None is the analytic gait.
-
-    `env` is stepped unwrapped, so its observations, rewards and terminal
-    observation are raw; the policy sees them normalised by `norm`'s
-    statistics, as through the ``VecNormalize`` it was trained with. With
-    `video`, environment 0's frames are written there (``env`` must render).
-    """
-    obs = env.reset()
-    joints = env.obs_slices["joint_velocities"]
-    writer = None if video is None else video_writer(video, round(1 / env.dt))
-    trackers = [EpisodeTracker(speed_cap(env.config)) for _ in range(env.num_envs)]
-    zeros = np.zeros((env.num_envs, *env.action_space.shape), dtype=np.float32)
-    while any(t.done is None for t in trackers):
-        if writer is not None and trackers[0].done is None:
-            writer.append_data(env.get_images()[0])
-        if policy is None:
-            action = zeros
-        else:
-            seen = obs if norm is None else norm.normalize_obs(obs)
-            action, _ = policy.predict(seen, deterministic=True)
-        obs, reward, done, infos = env.step(action)
-        for i, (tracker, info) in enumerate(zip(trackers, infos, strict=True)):
-            # Where an episode ended, obs is the next one's first: its own last is in info.
-            last_obs = info["terminal_observation"] if done[i] else obs[i]
-            tracker.record(float(reward[i]), last_obs[joints], info, bool(done[i]))
-    if writer is not None:
-        writer.close()
-    return [t.done for t in trackers if t.done is not None]
-
-
 def evaluate(
     name: str,
     args: argparse.Namespace,
@@ -275,35 +123,16 @@ def evaluate(
         norm.training = False
         return norm
 
-    env = make_env(args.task, args.seed, args.episodes, False, args.overrides)
-    episodes = run_episodes(policy, env, normaliser(env))
+    env = make_env(args.task, args.episodes, args.seed, args.overrides)
+    episodes = first_episodes(env, policy, norm=normaliser(env))
     env.close()
     if args.video:
-        film = make_env(args.task, args.seed, 1, True, args.overrides)
-        run_episodes(policy, film, normaliser(film), out / f"{name.replace(' ', '_')}.mp4")
+        film = make_env(args.task, 1, args.seed, args.overrides, render=True)
+        first_episodes(
+            film, policy, norm=normaliser(film), video=out / f"{name.replace(' ', '_')}.mp4"
+        )
         film.close()
     return episodes
-
-
-def summarise(episodes: list[Episode]) -> dict[str, Any]:
-    """A policy's statistics over its episodes (``SPREAD`` as mean and std), and the episodes."""
-    summary: dict[str, Any] = {
-        "episodes": [e.record() for e in episodes],
-        "success_rate": float(np.mean([e.success for e in episodes])),
-        "return_mean": float(np.mean([e.ret for e in episodes])),
-        "return_std": float(np.std([e.ret for e in episodes])),
-        "ended_early": sum(e.ended_early for e in episodes),
-        "falls": sum(e.fell for e in episodes),
-        "max_joint_speed_rad_s": max(e.max_joint_speed_rad_s for e in episodes),
-        # Energy per metre of the episodes that succeeded alone: a fall's is of a shorter walk.
-        "energy_per_m_j_successful": float(
-            np.mean([e.energy_per_m_j for e in episodes if e.success] or [np.nan])
-        ),
-    }
-    for key in SPREAD:
-        values = [getattr(e, key) for e in episodes]
-        summary |= {f"{key}_mean": float(np.mean(values)), f"{key}_std": float(np.std(values))}
-    return summary
 
 
 def stat(summary: dict[str, Any], key: str, scale: float = 1.0, unit: str = "") -> str:
@@ -440,7 +269,7 @@ def main() -> None:
     out.mkdir(parents=True, exist_ok=True)
     policies: dict[str, Predictor | None] = {"analytic gait": None}
     for name in args.reference:
-        probe = make_env(args.task, args.seed, 1, False, args.overrides)
+        probe = make_env(args.task, 1, args.seed, args.overrides)
         slices, dim = probe.obs_slices, probe.action_space.shape[0]
         probe.close()
         policies[f"{name} rule (scripted)"] = ScriptedPolicy(name, slices, dim)

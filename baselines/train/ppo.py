@@ -53,6 +53,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
 from baselines.config import TrainArgs as Args
 from baselines.config import parse_args
+from baselines.rollout import first_episodes, headline
 from baselines.train.pretrain import clone_reference
 from hexapod_gym import ACTION_DIM
 from hexapod_gym.sb3 import HexapodVecEnv
@@ -64,35 +65,6 @@ def make_venv(args: Args, num_envs: int, seed: int, evaluation: bool = False) ->
     return HexapodVecEnv(
         num_envs=num_envs, task=args.task, seed=seed, num_threads=args.num_threads, **overrides
     )
-
-
-def first_episodes(venv: Any, policy: PPO | None, seed: int) -> dict[str, float]:
-    """Mean return, success and distance of each environment's first episode from `seed`.
-
-    `policy` None is the analytic gait (zero residual). The return is the
-    task's reward, undiscounted and unnormalised.
-    """
-    base = venv.unwrapped if hasattr(venv, "unwrapped") else venv
-    base.seed(seed)
-    obs = venv.reset()
-    n = base.num_envs
-    returns, ended = np.zeros(n), np.zeros(n, dtype=bool)
-    success, distance = np.zeros(n), np.zeros(n)
-    zeros = np.zeros((n, *base.action_space.shape), dtype=np.float32)
-    while not ended.all():
-        action = zeros if policy is None else policy.predict(obs, deterministic=True)[0]
-        obs, reward, done, infos = venv.step(action)
-        raw = venv.get_original_reward() if isinstance(venv, VecNormalize) else reward
-        returns += np.where(ended, 0.0, raw)
-        for i in np.flatnonzero(done & ~ended):
-            success[i], distance[i] = infos[i]["success"], infos[i]["distance"]
-        ended |= done
-    return {
-        "return": float(returns.mean()),
-        "return_std": float(returns.std()),
-        "success_rate": float(success.mean()),
-        "distance_m": float(distance.mean()),
-    }
 
 
 class GaitComparison(BaseCallback):
@@ -113,9 +85,10 @@ class GaitComparison(BaseCallback):
         self.start = time.perf_counter()
         self.wall_before_s = 0.0  # time spent before learn(): the clone's (pretrain.py)
         self.history: list[dict[str, float]] = []
-        eval_base = make_venv(args, args.eval.episodes, args.seeds.selection, evaluation=True)
-        self.gait = first_episodes(eval_base, None, args.seeds.selection)
-        self.venv = VecNormalize(eval_base, training=False, norm_reward=False)
+        self.env = make_venv(args, args.eval.episodes, args.seeds.selection, evaluation=True)
+        self.gait = headline(first_episodes(self.env, None, args.seeds.selection))
+        # The policy's observation statistics: training's, copied in at each evaluation.
+        self.norm = VecNormalize(self.env, training=False, norm_reward=False)
 
     def _on_training_start(self) -> None:
         self.start = time.perf_counter()  # wall minutes of learn(), as train.json's wall_s
@@ -149,8 +122,9 @@ class GaitComparison(BaseCallback):
 
     def judge(self, model: PPO, norm: VecNormalize, timesteps: int) -> dict[str, float]:
         """`model` on the evaluation seeds, under `norm`'s observation statistics."""
-        self.venv.obs_rms = norm.obs_rms.copy()
-        result = first_episodes(self.venv, model, self.args.seeds.selection)
+        self.norm.obs_rms = norm.obs_rms.copy()
+        episodes = first_episodes(self.env, model, self.args.seeds.selection, norm=self.norm)
+        result: dict[str, float] = headline(episodes)
         result["timesteps"] = timesteps
         result["wall_s"] = self.wall_before_s
         self.history.append(result)
@@ -365,7 +339,7 @@ def train(args: Args) -> dict[str, Any]:
     (out / "train.json").write_text(json.dumps(summary, indent=2))
     plot_curve({"residual PPO": comparison.history}, comparison.gait, out / "curve.png")
     venv.close()
-    comparison.venv.close()
+    comparison.env.close()
     print(f"done: {model.num_timesteps:,} steps in {wall_s / 60:.1f} min: {out / 'model.zip'}")
     return summary
 

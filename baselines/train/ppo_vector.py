@@ -57,11 +57,9 @@ from torch import nn
 from torch.distributions.normal import Normal
 from torch.utils.tensorboard import SummaryWriter
 
-import hexapod_gym  # noqa: F401  (registers the hexapod_gym/* ids)
-from baselines.config import CONFIGS, load
-
-#: A foot bears weight above this normal force (as in the foot-contact observation).
-FOOT_DOWN_N = 0.1
+import hexapod_gym  # registers the hexapod_gym/* ids that make_vec makes
+from baselines import rollout
+from baselines.config import CONFIGS, TrainArgs, load
 
 
 @dataclass
@@ -225,60 +223,51 @@ def normalize_obs(obs: np.ndarray, stats: dict[str, Any]) -> np.ndarray:
     return np.clip((obs - stats["mean"]) / np.sqrt(stats["var"] + stats["epsilon"]), -10, 10)
 
 
-def first_episodes(args: Args, agent: Agent | None, stats: dict[str, Any]) -> dict[str, Any]:
+class MeanAction:
+    """The agent's deterministic action, its mean clipped to the bounds, on observations
+    normalised with frozen statistics: SB3's ``predict``, for baselines.rollout."""
+
+    def __init__(self, agent: Agent, stats: dict[str, Any]) -> None:
+        self.agent, self.stats = agent, stats
+
+    def predict(
+        self, observation: np.ndarray, deterministic: bool = True
+    ) -> tuple[np.ndarray, None]:
+        with torch.no_grad():
+            mean = self.agent.actor_mean(torch.Tensor(normalize_obs(observation, self.stats)))
+        return np.clip(mean.numpy(), -1.0, 1.0), None
+
+
+def held_out(args: Args, agent: Agent | None, stats: dict[str, Any]) -> dict[str, Any]:
     """Each held-out environment's first episode, `agent` deterministic (None: the gait).
 
-    Environment i is seeded with eval_seed + i, as baselines/evaluate/policy.py's i-th
-    episode. Returns are the task's raw reward, undiscounted. In NEXT_STEP mode the
-    ending step's observation and info are the episode's last, so they need no
-    special case; the steps after it (a restart, then the next episode) are ignored.
+    Environment i is seeded with eval_seed + i, as baselines.evaluate.policy's i-th
+    episode, on the same judged episodes (baselines.rollout, baselines.config); returns
+    are the task's raw reward, undiscounted.
     """
-    envs = make_env(args, args.eval_episodes)
-    n = args.eval_episodes
-    joints = envs.unwrapped.obs_slices["joint_velocities"]
-    obs, _ = envs.reset(seed=args.eval_seed)
-    ret, ended = np.zeros(n), np.zeros(n, dtype=bool)
-    top_speed, steps, few_feet, no_feet = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
-    end: dict[str, np.ndarray] = {k: np.zeros(n) for k in ("distance", "yaw", "x", "y")}
-    success, terminated_early = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
-    while not ended.all():
-        if agent is None:
-            action = np.zeros((n, *envs.single_action_space.shape), dtype=np.float32)
-        else:
-            with torch.no_grad():
-                mean = agent.actor_mean(torch.Tensor(normalize_obs(obs, stats)))
-            action = np.clip(mean.numpy(), -1.0, 1.0)
-        obs, reward, terminated, truncated, infos = envs.step(action)
-        live = ~ended
-        feet = np.count_nonzero(infos["foot_forces"] > FOOT_DOWN_N, axis=1)
-        ret += np.where(live, reward, 0.0)
-        steps += live
-        few_feet += live & (feet < 3)
-        no_feet += live & (feet == 0)
-        top_speed = np.where(live, np.maximum(top_speed, np.abs(obs[:, joints]).max(1)), top_speed)
-        done = live & (terminated | truncated)
-        if done.any():  # is_success is in the infos of the steps that end an episode only
-            for key, info_key in (("distance", "distance"), ("yaw", "yaw"), ("x", "x_position")):
-                end[key] = np.where(done, infos[info_key], end[key])
-            end["y"] = np.where(done, infos["y_position"], end["y"])
-            success |= done & infos["is_success"]
-            terminated_early |= done & terminated
-        ended |= done
+    task = next(task for task, env_id in hexapod_gym.ENV_IDS.items() if env_id == args.env_id)
+    recipe = TrainArgs() if args.env_config is None else load(args.env_config)
+    duration = {} if args.duration_s is None else {"duration_s": args.duration_s}
+    envs = rollout.make_env(task, args.eval_episodes, args.eval_seed, recipe.judged_env(duration))
+    policy = None if agent is None else MeanAction(agent, stats)
+    episodes = rollout.first_episodes(envs, policy)
     envs.close()
+    returns = [e.ret for e in episodes]
+    yaws = [e.final_yaw_deg for e in episodes]
     return {
-        "return_mean": float(ret.mean()),
-        "return_std": float(ret.std()),
-        "success_rate": float(success.mean()),
-        "ended_early": int(terminated_early.sum()),
-        "distance_m_mean": float(end["distance"].mean()),
-        "final_x_m": end["x"].round(2).tolist(),
-        "final_y_m": end["y"].round(2).tolist(),
-        "final_yaw_deg_mean": float(np.degrees(end["yaw"]).mean()),
-        "final_yaw_deg_std": float(np.degrees(end["yaw"]).std()),
-        "max_joint_speed_rad_s": float(top_speed.max()),
-        "few_feet_share": float(few_feet.sum() / steps.sum()),
-        "no_feet_share": float(no_feet.sum() / steps.sum()),
-        "returns": ret.round(3).tolist(),
+        "return_mean": float(np.mean(returns)),
+        "return_std": float(np.std(returns)),
+        "success_rate": float(np.mean([e.success for e in episodes])),
+        "ended_early": sum(e.ended_early for e in episodes),
+        "distance_m_mean": float(np.mean([e.distance_m for e in episodes])),
+        "final_x_m": np.round([e.final_x_m for e in episodes], 2).tolist(),
+        "final_y_m": np.round([e.final_y_m for e in episodes], 2).tolist(),
+        "final_yaw_deg_mean": float(np.mean(yaws)),
+        "final_yaw_deg_std": float(np.std(yaws)),
+        "max_joint_speed_rad_s": max(e.max_joint_speed_rad_s for e in episodes),
+        "few_feet_share": rollout.pooled_share(episodes, lambda e: e.few_feet_steps),
+        "no_feet_share": rollout.pooled_share(episodes, lambda e: e.no_feet_steps),
+        "returns": np.round(returns, 3).tolist(),
     }
 
 
@@ -510,8 +499,8 @@ if __name__ == "__main__":
     # Held-out evaluation: the deterministic policy and the gait on the same seeds.
     eval_start = time.time()
     agent.eval()
-    policy = first_episodes(args, agent, stats)
-    gait = first_episodes(args, None, stats)
+    policy = held_out(args, agent, stats)
+    gait = held_out(args, None, stats)
     for key in ("return_mean", "success_rate", "distance_m_mean", "max_joint_speed_rad_s"):
         writer.add_scalar(f"eval/{key}", policy[key], global_step)
         writer.add_scalar(f"eval/gait_{key}", gait[key], global_step)

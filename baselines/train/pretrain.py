@@ -38,6 +38,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 
 from baselines.config import PretrainArgs
 from baselines.references import Reference, reference_named
+from baselines.rollout import time_limited
 
 
 @dataclass
@@ -107,7 +108,13 @@ def record(
     rng: np.random.Generator | None = None,
 ) -> Walk:
     """`steps` steps of every environment, walked by the reference or the clone (its mean
-    action), with `noise` on what it does, all labelled with the reference's clean action."""
+    action), with `noise` on what it does, all labelled with the reference's clean action.
+
+    Not :func:`baselines.rollout.first_episodes`: a walk of a fixed length across
+    episodes, through the training ``VecNormalize`` (whose statistics it updates, as
+    PPO's rollouts do), labelled by the teacher; an episode's end is read alike
+    (:func:`~baselines.rollout.time_limited`).
+    """
     rng = rng or np.random.default_rng(0)
     base = norm.unwrapped
     slices, dim = base.obs_slices, base.action_space.shape[0]
@@ -127,7 +134,7 @@ def record(
         rewards[t] = norm.get_original_reward()
         for i in np.flatnonzero(done):
             successes.append(float(infos[i]["success"]))
-            truncated[t, i] = infos[i].get("TimeLimit.truncated", False)
+            truncated[t, i] = time_limited(infos[i])
             terminated[t, i] = not truncated[t, i]
     return Walk(raw_obs, labels, rewards, terminated, truncated, successes)
 
