@@ -492,7 +492,7 @@ def test_anneal_lr_takes_the_learning_rate_linearly_to_zero(tmp_path):
 
 
 def test_pretrain_clones_the_steering_reference_on_the_clones_own_walk(tmp_path):
-    from baselines.references import steering
+    from baselines.references import reference_named
     from baselines.train import ppo as train_ppo
     from baselines.train import pretrain
 
@@ -505,14 +505,14 @@ def test_pretrain_clones_the_steering_reference_on_the_clones_own_walk(tmp_path)
     )
     args = train_ppo.parse_args(["--config", str(config)])
     model, norm = train_ppo.new_model(args, VecMonitor(train_ppo.make_venv(args, 16, 0)))
-    slices, dim = norm.unwrapped.obs_slices, norm.action_space.shape[0]
+    steering = reference_named("steering", norm.unwrapped)
 
     def action_mse() -> float:
         """The policy's deterministic action against the reference's, on a fresh walk of it."""
         walk = pretrain.record(model, norm, steering, use_reference=False, steps=100)
         obs = walk.obs.reshape(-1, walk.obs.shape[-1])
         ours = model.predict(norm.normalize_obs(obs), deterministic=True)[0]
-        return float(((ours - steering(obs, slices, dim)) ** 2).mean())
+        return float(((ours - steering(obs)) ** 2).mean())
 
     before = action_mse()
     summary = pretrain.clone_reference(model, norm, args.pretrain, seed=0)
@@ -545,36 +545,37 @@ def test_pretrain_names_what_its_reference_needs():
 
     straight = HexapodVecEnv(num_envs=1, task="straight", seed=0)
     with pytest.raises(SystemExit, match="needs the observation group"):
-        reference_named("steering", straight.obs_slices, straight.action_space.shape[0])
+        reference_named("steering", straight)
     with pytest.raises(SystemExit, match="modulation"):
-        reference_named("feed-forward", straight.obs_slices, straight.action_space.shape[0])
+        reference_named("feed-forward", straight)
     with pytest.raises(SystemExit, match="unknown reference 'steer'; known: feed-forward"):
-        reference_named("steer", straight.obs_slices, straight.action_space.shape[0])
+        reference_named("steer", straight)
     straight.close()
     blind = HexapodVecEnv(
         num_envs=1, task="course_random", seed=0, **{"task.observation.phase_time_left": False}
     )
     with pytest.raises(SystemExit, match=r"'course' needs the observation group\(s\) \['phase_t"):
-        reference_named("course", blind.obs_slices, blind.action_space.shape[0])
+        reference_named("course", blind)
     blind.close()
 
 
 def test_the_course_rule_paces_the_turn_by_the_time_left_where_steering_overshoots():
-    from baselines.references import course, steering
+    from baselines.references import reference_named
 
-    def heading_error_at_the_turns_end(rule) -> np.ndarray:
+    def heading_error_at_the_turns_end(rule: str) -> np.ndarray:
         env = HexapodVecEnv(num_envs=8, task="course_random", seed=20)
+        act = reference_named(rule, env)
         obs = env.reset()
         for _ in range(899):  # to 35.96 s: the last observation of the 24 + 12 s
-            obs, *_ = env.step(rule(obs, env.obs_slices, env.action_space.shape[0]))
+            obs, *_ = env.step(act(obs))
         env.close()
         return np.degrees(np.abs(obs[:, env.obs_slices["command"]][:, 1]))
 
     # Drawn corners of 70-110 deg: the turning gait turns at least half its rate
     # at any action, so a rule blind to the time left turns on past the angle.
     paced, memoryless = (
-        heading_error_at_the_turns_end(course),
-        heading_error_at_the_turns_end(steering),
+        heading_error_at_the_turns_end("course"),
+        heading_error_at_the_turns_end("steering"),
     )
     assert paced.max() < 6.0, paced
     assert memoryless.min() > 12.0, memoryless
@@ -588,11 +589,10 @@ def test_the_course_rule_lowers_its_step_before_the_turn_and_enters_it_upright(m
     def ends_entering_the_turn(seed: int, settle: float) -> bool:
         monkeypatch.setattr(references, "COURSE_SETTLE_S", settle)
         env = HexapodVecEnv(num_envs=1, task="course_random", seed=seed)
+        act = references.reference_named("course", env)
         obs, ended = env.reset(), False
         for _ in range(650):  # to 26 s: the 24 s straight and the turn's first 2 s
-            obs, _, done, _ = env.step(
-                references.course(obs, env.obs_slices, env.action_space.shape[0])
-            )
+            obs, _, done, _ = env.step(act(obs))
             if ended := bool(done[0]):
                 break
         env.close()

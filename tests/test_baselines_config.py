@@ -1,12 +1,15 @@
-"""baselines.config: the training-config schema, in process (no training)."""
+"""baselines.config (the training-config schema) and the references' reading of a task config."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
+
+import hexapod_gym
 
 pytest.importorskip("tyro")
 
-from baselines import config
+from baselines import config, references
 
 
 def test_task_finds_its_recipe_by_name_or_as_the_tasks_only_one() -> None:
@@ -29,8 +32,6 @@ def test_a_task_that_several_recipes_train_is_refused_with_their_names() -> None
 
 
 def test_every_recipe_loads_into_the_schema_and_names_a_task() -> None:
-    import hexapod_gym
-
     shipped = config.recipes()
     assert "stairs_hard" in shipped and "straight" in shipped
     for name, path in shipped.items():
@@ -55,3 +56,16 @@ def test_option_reads_both_spellings() -> None:
     assert config.option(["--task=turn"], "--task") == "turn"
     assert config.option(["--task"], "--task") is None
     assert config.option(["--tasks", "a"], "--task") is None
+
+
+def test_the_references_read_the_gaits_speed_and_the_bounds_from_the_tasks_config() -> None:
+    gait = references.GaitModulation.of(hexapod_gym.Config("straight_random"))
+    assert gait.speed_m_s == 0.095 / 2.0  # S / Ts: 47.5 mm/s
+    assert (gait.stride, gait.period, gait.turn) == ((0.5, 1.5), (0.5, 2.0), 0.5)
+    wider = hexapod_gym.Config(
+        "straight_random", {"task.action.modulation.period_scale": [0.25, 2.0]}
+    )
+    assert references.GaitModulation.of(wider).period == (0.25, 2.0)
+    # The core's map inverted: -1 and +1 at the bounds, 0 at x1, linear on each side.
+    factors = np.array([0.25, 0.625, 1.0, 1.5, 2.0])
+    assert references.action_for(factors, (0.25, 2.0)).tolist() == [-1.0, -0.5, 0.0, 0.5, 1.0]

@@ -30,7 +30,7 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
 from baselines.config import load
-from baselines.references import GAIT_SPEED_M_S, ScriptedPolicy
+from baselines.references import GaitModulation, ScriptedPolicy
 from baselines.rollout import Episode, Predictor, Step, first_episodes, make_env
 from baselines.train.ppo import vecnormalize_beside
 from hexapod_gym import ACTION_DIM
@@ -51,15 +51,16 @@ def run(
         policy = PPO.load(model, device="cpu")
         norm = VecNormalize.load(str(vecnormalize_beside(model)), env)
     elif model is not None:
-        policy = ScriptedPolicy(model, env.obs_slices, env.action_space.shape[0])
+        policy = ScriptedPolicy(model, env)
     actions: list[np.ndarray] = []
 
     def keep_actions(step: Step) -> None:
         actions.append(step.action[step.live])
 
     ended = first_episodes(env, policy, norm=norm, on_step=keep_actions)
+    speed = GaitModulation.of(env.config).speed_m_s
     env.close()
-    return {"episodes": ended, "actions": np.concatenate(actions)}
+    return {"episodes": ended, "actions": np.concatenate(actions), "gait_speed_m_s": speed}
 
 
 def report(name: str, run: dict[str, Any]) -> None:
@@ -91,7 +92,7 @@ def report(name: str, run: dict[str, Any]) -> None:
     if last["command_speed"].any():
         order = np.argsort(last["command_speed"])
         pairs = " ".join(
-            f"{last['command_speed'][i] / GAIT_SPEED_M_S:.2f}x:{last['speed_error'][i]:.2f}"
+            f"{last['command_speed'][i] / run['gait_speed_m_s']:.2f}x:{last['speed_error'][i]:.2f}"
             for i in order
         )
         print(f"  command (x the gait's speed):speed error  {pairs}")

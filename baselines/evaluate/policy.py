@@ -270,9 +270,8 @@ def main() -> None:
     policies: dict[str, Predictor | None] = {"analytic gait": None}
     for name in args.reference:
         probe = make_env(args.task, 1, args.seed, args.overrides)
-        slices, dim = probe.obs_slices, probe.action_space.shape[0]
+        policies[f"{name} rule (scripted)"] = ScriptedPolicy(name, probe)
         probe.close()
-        policies[f"{name} rule (scripted)"] = ScriptedPolicy(name, slices, dim)
     statistics: dict[str, Path] = {}
     for k, (name, model) in enumerate(zip(model_names(args.model), args.model, strict=True)):
         policies[name] = PPO.load(model, device="cpu")

@@ -62,7 +62,7 @@ def clone_reference(
     rayon sleeps, on `fit_threads`.
     """
     base = norm.unwrapped
-    reference = reference_named(args.reference or "", base.obs_slices, base.action_space.shape[0])
+    reference = reference_named(args.reference or "", base)
     rng = np.random.default_rng(seed)
     start = time.perf_counter()
     walks: list[Walk] = []
@@ -117,7 +117,7 @@ def record(
     """
     rng = rng or np.random.default_rng(0)
     base = norm.unwrapped
-    slices, dim = base.obs_slices, base.action_space.shape[0]
+    dim = base.action_space.shape[0]
     obs = norm.reset()
     shape = (steps, norm.num_envs)
     raw_obs = np.zeros((*shape, obs.shape[1]), dtype=np.float32)
@@ -126,7 +126,7 @@ def record(
     successes = []
     for t in range(steps):
         raw_obs[t] = norm.get_original_obs()
-        labels[t] = reference(raw_obs[t], slices, dim)
+        labels[t] = reference(raw_obs[t])
         action = labels[t] if use_reference else model.predict(obs, deterministic=True)[0]
         if noise > 0:
             action = np.clip(action + rng.normal(0.0, noise, action.shape), -1.0, 1.0)
