@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import json
 import sys
 import tomllib
 from dataclasses import dataclass, field
@@ -320,3 +321,42 @@ def parse_args(argv: list[str]) -> TrainArgs:
     if args.name is None:
         args.name = path.stem if path is not None else task
     return args
+
+
+def task_keywords(texts: list[str]) -> dict[str, Any]:
+    """``KEY=VALUE`` texts (``--env``) as task keywords: a value is JSON if it parses
+    (numbers, lists, booleans), else text."""
+    keywords: dict[str, Any] = {}
+    for text in texts:
+        key, sep, value = text.partition("=")
+        if not sep or not key:
+            raise SystemExit(f"--env: expected KEY=VALUE, got {text!r}")
+        try:
+            keywords[key] = json.loads(value)
+        except json.JSONDecodeError:
+            keywords[key] = value
+    return keywords
+
+
+# ---- a run's files ----------------------------------------------------------------------
+
+
+def vecnormalize_beside(checkpoint: Path) -> Path:
+    """The observation statistics a run saved with ``checkpoint``.
+
+    ``best_vecnormalize.pkl`` for ``best_model.zip``, ``vecnormalize.pkl`` for
+    ``model.zip`` (baselines.train.ppo's), ``ppo_vecnormalize_<steps>_steps.pkl`` for
+    ``ppo_<steps>_steps.zip`` (SB3's CheckpointCallback's).
+    """
+    if checkpoint.stem in ("model", "best_model"):
+        return checkpoint.with_name(checkpoint.stem.replace("model", "vecnormalize") + ".pkl")
+    prefix, _, rest = checkpoint.stem.partition("_")
+    return checkpoint.with_name(f"{prefix}_vecnormalize_{rest}.pkl")
+
+
+def command_line() -> str:
+    """This process's command as one types it again: ``python -m <module> ...`` for a
+    module run with ``-m``, else ``python <script> ...``."""
+    spec = getattr(sys.modules.get("__main__"), "__spec__", None)
+    program = ["-m", spec.name] if spec is not None else sys.argv[:1]
+    return " ".join(["python", *program, *sys.argv[1:]])

@@ -19,7 +19,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
-from typing import Any, Protocol
+from typing import Any, Literal, Protocol, get_args
 
 import numpy as np
 
@@ -150,11 +150,14 @@ def course(obs: np.ndarray, slices: dict[str, slice], dim: int, gait: GaitModula
     return action
 
 
+#: The references' names (a type, so that command lines can offer them as choices).
+ReferenceName = Literal["feed-forward", "steering", "course"]
 REFERENCES: dict[str, Callable[..., np.ndarray]] = {
     "feed-forward": feed_forward,
     "steering": steering,
     "course": course,
 }
+assert tuple(REFERENCES) == get_args(ReferenceName)
 #: The observation groups each reference reads.
 NEEDS: dict[str, list[str]] = {
     "feed-forward": ["command"],

@@ -37,15 +37,13 @@ def save_tiny_model(folder: Path) -> None:
 
 
 def test_evaluate_compares_a_saved_policy_with_the_gait_and_writes_videos(tmp_path):
-    save_tiny_model(tmp_path)
+    save_tiny_model(tmp_path)  # its VecNormalize statistics beside it: found without a flag
     command = [
         sys.executable,
         "-m",
         "baselines.evaluate.policy",
         "--model",
         str(tmp_path / "model.zip"),
-        "--vecnormalize",
-        str(tmp_path / "vecnormalize.pkl"),
         "--episodes",
         "2",
         "--duration-s",
@@ -222,8 +220,8 @@ def test_train_ppo_checkpoints_resumes_and_its_model_evaluates(tmp_path):
     assert (tmp_path / "s.png").stat().st_size > 1000
     checkpoint = out / "checkpoints" / "ppo_512_steps.zip"
     assert (out / "checkpoints" / "ppo_vecnormalize_512_steps.pkl").exists()
-    # Every model the run wrote has its statistics where reward_terms.py and --resume look.
-    from baselines.train.ppo import vecnormalize_beside
+    # Every model the run wrote has its statistics where evaluation and --resume look.
+    from baselines.config import vecnormalize_beside
 
     for model in [out / "model.zip", out / "best_model.zip", checkpoint]:
         assert vecnormalize_beside(model).exists(), model
@@ -433,7 +431,7 @@ def test_action_noise_measures_what_exploration_costs_the_gait():
     # Noise on the stride alone, through the factors' lag: less, but still more than the gait.
     assert noisy > stride > gait, out
     # One modulation action of a task without modulation: an error that says so.
-    no_modulation = [*command[:3], "turn", *command[4:6], "--groups", "stride"]
+    no_modulation = [*command[:4], "turn", *command[5:7], "--groups", "stride"]
     failed = run(no_modulation, capture_output=True, text=True, timeout=240)
     assert failed.returncode != 0
     assert "--groups stride needs task.action.modulation.enabled" in failed.stderr
@@ -649,5 +647,5 @@ def test_evaluate_reports_a_scripted_reference_beside_the_gait(tmp_path):
     assert len(rule["episodes"]) == 2
     # The rule's stride walks the command; the gait walks its own 47.5 mm/s, a third short.
     assert gait["speed_error_mean"] > 0.25 and rule["speed_error_mean"] < 0.1, (gait, rule)
-    bad = run([*command[:4], "--reference", "steer"], capture_output=True, text=True)
-    assert bad.returncode != 0 and "invalid choice: 'steer'" in bad.stderr
+    bad = run([*command[:5], "--reference", "steer"], capture_output=True, text=True)
+    assert bad.returncode != 0 and "invalid choice 'steer'" in bad.stderr

@@ -69,3 +69,39 @@ def test_the_references_read_the_gaits_speed_and_the_bounds_from_the_tasks_confi
     # The core's map inverted: -1 and +1 at the bounds, 0 at x1, linear on each side.
     factors = np.array([0.25, 0.625, 1.0, 1.5, 2.0])
     assert references.action_for(factors, (0.25, 2.0)).tolist() == [-1.0, -0.5, 0.0, 0.5, 1.0]
+
+
+#: Every tool of the package (python -m baselines.<job>.<tool>) and its options' dataclass.
+TOOLS = [
+    "train.ppo_vector",
+    "train.curves",
+    "evaluate.policy",
+    "evaluate.gait",
+    "evaluate.plan_mpc",
+    "evaluate.frames",
+    "diagnose.reward_terms",
+    "diagnose.action_noise",
+    "bench.faces",
+    "bench.peers",
+    "bench.ppo",
+]
+
+
+@pytest.mark.parametrize("tool", TOOLS)
+def test_every_tool_takes_its_options_through_tyro(tool: str, capsys) -> None:
+    import importlib
+
+    import tyro
+
+    module = importlib.import_module(f"baselines.{tool}")
+    with pytest.raises(SystemExit) as ended:
+        tyro.cli(module.Args, args=["--help"])
+    assert ended.value.code == 0
+    assert "--help" in capsys.readouterr().out
+    assert module.__doc__ and "python -m baselines." in module.__doc__, tool
+
+
+def test_training_takes_its_options_through_tyro(capsys) -> None:
+    with pytest.raises(SystemExit) as ended:
+        config.parse_args(["--task", "straight", "--help"])
+    assert ended.value.code == 0 and "--ppo.n-steps" in capsys.readouterr().out

@@ -63,3 +63,26 @@ def test_an_episode_ended_by_the_task_is_not_time_limited() -> None:
     assert rollout.time_limited({"TimeLimit.truncated": True})
     assert not rollout.time_limited({"TimeLimit.truncated": False})
     assert not rollout.time_limited({})
+
+
+def test_evaluation_finds_each_models_statistics_beside_it(tmp_path, capsys) -> None:
+    from baselines.evaluate.policy import statistics_of
+
+    run = tmp_path / "run"
+    (run / "checkpoints").mkdir(parents=True)
+    saved = [
+        run / "best_vecnormalize.pkl",
+        run / "vecnormalize.pkl",
+        run / "checkpoints" / "ppo_vecnormalize_512_steps.pkl",
+    ]
+    for path in saved:
+        path.touch()
+    models = [run / "best_model.zip", run / "model.zip", run / "checkpoints" / "ppo_512_steps.zip"]
+    assert statistics_of(models, []) == saved
+    # Given ones win; one per model or none.
+    assert statistics_of(models[:1], [tmp_path / "x.pkl"]) == [tmp_path / "x.pkl"]
+    with pytest.raises(SystemExit, match="1 --vecnormalize for 2 --model"):
+        statistics_of(models[:2], [tmp_path / "x.pkl"])
+    # A model saved without statistics sees raw observations, and a note says so.
+    assert statistics_of([tmp_path / "model.zip"], []) == [None]
+    assert "sees raw observations" in capsys.readouterr().err

@@ -20,14 +20,15 @@ reset so that every face steps the same physics; prints a markdown table of medi
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import subprocess
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import tyro
 
 import hexapod_gym
 from hexapod_gym import HexapodVectorEnv, VecCore
@@ -68,15 +69,20 @@ class Replay:
         return getattr(self.core, name)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--task", default="straight")
-    parser.add_argument("--num-envs", type=int, default=64)
-    parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument("--steps", type=int, default=200, help="timed batch steps per repeat")
-    parser.add_argument("--warmup", type=int, default=20)
-    parser.add_argument("--repeats", type=int, default=5)
-    args = parser.parse_args()
+@dataclass
+class Args:
+    """Throughput of the Python faces against the Rust core alone."""
+
+    task: str = "straight"
+    num_envs: int = 64
+    threads: int = 2
+    steps: int = 200
+    """timed batch steps per repeat."""
+    warmup: int = 20
+    repeats: int = 5
+
+
+def main(args: Args) -> None:
     n, threads = args.num_envs, args.threads
     actions = np.zeros((n, hexapod_gym.ACTION_DIM), dtype=np.float32)
 
@@ -156,4 +162,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(tyro.cli(Args))

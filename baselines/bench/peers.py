@@ -31,10 +31,10 @@ Usage (``make bench-peers``)::
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import platform
+import shlex
 import statistics
 import subprocess
 import sys
@@ -44,6 +44,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import tyro
 
 from baselines.bench.faces import ROOT, RUST_BENCH, rust_env_steps_per_s, timed
 
@@ -73,7 +74,7 @@ def batch_steps(target_env_steps: int, num_envs: int) -> int:
     return max(4, round(target_env_steps / num_envs))
 
 
-def ours(args: argparse.Namespace) -> list[Contender]:
+def ours(args: Args) -> list[Contender]:
     """Our Rust core and our SB3 VecEnv for every N and thread count."""
     import hexapod_gym
     from hexapod_gym.sb3 import HexapodVecEnv
@@ -108,7 +109,7 @@ def random_actions(rng: np.random.Generator, shape: tuple[int, ...], count: int)
     return rng.uniform(-1.0, 1.0, (count, *shape)).astype(np.float32)
 
 
-def peers(args: argparse.Namespace) -> list[Contender]:
+def peers(args: Args) -> list[Contender]:
     """Gymnasium's Ant-v5 (single and sync-vectorised) and envpool's Ant-v4."""
     rows = []
     rng = np.random.default_rng(0)
@@ -193,8 +194,9 @@ def rss_mb() -> float:
     raise RuntimeError("no VmRSS in /proc/self/status")
 
 
-def memory_child(kind: str, num_envs: int, task: str) -> None:
+def memory_child(kind: str, num_envs: int | str, task: str) -> None:
     """Builds ``num_envs`` environments of ``kind`` and prints RSS before/after as JSON."""
+    num_envs = int(num_envs)
     if kind == "ours":
         import hexapod_gym
 
@@ -230,16 +232,8 @@ def memory_child(kind: str, num_envs: int, task: str) -> None:
 
 def child_rss(kind: str, num_envs: int, task: str) -> dict[str, float] | None:
     """RSS before/after building ``num_envs`` envs of ``kind`` in a fresh interpreter."""
-    cmd = [
-        sys.executable,
-        "-m",
-        __spec__.name,
-        "--memory-child",
-        kind,
-        str(num_envs),
-        "--task",
-        task,
-    ]
+    child = "from baselines.bench.peers import memory_child; memory_child(*sys.argv[1:])"
+    cmd = [sys.executable, "-c", f"import sys; {child}", kind, str(num_envs), task]
     done = subprocess.run(cmd, capture_output=True, text=True, check=False, cwd=ROOT)
     if done.returncode != 0:
         print(f"note: memory of {kind} x{num_envs} failed: {done.stderr.strip()[-300:]}")
@@ -257,7 +251,7 @@ def rust_peak_rss_mb(task: str, num_envs: int) -> float | None:
     return kb / 1024 if kb else None
 
 
-def memory_rows(args: argparse.Namespace) -> list[str]:
+def memory_rows(args: Args) -> list[str]:
     """Markdown rows: RSS per environment of each contender, built in a fresh process."""
     rows = []
     big = max(args.num_envs)
@@ -326,7 +320,7 @@ def find(rows: list[Contender], name: str, n: int, threads: int) -> Contender | 
     )
 
 
-def criteria(rows: list[Contender], args: argparse.Namespace) -> list[str]:
+def criteria(rows: list[Contender], args: Args) -> list[str]:
     """The issue's checks, each with its numbers (skipped where a row is missing)."""
     out = []
     core = "Rust VecEnv" if RUST_BENCH.exists() else "HexapodVecEnv (Python)"
@@ -376,40 +370,44 @@ def criteria(rows: list[Contender], args: argparse.Namespace) -> list[str]:
     return out
 
 
-def ppo_report(args: argparse.Namespace) -> list[str]:
+def ppo_report(args: Args) -> list[str]:
     """The table of ``baselines/bench/ppo.py`` (PPO fps, ours against the null VecEnv)."""
-    cmd = [sys.executable, "-m", "baselines.bench.ppo", *args.ppo_args]
+    cmd = [sys.executable, "-m", "baselines.bench.ppo", *shlex.split(args.ppo_args)]
     done = subprocess.run(cmd, capture_output=True, text=True, check=False, cwd=ROOT)
     if done.returncode != 0:
         return [f"`{' '.join(cmd[1:])}` failed: {done.stderr.strip()[-500:]}"]
     return [f"`python {' '.join(cmd[1:])}`:", "", done.stdout.strip()]
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--task", default="straight")
-    parser.add_argument("--num-envs", type=int, nargs="+", default=[1, 16, 64, 256])
-    parser.add_argument("--threads", type=int, nargs="+", default=[1, 2])
-    parser.add_argument("--ant-vec-envs", type=int, default=16)
-    parser.add_argument("--envpool-envs", type=int, default=64)
-    parser.add_argument(
-        "--env-steps", type=int, default=4096, help="env steps per measurement (all envs)"
-    )
-    parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--no-memory", action="store_true", help="skip the RSS subprocesses")
-    parser.add_argument("--ppo", action="store_true", help="also run baselines/bench/ppo.py")
-    parser.add_argument(
-        "--ppo-args", nargs=argparse.REMAINDER, default=[], help="passed to bench_ppo.py"
-    )
-    parser.add_argument("--markdown", type=Path, help="also write the report to this file")
-    parser.add_argument("--quick", action="store_true", help="smoke test: tiny sizes, 1 repeat")
-    parser.add_argument("--memory-child", nargs=2, metavar=("KIND", "N"), help=argparse.SUPPRESS)
-    args = parser.parse_args()
-    if args.memory_child:
-        memory_child(args.memory_child[0], int(args.memory_child[1]), args.task)
-        return
+@dataclass
+class Args:
+    """Throughput against the peers: env-steps/s and real-time factor, side by side."""
+
+    task: str = "straight"
+    num_envs: tuple[int, ...] = (1, 16, 64, 256)
+    """our environments per VecEnv."""
+    threads: tuple[int, ...] = (1, 2)
+    """rayon threads (envpool's threads alike)."""
+    ant_vec_envs: int = 16
+    envpool_envs: int = 64
+    env_steps: int = 4096
+    """env steps per measurement (all envs)."""
+    repeats: int = 5
+    no_memory: bool = False
+    """skip the RSS subprocesses."""
+    ppo: bool = False
+    """also run baselines.bench.ppo."""
+    ppo_args: str = ""
+    """the options passed to baselines.bench.ppo, as one string."""
+    markdown: Path | None = None
+    """also write the report to this file."""
+    quick: bool = False
+    """a smoke test: tiny sizes, 1 repeat."""
+
+
+def main(args: Args) -> None:
     if args.quick:
-        args.num_envs, args.env_steps, args.repeats = [1, 4], 64, 1
+        args.num_envs, args.env_steps, args.repeats = (1, 4), 64, 1
         args.ant_vec_envs, args.envpool_envs = 4, 4
 
     started = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
@@ -449,4 +447,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(tyro.cli(Args))

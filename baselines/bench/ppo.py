@@ -24,19 +24,19 @@ Usage::
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import torch
+import tyro
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper, VecMonitor
 
-from baselines.config import TrainArgs as Args
-from baselines.config import task_defaults
+from baselines.config import TrainArgs, task_defaults
 from baselines.train.ppo import UpdateThreads, make_venv, new_model
 from hexapod_gym.sb3 import HexapodVecEnv
 
@@ -102,7 +102,7 @@ class StepClock(VecEnvWrapper):
         return result
 
 
-def ppo_timing(venv: VecEnv, args: Args, rollouts: int) -> tuple[float, float]:
+def ppo_timing(venv: VecEnv, args: TrainArgs, rollouts: int) -> tuple[float, float]:
     """PPO's fps over `rollouts` rollouts (updates included) after a warm-up one,
     and the environment's seconds per env step within them."""
     clock = StepClock(venv)
@@ -118,7 +118,7 @@ def ppo_timing(venv: VecEnv, args: Args, rollouts: int) -> tuple[float, float]:
     return steps / (time.perf_counter() - start), clock.seconds / steps
 
 
-def step_alone_s(venv: HexapodVecEnv, args: Args, steps: int) -> float:
+def step_alone_s(venv: HexapodVecEnv, args: TrainArgs, steps: int) -> float:
     """Seconds per env step of `venv` stepped by itself, with actions spread as the
     policy's at the start (std exp(log_std_init), clipped to the action bounds)."""
     rng = np.random.default_rng(0)
@@ -132,16 +132,22 @@ def step_alone_s(venv: HexapodVecEnv, args: Args, steps: int) -> float:
     return (time.perf_counter() - start) / (steps // venv.num_envs * venv.num_envs)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--task", default="straight")
-    parser.add_argument(
-        "--config", type=Path, default=None, help="default configs/train/<task>.toml, if any"
-    )
-    parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--rollouts", type=int, default=5, help="timed rollouts per measurement")
-    parser.add_argument("--markdown", type=Path, default=None, help="also write the table here")
-    cli = parser.parse_args()
+@dataclass
+class Args:
+    """SB3 PPO training throughput on HexapodVecEnv against a VecEnv that does no work."""
+
+    task: str = "straight"
+    """a task or a recipe (baselines.config.find_recipe): its PPO settings and [env]."""
+    config: Path | None = None
+    """a training recipe instead (default: --task's)."""
+    repeats: int = 3
+    rollouts: int = 5
+    """timed rollouts per measurement."""
+    markdown: Path | None = None
+    """also write the table here."""
+
+
+def main(cli: Args) -> None:
     args, _ = task_defaults(cli.task, cli.config)
     torch.set_num_threads(args.torch_threads)
     ours = make_venv(args, args.num_envs, seed=0)
@@ -188,4 +194,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(tyro.cli(Args))

@@ -18,19 +18,21 @@ Usage::
 
 from __future__ import annotations
 
-import argparse
 import os
 import statistics
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import ray
 import torch
+import tyro
 
 from baselines.bench.ppo import ppo_timing
 from baselines.config import task_defaults
 from baselines.train.ppo import make_venv
+from baselines.train.rllib import Args as RllibArgs
 from baselines.train.rllib import build, nested, start_ray
 
 #: RLlib's timers of one iteration (seconds), under result["timers"].
@@ -38,11 +40,22 @@ SAMPLE_TIMER = "env_runner_sampling_timer"
 LEARN_TIMER = "learner_update_timer"
 
 
-def rllib_args(cli: argparse.Namespace) -> argparse.Namespace:
-    """train_rllib.py's options for the benchmark's settings."""
-    return argparse.Namespace(
+@dataclass
+class Args:
+    """PPO training throughput: RLlib with 2 env runners against SB3, same settings."""
+
+    repeats: int = 3
+    iterations: int = 5
+    """timed iterations per repeat."""
+    num_envs_per_env_runner: int = 8
+    markdown: Path | None = None
+    """also write the table here."""
+
+
+def rllib_args(cli: Args) -> RllibArgs:
+    """baselines.train.rllib's options for the benchmark's settings."""
+    return RllibArgs(
         task="straight",
-        overrides=cli.overrides,
         num_env_runners=2,
         num_envs_per_env_runner=cli.num_envs_per_env_runner,
         num_threads=1,
@@ -73,18 +86,12 @@ def rllib_timing(algo: Any, iterations: int) -> tuple[float, float, float]:
     )
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--iterations", type=int, default=5, help="timed iterations per repeat")
-    parser.add_argument("--num-envs-per-env-runner", type=int, default=8)
-    parser.add_argument("--markdown", type=Path, default=None, help="also write the table here")
-    cli = parser.parse_args()
+def main(cli: Args) -> None:
     sb3_args, _ = task_defaults("straight", None)
-    cli.overrides = sb3_args.training_env()  # the same episodes for both: the file's [env]
     torch.set_num_threads(1)
     start_ray(None)
-    algo = build(rllib_args(cli))
+    # The same episodes for both: the recipe's [env].
+    algo = build(rllib_args(cli), sb3_args.training_env())
     venv = make_venv(sb3_args, sb3_args.num_envs, seed=0)
     fps: dict[str, list[float]] = {"RLlib PPO, 2 runners": [], "SB3 PPO": []}
     sample_s, learn_s = [], []
@@ -123,4 +130,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(tyro.cli(Args))

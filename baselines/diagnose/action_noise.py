@@ -15,18 +15,37 @@ command; 0 without a command).
 
 from __future__ import annotations
 
-import argparse
-from typing import Any
+from dataclasses import dataclass, field
+from typing import Any, Literal, get_args
 
 import numpy as np
+import tyro
 
-from baselines.evaluate.policy import env_override
+from baselines.config import task_keywords
 from baselines.rollout import first_episodes, make_env
 from hexapod_gym._core import ACTION_DIM
 
 # The modulation's actions, in order after the 18 joints' (HexapodEnv's Action Space).
 MODULATION = ("stride", "lift", "period", "turn")
-GROUPS = ("all", "joints", "modulation", *MODULATION)
+Group = Literal["all", "joints", "modulation", "stride", "lift", "period", "turn"]
+GROUPS: tuple[Group, ...] = get_args(Group)
+assert GROUPS[3:] == MODULATION
+
+
+@dataclass
+class Args:
+    """What zero-mean action noise alone does to the analytic gait."""
+
+    task: str = "straight_random"
+    std: tuple[float, ...] = (0.37,)
+    """the noise's standard deviations, each a row per group."""
+    groups: tuple[Group, ...] = GROUPS
+    """the actions the noise is on."""
+    episodes: int = 16
+    seed: int = 10_000
+    """the first held-out seed."""
+    env: tyro.conf.UseAppendAction[list[str]] = field(default_factory=list)
+    """a task keyword as KEY=JSON (as baselines.evaluate.policy takes it)."""
 
 
 def noisy(group: str, dim: int) -> np.ndarray:
@@ -75,19 +94,8 @@ def noisy_episodes(
     }
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--task", default="straight_random")
-    parser.add_argument("--std", type=float, nargs="+", default=[0.37])
-    parser.add_argument("--groups", nargs="+", choices=GROUPS, default=list(GROUPS))
-    parser.add_argument("--episodes", type=int, default=16)
-    parser.add_argument("--seed", type=int, default=10_000, help="first held-out seed")
-    parser.add_argument(
-        "--env", action="append", default=[], metavar="KEY=JSON", type=env_override,
-        help="a task keyword, as evaluate.py takes it",
-    )  # fmt: skip
-    args = parser.parse_args()
-    overrides = dict(args.env)
+def main(args: Args) -> None:
+    overrides = task_keywords(args.env)
     print(
         "| Noise (std) on | Energy / J | Deviation at the end / m | abs(yaw) / deg | Speed error |"
     )
@@ -106,4 +114,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(tyro.cli(Args))

@@ -21,21 +21,38 @@ can do against the task's slopes and pushes.
 
 from __future__ import annotations
 
-import argparse
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import tyro
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
-from baselines.config import load
+from baselines.config import load, vecnormalize_beside
 from baselines.references import GaitModulation, ScriptedPolicy
 from baselines.rollout import Episode, Predictor, Step, first_episodes, make_env
-from baselines.train.ppo import vecnormalize_beside
 from hexapod_gym import ACTION_DIM
 
 SCRIPTED = ("feed-forward", "steering")
+
+
+@dataclass
+class Args:
+    """Where a policy's return comes from: each reward term, the modulation it asks for."""
+
+    config: Path
+    """the training recipe (configs/train/*.toml): its task and its training episodes ([env])."""
+    models: tyro.conf.Positional[list[Path]] = field(default_factory=list)
+    """SB3 PPO .zip checkpoints (each with the VecNormalize statistics saved beside it)."""
+    episodes: int = 16
+    seed: int = 10_000
+    """the first held-out seed."""
+    feed_forward: bool = False
+    """the feed-forward reference too: stride and period from the command alone."""
+    steering: bool = False
+    """the steering reference too: feed-forward with a steering rule on the turn."""
 
 
 def run(
@@ -98,15 +115,7 @@ def report(name: str, run: dict[str, Any]) -> None:
         print(f"  command (x the gait's speed):speed error  {pairs}")
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("models", type=Path, nargs="*", help="SB3 PPO .zip checkpoints")
-    parser.add_argument("--config", type=Path, required=True, help="configs/train TOML")
-    parser.add_argument("--episodes", type=int, default=16)
-    parser.add_argument("--seed", type=int, default=10_000, help="first held-out seed")
-    parser.add_argument("--feed-forward", action="store_true", help="the speed reference too")
-    parser.add_argument("--steering", action="store_true", help="the steering reference too")
-    args = parser.parse_args()
+def main(args: Args) -> None:
     recipe = load(args.config)
     task, overrides = recipe.task, recipe.training_env()
     wanted = {"feed-forward": args.feed_forward, "steering": args.steering}
@@ -119,4 +128,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(tyro.cli(Args))

@@ -23,11 +23,12 @@ Needs imageio (the ``video`` extra) to write PNGs.
 
 from __future__ import annotations
 
-import argparse
+from dataclasses import dataclass
 from pathlib import Path
 
 import imageio.v2 as imageio
 import numpy as np
+import tyro
 
 import hexapod_gym
 
@@ -66,21 +67,37 @@ def video_frames(video: Path, at_s: list[float], scale: int) -> np.ndarray:
     return np.concatenate(row, axis=1)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path("docs/frames"), help="output folder")
-    parser.add_argument("--task", choices=hexapod_gym.TASKS, help="one task only")
-    parser.add_argument("--width", type=int, default=640, help="frame width in pixels")
-    parser.add_argument("--height", type=int, default=480, help="frame height in pixels")
-    parser.add_argument("--video", type=Path, help="pick frames out of this MP4 instead")
-    parser.add_argument("--at", type=float, nargs="+", default=[0.0], help="seconds (--video)")
-    parser.add_argument("--scale", type=int, default=2, help="shrink factor (--video)")
-    parser.add_argument("--png", type=Path, help="where the --video frames go")
-    args = parser.parse_args()
+@dataclass
+class Args:
+    """One picture per task for the README: the start pose and a moment mid-walk."""
+
+    out: Path = Path("docs/frames")
+    """the output folder."""
+    task: str | None = None
+    """one task only (hexapod_gym.TASKS)."""
+    width: int = 640
+    """frame width in pixels."""
+    height: int = 480
+    """frame height in pixels."""
+    video: Path | None = None
+    """pick frames out of this MP4 instead."""
+    at: tuple[float, ...] = (0.0,)
+    """seconds into --video of the frames."""
+    scale: int = 2
+    """shrink factor of the --video frames."""
+    png: Path | None = None
+    """where the --video frames go."""
+
+
+def main(args: Args) -> None:
+    if args.task is not None and args.task not in hexapod_gym.TASKS:
+        raise SystemExit(f"--task {args.task!r}: not a task ({', '.join(hexapod_gym.TASKS)})")
     if args.video is not None:
         if args.png is None:
-            parser.error("--video needs --png")
-        imageio.imwrite(args.png, video_frames(args.video, args.at, args.scale), optimize=True)
+            raise SystemExit("--video needs --png")
+        imageio.imwrite(
+            args.png, video_frames(args.video, list(args.at), args.scale), optimize=True
+        )
         print(f"{args.png} ({args.png.stat().st_size // 1024} KB)")
         return
     args.out.mkdir(parents=True, exist_ok=True)
@@ -93,4 +110,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(tyro.cli(Args))

@@ -27,7 +27,6 @@ left: the world frame of HexapodEnv's docs).
 
 from __future__ import annotations
 
-import argparse
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -37,6 +36,7 @@ import matplotlib
 matplotlib.use("Agg")  # headless: no display needed
 import matplotlib.pyplot as plt
 import numpy as np
+import tyro
 
 from baselines.rollout import Step, first_episodes, make_env
 
@@ -249,23 +249,23 @@ def write_report(
     return report
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--name", default="eval_gait", help="folder under runs/")
-    parser.add_argument("--seed", type=int, default=0, help="episode seed")
-    parser.add_argument("--runs", type=Path, default=Path("runs"), help="where run folders go")
-    parser.add_argument(
-        "--duration-s",
-        type=float,
-        default=None,
-        help="cut every episode to this many seconds (smoke tests; the table then means nothing)",
-    )
-    parser.add_argument(
-        "--video",
-        action="store_true",
-        help="also write course.mp4, the course episode (needs the video extra)",
-    )
-    args = parser.parse_args()
+@dataclass
+class Args:
+    """The paper's walking plan with the analytic gait: Table 2 and Figures 5, 7-10 redrawn."""
+
+    name: str = "eval_gait"
+    """the report's folder under --runs."""
+    seed: int = 0
+    """the episodes' seed."""
+    runs: Path = Path("runs")
+    """where run folders go."""
+    duration_s: float | None = None
+    """cut every episode to this many seconds (smoke tests; the table then means nothing)."""
+    video: bool = False
+    """also write course.mp4, the course episode (needs the video extra)."""
+
+
+def main(args: Args) -> None:
     out = args.runs / args.name
     out.mkdir(parents=True, exist_ok=True)
     video = out / "course.mp4" if args.video else None
@@ -282,4 +282,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(tyro.cli(Args))

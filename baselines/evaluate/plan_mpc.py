@@ -32,7 +32,6 @@ and wall time, and the gait's on the same seeds).
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
 from dataclasses import asdict, dataclass, field
@@ -40,6 +39,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import tyro
 
 from baselines.config import CONFIGS, load
 from hexapod_gym import HexapodEnv, HexapodVectorEnv
@@ -76,7 +76,7 @@ class Args:
     """also run the gait (a zero action) on the same seeds, for the comparison"""
     out: Path | None = None
     """folder for plan_mpc.json (None: print only)"""
-    overrides: dict[str, Any] = field(default_factory=dict)
+    overrides: tyro.conf.Suppress[dict[str, Any]] = field(default_factory=dict)
     """environment keys beyond stairs_hard.toml's [env] (tests: a shorter episode)"""
 
 
@@ -210,22 +210,5 @@ def main(args: Args) -> dict[str, Any]:
     return report
 
 
-def parse_args() -> Args:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    for name, default in asdict(Args()).items():
-        if name == "overrides":
-            continue
-        if isinstance(default, bool):
-            parser.add_argument(
-                f"--{name.replace('_', '-')}",
-                action=argparse.BooleanOptionalAction,
-                default=default,
-            )
-        else:
-            kind = Path if name == "out" else type(default)
-            parser.add_argument(f"--{name.replace('_', '-')}", type=kind, default=default)
-    return Args(**vars(parser.parse_args()))
-
-
 if __name__ == "__main__":
-    main(parse_args())
+    main(tyro.cli(Args))

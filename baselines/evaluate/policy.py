@@ -1,11 +1,16 @@
-"""Compare a trained residual policy with the analytic gait on held-out seeds.
+"""Compare trained policies and scripted rules with the analytic gait on held-out seeds.
 
-For one task, runs the paper's analytic gait (zero residual) and, with
-``--model``, a Stable-Baselines3 policy (with its ``VecNormalize`` statistics,
-if given; repeat both for several policies, such as one per training seed) for
-``--episodes`` episodes on seeds ``--seed``, ``--seed + 1``, ... (side by side
-in one vector env: episode ``k`` is the one a single environment on seed
-``--seed + k`` gives).
+For one task, runs the paper's analytic gait (zero residual) and, with ``--model``, a
+Stable-Baselines3 policy (repeat it for several, such as one per training seed), with
+``--reference``, a scripted rule (``baselines/references.py``), each for
+``--episodes`` episodes on seeds ``--seed``, ``--seed + 1``, ... (side by side in one
+vector env, by ``baselines.rollout``: episode ``k`` is the one a single environment on
+seed ``--seed + k`` gives). A model sees its observations through the
+``VecNormalize`` statistics its run saved beside it (``best_vecnormalize.pkl`` beside
+``best_model.zip``, ``vecnormalize.pkl`` beside ``model.zip``,
+``ppo_vecnormalize_<steps>_steps.pkl`` beside a checkpoint); ``--vecnormalize`` names
+them instead, one per ``--model`` in the same order.
+
 Writes ``runs/<name>/evaluate.md`` (per policy, mean and spread over the
 episodes of: return, distance, final heading, energy per metre, the fastest
 joint and the 99th percentile of joint speed, the shares of steps with fewer
@@ -15,58 +20,102 @@ early without success), ``evaluate.json`` (the physics step and, per policy,
 those statistics and every episode; with several models, ``over_models``: their
 success rates and mean returns, mean, spread, worst and each), ``evaluate.png``
 (a bar chart) and, with ``--video``, one MP4 per policy of its first episode.
-
-Joint speeds are read from the raw (unnormalised) observation's
-``joint_velocities`` group, the ended episode's last step included; a foot is
-on the ground when its ``info["foot_forces"]`` exceeds 0.1 N, the threshold of
-the foot-contact observation.
+Joint speeds and feet on the ground are ``baselines.rollout``'s.
 
 Usage::
 
-    python -m baselines.evaluate.policy --task straight                      # analytic gait only
-    python -m baselines.evaluate.policy --task stairs --model runs/x/model.zip \\
-        --vecnormalize runs/x/vecnormalize.pkl --video
+    python -m baselines.evaluate.policy --task straight             # the analytic gait only
     python -m baselines.evaluate.policy --config configs/train/stairs_hard.toml \\
-        --model runs/stairs_hard/model.zip --vecnormalize runs/stairs_hard/vecnormalize.pkl
+        --model runs/stairs_hard/best_model.zip --video
     python -m baselines.evaluate.policy --config configs/train/straight.toml \\
-        --model runs/s0/best_model.zip --vecnormalize runs/s0/best_vecnormalize.pkl \\
-        --model runs/s1/best_model.zip --vecnormalize runs/s1/best_vecnormalize.pkl
+        --model runs/s0/best_model.zip --model runs/s1/best_model.zip
     python -m baselines.evaluate.policy --config configs/train/straight_random_clone.toml \\
-        --reference steering          # a scripted rule (baselines/references.py) beside the gait
+        --reference steering                   # a scripted rule beside the gait
 
-``--config`` evaluates on the task and the ``[env]`` overrides of a training
-config (baselines/train/ppo.py), i.e. on the episodes the policy was trained for,
-with its ``[eval.env]`` on top (the judged episodes of a curriculum).
+``--config`` evaluates on the task of a training recipe (``configs/train/``) and on
+its judged episodes: its ``[env]``, with its ``[eval.env]`` on top (the judged
+episodes of a curriculum; ``baselines.config.TrainArgs.judged_env``), then ``--env``.
 ``--physics-dt`` and ``--substeps`` evaluate it with another physics step or more
 solver iterations (rapier's ``num_solver_iterations``) than it was trained with, at
 the same control period: ``action_repeat`` is rescaled so that ``action_repeat x
 dt`` stays the task's control period, and episodes keep their length in steps::
 
-    python -m baselines.evaluate.policy --config configs/train/straight.toml --physics-dt 0.005 \\
-        --model runs/train/best_model.zip --vecnormalize runs/train/best_vecnormalize.pkl
+    python -m baselines.evaluate.policy --config configs/train/straight.toml \\
+        --physics-dt 0.005 --model runs/train/best_model.zip
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import matplotlib
 
 matplotlib.use("Agg")  # headless: no display needed
 import matplotlib.pyplot as plt
 import numpy as np
+import tyro
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
-from baselines.config import TrainArgs, load
-from baselines.references import REFERENCES, ScriptedPolicy
+from baselines.config import TrainArgs, command_line, load, task_keywords, vecnormalize_beside
+from baselines.references import ReferenceName, ScriptedPolicy
 from baselines.rollout import Episode, Predictor, first_episodes, make_env, summarise
 from hexapod_gym import Config
 from hexapod_gym.sb3 import HexapodVecEnv
+
+
+@dataclass
+class Args:
+    """Compare trained policies and scripted rules with the analytic gait on held-out seeds."""
+
+    task: str = "straight"
+    """a task (hexapod_gym.TASKS) or a .toml task file; --config's task wins."""
+    config: Path | None = None
+    """a training recipe (configs/train/*.toml): its task and its judged episodes."""
+    model: tyro.conf.UseAppendAction[list[Path]] = field(default_factory=list)
+    """an SB3 PPO .zip to evaluate; repeat for several (training seeds)."""
+    vecnormalize: tyro.conf.UseAppendAction[list[Path]] = field(default_factory=list)
+    """a --model's VecNormalize .pkl, one per --model in the same order (default: the
+    statistics its run saved beside it)."""
+    reference: tyro.conf.UseAppendAction[list[ReferenceName]] = field(default_factory=list)
+    """a scripted rule to evaluate beside them (baselines/references.py)."""
+    episodes: int = 20
+    """held-out episodes per policy."""
+    seeds: Literal["held_out", "design"] = "held_out"
+    """the recipe's [seeds] set to draw from: held_out for the final report only, design
+    for choosing a change."""
+    seed: int | None = None
+    """the first seed (default: the --seeds set's first)."""
+    name: str = "evaluate"
+    """the report's folder under --runs."""
+    runs: Path = Path("runs")
+    """where run folders go."""
+    video: bool = False
+    """an MP4 of each policy's first episode."""
+    duration_s: float | None = None
+    """cut every episode to this many seconds (tests)."""
+    physics_dt: float | None = None
+    """the physics step, s, at the same control period."""
+    substeps: int | None = None
+    """rapier's solver iterations."""
+    env: tyro.conf.UseAppendAction[list[str]] = field(default_factory=list)
+    """one more task keyword as KEY=JSON after the recipe's, e.g. reset_noise_scale=0.0."""
+
+
+@dataclass
+class Judged:
+    """The episodes every policy is judged on: `episodes` environments of `task` with
+    `overrides`, environment k seeded `seed` + k; `video` films each policy's first."""
+
+    task: str
+    overrides: dict[str, Any]
+    seed: int
+    episodes: int
+    video: bool = False
 
 
 def physics_overrides(
@@ -102,18 +151,16 @@ def physics_of(config: Config) -> dict[str, Any]:
 
 def evaluate(
     name: str,
-    args: argparse.Namespace,
+    judged: Judged,
     out: Path,
     policy: Predictor | None = None,
     vecnormalize: Path | None = None,
 ) -> list[Episode]:
-    """``args.episodes`` held-out episodes of ``policy`` (None: the analytic gait).
+    """The judged episodes of ``policy`` (None: the analytic gait), side by side.
 
-    The episodes run side by side in one vector env (environment ``k`` on seed
-    ``args.seed + k``, the episode a one-environment run on that seed gives). An
-    SB3 policy sees observations through ``vecnormalize``'s statistics if given;
-    any other ``policy`` (train_rllib.py's) normalises them itself. With
-    ``args.video``, the first episode is run again alone and filmed.
+    An SB3 policy sees observations through ``vecnormalize``'s statistics if given;
+    any other ``policy`` (train.rllib's) normalises them itself. With
+    ``judged.video``, the first episode is run again alone and filmed.
     """
 
     def normaliser(env: HexapodVecEnv) -> VecNormalize | None:
@@ -123,14 +170,13 @@ def evaluate(
         norm.training = False
         return norm
 
-    env = make_env(args.task, args.episodes, args.seed, args.overrides)
+    env = make_env(judged.task, judged.episodes, judged.seed, judged.overrides)
     episodes = first_episodes(env, policy, norm=normaliser(env))
     env.close()
-    if args.video:
-        film = make_env(args.task, 1, args.seed, args.overrides, render=True)
-        first_episodes(
-            film, policy, norm=normaliser(film), video=out / f"{name.replace(' ', '_')}.mp4"
-        )
+    if judged.video:
+        film = make_env(judged.task, 1, judged.seed, judged.overrides, render=True)
+        video = out / f"{name.replace(' ', '_')}.mp4"
+        first_episodes(film, policy, norm=normaliser(film), video=video)
         film.close()
     return episodes
 
@@ -190,17 +236,6 @@ def bar_chart(summaries: dict[str, dict[str, Any]], path: Path) -> None:
     plt.close(fig)
 
 
-def env_override(text: str) -> tuple[str, Any]:
-    """``KEY=VALUE`` as a keyword and its value: JSON if it parses (numbers, lists), else text."""
-    key, sep, value = text.partition("=")
-    if not sep or not key:
-        raise argparse.ArgumentTypeError(f"expected KEY=VALUE, got {text!r}")
-    try:
-        return key, json.loads(value)
-    except json.JSONDecodeError:
-        return key, value
-
-
 def model_names(models: list[Path]) -> list[str]:
     """The policies' names: "residual PPO" alone, or each with its run folder's name."""
     if len(models) == 1:
@@ -211,73 +246,54 @@ def model_names(models: list[Path]) -> list[str]:
     return names
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument(
-        "--task", default="straight", help="a task name (hexapod_gym.TASKS) or a .toml task file"
-    )
-    parser.add_argument("--config", type=Path, default=None, help="configs/train TOML: task, [env]")
-    parser.add_argument(
-        "--model", type=Path, action="append", default=[],
-        help="an SB3 PPO .zip to evaluate; repeat for several (training seeds)",
-    )  # fmt: skip
-    parser.add_argument(
-        "--vecnormalize", type=Path, action="append", default=[],
-        help="its VecNormalize .pkl: none, or one per --model, in the same order",
-    )  # fmt: skip
-    parser.add_argument(
-        "--reference", action="append", default=[], choices=sorted(REFERENCES),
-        help="a scripted reference to evaluate beside them (baselines/references.py)",
-    )  # fmt: skip
-    parser.add_argument("--episodes", type=int, default=20, help="held-out episodes per policy")
-    parser.add_argument(
-        "--seeds", choices=("held_out", "design"), default="held_out",
-        help="the config's [seeds] set to draw from: held_out for the final report only, "
-        "design for choosing a change",
-    )  # fmt: skip
-    parser.add_argument(
-        "--seed", type=int, default=None, help="first seed (default: the --seeds set's first)"
-    )
-    parser.add_argument("--name", default="evaluate", help="folder under --runs")
-    parser.add_argument("--runs", type=Path, default=Path("runs"), help="where run folders go")
-    parser.add_argument("--video", action="store_true", help="MP4 of each policy's first episode")
-    parser.add_argument("--duration-s", type=float, default=None, help="cut episodes (tests)")
-    parser.add_argument(
-        "--physics-dt", type=float, default=None, help="physics step / s, same control period"
-    )
-    parser.add_argument("--substeps", type=int, default=None, help="rapier solver iterations")
-    parser.add_argument(
-        "--env", action="append", default=[], metavar="KEY=JSON", type=env_override,
-        help="one more task keyword after --config's [env], e.g. reset_noise_scale=0.0",
-    )  # fmt: skip
-    args = parser.parse_args()
-    if args.vecnormalize and len(args.vecnormalize) != len(args.model):
-        parser.error(
-            f"{len(args.vecnormalize)} --vecnormalize for {len(args.model)} --model: "
-            "give one per model, in the same order, or none"
-        )
-    # The recipe's judged episodes ([env], [eval.env]), then --env: TrainArgs.judged_env.
+def statistics_of(models: list[Path], given: list[Path]) -> list[Path | None]:
+    """Each model's VecNormalize file: `given` (one per model), else the one beside it.
+
+    A model without one (a run that saved none) sees raw observations, which a note
+    on stderr says.
+    """
+    if given:
+        if len(given) != len(models):
+            raise SystemExit(
+                f"{len(given)} --vecnormalize for {len(models)} --model: "
+                "give one per model, in the same order, or none (the runs' own)"
+            )
+        return list(given)
+    found: list[Path | None] = []
+    for model in models:
+        beside = vecnormalize_beside(model)
+        if not beside.exists():
+            print(f"note: no {beside} beside {model}: it sees raw observations", file=sys.stderr)
+        found.append(beside if beside.exists() else None)
+    return found
+
+
+def main(args: Args) -> dict[str, dict[str, Any]]:
+    statistics = statistics_of(args.model, args.vecnormalize)
     recipe = TrainArgs(task=args.task) if args.config is None else load(args.config)
-    args.task = recipe.task
-    if args.seed is None:
-        args.seed = getattr(recipe.seeds, args.seeds)
-    overrides = recipe.judged_env(dict(args.env))
+    overrides = recipe.judged_env(task_keywords(args.env))
     if args.duration_s is not None:
         overrides = {**overrides, "duration_s": args.duration_s}
-    args.overrides = physics_overrides(args.task, overrides, args.physics_dt, args.substeps)
+    judged = Judged(
+        task=recipe.task,
+        overrides=physics_overrides(recipe.task, overrides, args.physics_dt, args.substeps),
+        seed=getattr(recipe.seeds, args.seeds) if args.seed is None else args.seed,
+        episodes=args.episodes,
+        video=args.video,
+    )
     out = args.runs / args.name
     out.mkdir(parents=True, exist_ok=True)
     policies: dict[str, Predictor | None] = {"analytic gait": None}
     for name in args.reference:
-        probe = make_env(args.task, 1, args.seed, args.overrides)
+        probe = make_env(judged.task, 1, judged.seed, judged.overrides)
         policies[f"{name} rule (scripted)"] = ScriptedPolicy(name, probe)
         probe.close()
-    statistics: dict[str, Path] = {}
-    for k, (name, model) in enumerate(zip(model_names(args.model), args.model, strict=True)):
+    by_name: dict[str, Path] = {}
+    for name, model, stats in zip(model_names(args.model), args.model, statistics, strict=True):
         policies[name] = PPO.load(model, device="cpu")
-        if args.vecnormalize:
-            statistics[name] = args.vecnormalize[k]
-    report_against_the_gait(policies, args, out, statistics)
+        if stats is not None:
+            by_name[name] = stats
+    return report_against_the_gait(policies, judged, out, by_name)
 
 
 def over_models(
@@ -318,24 +334,24 @@ def over_models_line(over: dict[str, Any]) -> str:
 
 def report_against_the_gait(
     policies: dict[str, Predictor | None],
-    args: argparse.Namespace,
+    judged: Judged,
     out: Path,
     statistics: dict[str, Path] | None = None,
 ) -> dict[str, dict[str, Any]]:
-    """Evaluates each policy on the held-out seeds; writes evaluate.md, .json and .png.
+    """Evaluates each policy on the judged episodes; writes evaluate.md, .json and .png.
 
     ``statistics`` names each SB3 policy's VecNormalize file, if it has one.
     """
     statistics = statistics or {}
-    physics = physics_of(Config(args.task, args.overrides or None))
+    physics = physics_of(Config(judged.task, judged.overrides or None))
     summaries = {
-        name: summarise(evaluate(name, args, out, p, statistics.get(name)))
+        name: summarise(evaluate(name, judged, out, p, statistics.get(name)))
         for name, p in policies.items()
     }
     over = over_models(summaries, [n for n, p in policies.items() if is_trained(p)])
     bar_chart(summaries, out / "evaluate.png")
     report = out / "evaluate.md"
-    heading = f"# `{args.task}`: {args.episodes} held-out episodes from seed {args.seed}"
+    heading = f"# `{judged.task}`: {judged.episodes} held-out episodes from seed {judged.seed}"
     step = (
         f"Physics step {physics['dt_s']:g} s x {physics['action_repeat']} per "
         f"{physics['control_dt_s']:g} s control step, {physics['substeps']} solver substep(s), "
@@ -346,9 +362,9 @@ def report_against_the_gait(
         f"{heading}\n\n{step}\n\n{table(summaries)}\n\n{spread}![evaluate](evaluate.png)\n"
     )
     summary = {
-        "command": " ".join(["python", *sys.argv]),
-        "task": args.task,
-        "seed": args.seed,
+        "command": command_line(),
+        "task": judged.task,
+        "seed": judged.seed,
         "physics": physics,
         "policies": summaries,
     }
@@ -364,4 +380,4 @@ def report_against_the_gait(
 
 
 if __name__ == "__main__":
-    main()
+    main(tyro.cli(Args))

@@ -14,20 +14,31 @@ Usage::
 
 from __future__ import annotations
 
-import argparse
 import json
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
+
+import tyro
 
 from baselines.train.ppo import plot_curve
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("runs", type=Path, nargs="+", help="run folders holding train.json")
-    parser.add_argument("--out", type=Path, required=True, help="the PNG to write")
-    parser.add_argument("--against", choices=("wall", "steps"), default="wall", help="the x axis")
-    parser.add_argument("--until", type=int, help="only evaluations up to this many env steps")
-    args = parser.parse_args()
+@dataclass
+class Args:
+    """Several training runs' learning curves in one figure."""
+
+    runs: tyro.conf.Positional[list[Path]]
+    """run folders holding train.json."""
+    out: Path
+    """the PNG to write."""
+    against: Literal["wall", "steps"] = "wall"
+    """the x axis: training wall minutes, or env steps."""
+    until: int | None = None
+    """only the evaluations up to this many env steps."""
+
+
+def main(args: Args) -> None:
     records = {run: json.loads((run / "train.json").read_text()) for run in args.runs}
     until = args.until if args.until is not None else float("inf")
     histories = {
@@ -41,4 +52,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(tyro.cli(Args))

@@ -1,14 +1,16 @@
 """Train a residual gait policy with Stable-Baselines3 PPO on two cores.
 
 The policy adds a residual to the paper's analytic gait (the task's action
-mode); a zero action walks the gait. Options come from
-``configs/train/<task>.toml`` (``--config`` picks another file; a task
-without one, such as ``turn``, trains with this script's built-in defaults),
-and any option given on the command line wins over the file. A run writes, under
-``runs/<name>/``:
+mode); a zero action walks the gait. Options come from a training recipe in
+``configs/train/`` (``baselines.config``'s schema): ``--task NAME`` takes the recipe
+called NAME, or the one recipe that trains the task NAME (a task that several train,
+such as ``stairs``, is refused with their names; a task that none trains, such as
+``turn``, trains with the built-in defaults); ``--config`` picks a file. Any option
+given on the command line wins over the file. A run writes, under ``runs/<name>/``:
 
 - ``model.zip`` and ``vecnormalize.pkl``: the final policy and its observation
-  statistics (load both to evaluate: ``baselines/evaluate/policy.py``);
+  statistics (``python -m baselines.evaluate.policy --model runs/<name>/model.zip``
+  finds the statistics beside the model);
 - ``best_model.zip`` and ``best_vecnormalize.pkl``: the best evaluation so far;
 - ``checkpoints/ppo_<steps>_steps.zip`` and ``ppo_vecnormalize_<steps>_steps.pkl``;
 - ``tb/``: TensorBoard logs (``rollout/``, ``train/``, ``time/fps`` and the
@@ -20,6 +22,7 @@ and any option given on the command line wins over the file. A run writes, under
 Usage::
 
     python -m baselines.train.ppo --task straight             # configs/train/straight.toml
+    python -m baselines.train.ppo --task stairs_hard          # configs/train/stairs_hard.toml
     python -m baselines.train.ppo --config configs/train/stairs_hard.toml --name stairs
     python -m baselines.train.ppo --resume runs/straight/checkpoints/ppo_500000_steps.zip
     python -m baselines.train.ppo --help                      # every option
@@ -52,7 +55,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CallbackList, Check
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
 from baselines.config import TrainArgs as Args
-from baselines.config import parse_args
+from baselines.config import command_line, parse_args, vecnormalize_beside
 from baselines.rollout import first_episodes, headline
 from baselines.train.pretrain import clone_reference
 from hexapod_gym import ACTION_DIM
@@ -224,19 +227,6 @@ class CurriculumLevel(BaseCallback):
         return True
 
 
-def vecnormalize_beside(checkpoint: Path) -> Path:
-    """The observation statistics saved with ``checkpoint``.
-
-    ``best_vecnormalize.pkl`` for ``best_model.zip``, ``vecnormalize.pkl`` for
-    ``model.zip`` (this script's), ``ppo_vecnormalize_<steps>_steps.pkl`` for
-    ``ppo_<steps>_steps.zip`` (CheckpointCallback's).
-    """
-    if checkpoint.stem in ("model", "best_model"):
-        return checkpoint.with_name(checkpoint.stem.replace("model", "vecnormalize") + ".pkl")
-    prefix, _, rest = checkpoint.stem.partition("_")
-    return checkpoint.with_name(f"{prefix}_vecnormalize_{rest}.pkl")
-
-
 def build_model(args: Args, venv: HexapodVecEnv, out: Path) -> tuple[PPO, VecNormalize]:
     """A new PPO on a fresh VecNormalize, or the checkpoint of --resume and its statistics."""
     monitored = VecMonitor(venv)
@@ -324,7 +314,7 @@ def train(args: Args) -> dict[str, Any]:
     norm.save(str(out / "vecnormalize.pkl"))
     final = comparison.evaluate()
     summary = {
-        "command": " ".join(["python", *sys.argv]),
+        "command": command_line(),
         "args": json.loads(json.dumps(dataclasses.asdict(args), default=str)),
         "timesteps": model.num_timesteps,
         "wall_s": wall_s,

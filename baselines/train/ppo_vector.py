@@ -43,7 +43,6 @@ import json
 import math
 import os
 import random
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -59,7 +58,7 @@ from torch.utils.tensorboard import SummaryWriter
 
 import hexapod_gym  # registers the hexapod_gym/* ids that make_vec makes
 from baselines import rollout
-from baselines.config import CONFIGS, TrainArgs, load
+from baselines.config import CONFIGS, TrainArgs, command_line, load
 
 
 @dataclass
@@ -507,7 +506,7 @@ if __name__ == "__main__":
     writer.close()
     final_mean = float(np.mean(recent_returns[-20:])) if recent_returns else math.nan
     summary = {
-        "command": " ".join(["python", *sys.argv]),
+        "command": command_line(),
         "args": json.loads(json.dumps(dataclasses.asdict(args), default=str)),
         "env_overrides": env_overrides(args),
         "global_step": global_step,

@@ -28,11 +28,10 @@ statistics and dashboard are off.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
-import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -41,6 +40,7 @@ os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
 import numpy as np
 import ray
 import torch
+import tyro
 from ray.rllib.core import (
     COMPONENT_ENV_RUNNER,
     COMPONENT_ENV_TO_MODULE_CONNECTOR,
@@ -54,8 +54,8 @@ from ray.rllib.core.rl_module.rl_module import RLModule
 from ray.rllib.utils.filter import MeanStdFilter, RunningStat
 from torch.utils.tensorboard import SummaryWriter
 
-from baselines.config import TrainArgs, load
-from baselines.evaluate.policy import report_against_the_gait
+from baselines.config import TrainArgs, command_line, load
+from baselines.evaluate.policy import Judged, report_against_the_gait
 from hexapod_gym.rllib import ppo_config
 
 #: Scalars of an iteration's result written to TensorBoard (path in the result -> tag).
@@ -104,36 +104,51 @@ class CheckpointPolicy:
         return chosen.sample().numpy().astype(np.float32), None
 
 
-def parse_args() -> argparse.Namespace:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    add = parser.add_argument
-    add("--task", default="straight", help="straight, turn, stairs or course")
-    add("--config", type=Path, default=None, help="a configs/train TOML: its task and [env]")
-    add("--address", default=None, help="a running cluster ('auto'); default: start one here")
-    add("--num-env-runners", type=int, default=2, help="remote env runners")
-    add("--num-envs-per-env-runner", type=int, default=8, help="environments per runner")
-    add("--num-threads", type=int, default=1, help="rayon threads (and CPUs) per runner")
-    add("--iterations", type=int, default=40, help="training iterations")
-    add("--train-batch", type=int, default=4096, help="env steps per iteration")
-    add("--minibatch", type=int, default=1024, help="SGD minibatch")
-    add("--epochs", type=int, default=5, help="SGD epochs per iteration")
-    add("--lr", type=float, default=1e-4, help="learning rate")
-    add("--log-std-init", type=float, default=-1.0, help="the policy's initial log std")
-    add("--torch-threads", type=int, default=1, help="the learner's torch threads")
-    add("--seed", type=int, default=0, help="training seed")
-    add("--checkpoint-every", type=int, default=10, help="iterations between checkpoints")
-    add("--episodes", type=int, default=20, help="held-out evaluation episodes")
-    add("--eval-seed", type=int, default=10_000, help="first held-out seed")
-    add("--duration-s", type=float, default=None, help="cut episodes (tests)")
-    add("--name", default="train_rllib", help="folder under --runs")
-    add("--runs", type=Path, default=Path("runs"), help="where run folders go")
-    args = parser.parse_args()
-    args.recipe = TrainArgs(task=args.task) if args.config is None else load(args.config)
-    args.task = args.recipe.task
-    args.overrides = args.recipe.training_env()
-    if args.duration_s is not None:
-        args.overrides["duration_s"] = args.duration_s
-    return args
+@dataclass
+class Args:
+    """Residual PPO with Ray RLlib: env runners across a Ray cluster, each one native vector env."""
+
+    task: str = "straight"
+    """a task (hexapod_gym.TASKS); --config's task wins."""
+    config: Path | None = None
+    """a training recipe (configs/train/*.toml): its task and episodes ([env] to train on,
+    the judged ones to report); its PPO settings are SB3's and are not read."""
+    address: str | None = None
+    """a running cluster ('auto'); default: start one here."""
+    num_env_runners: int = 2
+    """remote env runners."""
+    num_envs_per_env_runner: int = 8
+    """environments per runner."""
+    num_threads: int = 1
+    """rayon threads (and CPUs) per runner."""
+    iterations: int = 40
+    """training iterations."""
+    train_batch: int = 4096
+    """env steps per iteration."""
+    minibatch: int = 1024
+    """SGD minibatch."""
+    epochs: int = 5
+    """SGD epochs per iteration."""
+    lr: float = 1e-4
+    """learning rate."""
+    log_std_init: float = -1.0
+    """the policy's initial log std."""
+    torch_threads: int = 1
+    """the learner's torch threads."""
+    seed: int = 0
+    """training seed."""
+    checkpoint_every: int = 10
+    """iterations between checkpoints."""
+    episodes: int = 20
+    """held-out evaluation episodes."""
+    eval_seed: int = 10_000
+    """the first held-out seed."""
+    duration_s: float | None = None
+    """cut every episode to this many seconds (tests)."""
+    name: str = "train_rllib"
+    """the run's folder under --runs."""
+    runs: Path = Path("runs")
+    """where run folders go."""
 
 
 def start_ray(address: str | None) -> None:
@@ -145,14 +160,15 @@ def start_ray(address: str | None) -> None:
     ray.init(include_dashboard=False, _node_ip_address="127.0.0.1")
 
 
-def build(args: argparse.Namespace) -> Any:
+def build(args: Args, overrides: dict[str, Any]) -> Any:
+    """The PPO algorithm of `args` on `args.task` with the task keywords `overrides`."""
     config = ppo_config(
         args.task,
         num_env_runners=args.num_env_runners,
         num_envs_per_env_runner=args.num_envs_per_env_runner,
         num_threads=args.num_threads,
         seed=args.seed,
-        **args.overrides,
+        **overrides,
     ).training(
         lr=args.lr,
         train_batch_size_per_learner=args.train_batch,
@@ -196,8 +212,8 @@ def nested(result: dict[str, Any], path: tuple[str, ...]) -> Any:
     return result
 
 
-def train(args: argparse.Namespace, out: Path) -> tuple[Path, dict[str, Any]]:
-    algo = build(args)
+def train(args: Args, overrides: dict[str, Any], out: Path) -> tuple[Path, dict[str, Any]]:
+    algo = build(args, overrides)
     writer = SummaryWriter(str(out / "tb"))
     start, steps = time.perf_counter(), 0
     for iteration in range(1, args.iterations + 1):
@@ -219,19 +235,22 @@ def train(args: argparse.Namespace, out: Path) -> tuple[Path, dict[str, Any]]:
     return final, {"wall_s": wall_s, "env_steps": steps, "iterations": args.iterations}
 
 
-def main() -> None:
-    args = parse_args()
+def main(args: Args) -> None:
+    recipe = TrainArgs(task=args.task) if args.config is None else load(args.config)
+    args.task = recipe.task
+    duration = {} if args.duration_s is None else {"duration_s": args.duration_s}
+    overrides = {**recipe.training_env(), **duration}
     torch.set_num_threads(args.torch_threads)
     out = args.runs / args.name
     out.mkdir(parents=True, exist_ok=True)
     start_ray(args.address)
     nodes = [n for n in ray.nodes() if n["Alive"]]
-    final, stats = train(args, out)
+    final, stats = train(args, overrides, out)
     ray.shutdown()
     record = {
-        "command": " ".join(["python", *sys.argv]),
+        "command": command_line(),
         "task": args.task,
-        "overrides": args.overrides,
+        "overrides": overrides,
         "nodes": [
             {"address": n["NodeManagerAddress"], "cpus": n["Resources"].get("CPU")} for n in nodes
         ],
@@ -241,13 +260,11 @@ def main() -> None:
     }
     (out / "train.json").write_text(json.dumps(record, indent=2))
     print(f"trained: {stats['env_steps']} env steps in {stats['wall_s']:.0f} s; {final}")
-    # Held-out evaluation against the gait, as evaluate.py does it.
-    args.seed, args.video = args.eval_seed, False
-    duration = {} if args.duration_s is None else {"duration_s": args.duration_s}
-    args.overrides = args.recipe.judged_env(duration)
+    # The judged episodes, the gait beside the policy, as baselines.evaluate.policy does it.
+    judged = Judged(args.task, recipe.judged_env(duration), args.eval_seed, args.episodes)
     policies = {"analytic gait": None, "residual PPO (RLlib)": CheckpointPolicy(final)}
-    report_against_the_gait(policies, args, out)
+    report_against_the_gait(policies, judged, out)
 
 
 if __name__ == "__main__":
-    main()
+    main(tyro.cli(Args))
