@@ -158,6 +158,7 @@ lint: $(EXT_STAMP)
 	$(VENV)/bin/ruff format --check .
 	$(STUB_TEXT) | diff -u $(STUB) - || { echo "$(STUB) is not current: make stub"; exit 1; }
 	$(VPY) -m mypy hexapod_gym/python/hexapod_gym
+	$(VPY) -m mypy baselines
 	$(VPY) -m mypy.stubtest hexapod_gym._core
 
 # Rewrites the code in place with rustfmt and ruff.

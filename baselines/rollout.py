@@ -28,7 +28,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Protocol
+from typing import Any, Protocol, cast
 
 import numpy as np
 
@@ -39,7 +39,7 @@ from hexapod_gym.sb3 import HexapodVecEnv
 class Predictor(Protocol):
     """What a policy offers: SB3's ``predict`` (an SB3 PPO, or an adapter)."""
 
-    def predict(self, observation: Any, deterministic: bool = ...) -> tuple[Any, Any]: ...
+    def predict(self, observation: Any, *, deterministic: bool = ...) -> tuple[Any, Any]: ...
 
 
 class Normaliser(Protocol):
@@ -221,10 +221,10 @@ def first_episodes(
     """
     if seed is not None:
         env.seed(seed)
-    obs = env.reset()
+    obs: np.ndarray = env.reset()
     tracker = _Tracker(env)
     writer = None if video is None else video_writer(video, round(1 / env.dt))
-    zeros = np.zeros((env.num_envs, *env.action_space.shape), dtype=np.float32)
+    zeros = np.zeros((env.num_envs, env.config.action_dim), dtype=np.float32)
     while tracker.live.any():
         if writer is not None and tracker.live[0]:
             writer.append_data(env.get_images()[0])
@@ -233,7 +233,8 @@ def first_episodes(
         else:
             seen = obs if norm is None else norm.normalize_obs(obs)
             action, _ = policy.predict(seen, deterministic=True)
-        obs, reward, done, infos = env.step(action)
+        stepped, reward, done, infos = env.step(action)
+        obs = cast(np.ndarray, stepped)  # a Box observation: an array
         # Where an episode ended, obs is the next one's first: its own last is in info.
         last = obs
         if done.any():

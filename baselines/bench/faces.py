@@ -97,25 +97,25 @@ def main(args: Args) -> None:
     def rust() -> float:
         return rust_env_steps_per_s(args.task, n, threads, args.steps, args.warmup)
 
-    def restart_sb3() -> None:
-        sb3.seed(0)
-        sb3.reset()
-
     # Every face starts each repeat from the same reset, as the Rust example does, so
     # that all of them step the same physics (the first warmup + steps of an episode).
+    def sb3_face() -> float:
+        sb3.seed(0)
+        sb3.reset()
+        return timed(lambda: sb3.step(actions), args.steps, args.warmup, n)
+
+    def vector_face() -> float:
+        vector.reset(seed=0)
+        return timed(lambda: vector.step(actions), args.steps, args.warmup, n)
+
+    def core_face() -> float:
+        core.reset(0)
+        return timed(lambda: core.step(actions), args.steps, args.warmup, n)
+
     faces: dict[str, Callable[[], float]] = {
-        "HexapodVecEnv (SB3)": lambda: (
-            restart_sb3(),
-            timed(lambda: sb3.step(actions), args.steps, args.warmup, n),
-        )[1],
-        "HexapodVectorEnv (Gymnasium)": lambda: (
-            vector.reset(seed=0),
-            timed(lambda: vector.step(actions), args.steps, args.warmup, n),
-        )[1],
-        "VecCore (binding alone)": lambda: (
-            core.reset(0),
-            timed(lambda: core.step(actions), args.steps, args.warmup, n),
-        )[1],
+        "HexapodVecEnv (SB3)": sb3_face,
+        "HexapodVectorEnv (Gymnasium)": vector_face,
+        "VecCore (binding alone)": core_face,
     }
     if RUST_BENCH.exists():
         faces["Rust VecEnv (no Python)"] = rust
@@ -127,17 +127,19 @@ def main(args: Args) -> None:
             results[name].append(run())
 
     layers: dict[str, float] = {}
-    for name, face in (
-        ("HexapodVecEnv", HexapodVecEnv(num_envs=n, task=args.task, num_threads=threads, seed=0)),
-        ("HexapodVectorEnv", HexapodVectorEnv(n, args.task, num_threads=threads, seed=0)),
-    ):
+    alone: dict[str, HexapodVecEnv | HexapodVectorEnv] = {
+        "HexapodVecEnv": HexapodVecEnv(num_envs=n, task=args.task, num_threads=threads, seed=0),
+        "HexapodVectorEnv": HexapodVectorEnv(n, args.task, num_threads=threads, seed=0),
+    }
+    for name, face in alone.items():
         face.reset()
         replay = Replay(VecCore(hexapod_gym.Config(args.task), n, threads, 0), actions)
         face._core = replay  # type: ignore[assignment]
-        steps_per_s = [
-            timed(lambda face=face: face.step(actions), 10 * args.steps, args.warmup, 1)
-            for _ in range(args.repeats)
-        ]
+
+        def step(face: HexapodVecEnv | HexapodVectorEnv = face) -> object:
+            return face.step(actions)
+
+        steps_per_s = [timed(step, 10 * args.steps, args.warmup, 1) for _ in range(args.repeats)]
         layers[name] = 1e6 / statistics.median(steps_per_s)
     core_us = 1e6 * n / statistics.median(results["VecCore (binding alone)"])
 

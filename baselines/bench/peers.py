@@ -42,6 +42,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any, cast
 
 import numpy as np
 import tyro
@@ -117,8 +118,10 @@ def peers(args: Args) -> list[Contender]:
         import gymnasium as gym
 
         single = gym.make("Ant-v5")
-        assert abs(single.unwrapped.dt - ANT_DT_S) < 1e-12, single.unwrapped.dt
+        ant_dt = cast(Any, single.unwrapped).dt
+        assert abs(ant_dt - ANT_DT_S) < 1e-12, ant_dt
         single.reset(seed=0)
+        assert single.action_space.shape is not None
         single_actions = random_actions(rng, single.action_space.shape, 1024)
 
         def ant_single() -> float:
@@ -138,6 +141,7 @@ def peers(args: Args) -> list[Contender]:
 
         vec = gym.make_vec("Ant-v5", num_envs=args.ant_vec_envs, vectorization_mode="sync")
         vec.reset(seed=0)
+        assert vec.action_space.shape is not None
         vec_actions = random_actions(rng, vec.action_space.shape, 256)
 
         def ant_sync() -> float:

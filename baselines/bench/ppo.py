@@ -52,7 +52,7 @@ class NullVecEnv(VecEnv):
         super().__init__(like.num_envs, like.observation_space, like.action_space)
         self.episode_steps = episode_steps
         self.t = 0
-        self.obs = np.zeros((like.num_envs, *like.observation_space.shape), dtype=np.float32)
+        self.obs = np.zeros((like.num_envs, like.config.obs_dim), dtype=np.float32)
         self.rewards = np.zeros(like.num_envs, dtype=np.float32)
 
     def reset(self) -> np.ndarray:
@@ -123,7 +123,7 @@ def step_alone_s(venv: HexapodVecEnv, args: TrainArgs, steps: int) -> float:
     policy's at the start (std exp(log_std_init), clipped to the action bounds)."""
     rng = np.random.default_rng(0)
     std = float(np.exp(args.ppo.log_std_init))
-    shape = (venv.num_envs, *venv.action_space.shape)
+    shape = (venv.num_envs, venv.config.action_dim)
     actions = [np.clip(rng.normal(0.0, std, shape), -1, 1).astype(np.float32) for _ in range(64)]
     venv.reset()
     start = time.perf_counter()

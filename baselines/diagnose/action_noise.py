@@ -83,7 +83,7 @@ def noisy_episodes(
 ) -> dict[str, float]:
     """One episode per environment under N(0, std) actions on ``group``; the means at the end."""
     env = make_env(task, episodes, seed, overrides)
-    noise = Noise(std, noisy(group, env.action_space.shape[0]), seed)
+    noise = Noise(std, noisy(group, env.config.action_dim), seed)
     ended = first_episodes(env, noise)
     env.close()
     return {

@@ -44,7 +44,7 @@ def frames(task: str, walk_s: float, width: int, height: int) -> tuple[np.ndarra
     env = hexapod_gym.HexapodEnv(task=task, render_mode="rgb_array", width=width, height=height)
     env.reset(seed=0)
     start = env.render()
-    zero = np.zeros(env.action_space.shape, dtype=np.float32)
+    zero = np.zeros(env.config.action_dim, dtype=np.float32)
     for _ in range(round(walk_s / env.dt)):
         _, _, terminated, truncated, _ = env.step(zero)
         if terminated or truncated:

@@ -100,7 +100,7 @@ class Planner:
             seed=0,
             **keys,
         )
-        self.dim = self.rollouts.single_action_space.shape[0]
+        self.dim = self.rollouts.config.action_dim
         self.mean = np.zeros(4)
         self.rng = np.random.default_rng(0)
 
@@ -152,7 +152,7 @@ def run_episode(env: HexapodEnv, seed: int, planner: Planner | None, replan: int
     env.reset(seed=seed)
     if planner is not None:
         planner.reset(seed)
-    action = np.zeros(env.action_space.shape, dtype=np.float32)
+    action = np.zeros(env.config.action_dim, dtype=np.float32)
     total, steps, start = 0.0, 0, time.perf_counter()
     plans: list[list[float]] = []
     while True:
@@ -170,7 +170,7 @@ def run_episode(env: HexapodEnv, seed: int, planner: Planner | None, replan: int
         "success": bool(info["is_success"]),
         "return": round(total, 3),
         "steps": steps,
-        "simulated_s": round(steps * env.unwrapped.dt, 2),
+        "simulated_s": round(steps * env.dt, 2),
         "wall_s": round(wall_s, 2),
         "height_gained_m": round(float(info["height_gained"]), 4),
         "distance_m": round(float(info["distance"]), 3),

@@ -284,9 +284,9 @@ def main(args: Args) -> dict[str, dict[str, Any]]:
     out = args.runs / args.name
     out.mkdir(parents=True, exist_ok=True)
     policies: dict[str, Predictor | None] = {"analytic gait": None}
-    for name in args.reference:
+    for rule in args.reference:
         probe = make_env(judged.task, 1, judged.seed, judged.overrides)
-        policies[f"{name} rule (scripted)"] = ScriptedPolicy(name, probe)
+        policies[f"{rule} rule (scripted)"] = ScriptedPolicy(rule, probe)
         probe.close()
     by_name: dict[str, Path] = {}
     for name, model, stats in zip(model_names(args.model), args.model, statistics, strict=True):

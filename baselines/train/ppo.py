@@ -46,10 +46,11 @@ import json
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import torch
+from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
@@ -105,9 +106,10 @@ class GaitComparison(BaseCallback):
         return self.num_timesteps < self.args.total_timesteps
 
     def evaluate(self) -> dict[str, float]:
-        train_norm = self.model.get_vec_normalize_env()
+        model = cast(PPO, self.model)
+        train_norm = model.get_vec_normalize_env()
         assert train_norm is not None, "training runs under VecNormalize"
-        result = self.judge(self.model, train_norm, self.num_timesteps)
+        result = self.judge(model, train_norm, self.num_timesteps)
         result["wall_s"] += time.perf_counter() - self.start
         result["curriculum_level"] = float(np.mean(self.training_env.unwrapped.difficulty))  # type: ignore[attr-defined]
         for key in ("return", "success_rate", "distance_m"):
@@ -120,7 +122,7 @@ class GaitComparison(BaseCallback):
             f"{result['wall_s'] / 60:.1f} min",
             flush=True,
         )
-        self.keep_if_best(self.model, train_norm, result)
+        self.keep_if_best(model, train_norm, result)
         return result
 
     def judge(self, model: PPO, norm: VecNormalize, timesteps: int) -> dict[str, float]:
@@ -134,7 +136,7 @@ class GaitComparison(BaseCallback):
         return result
 
     def keep_if_best(self, model: PPO, norm: VecNormalize, result: dict[str, float]) -> None:
-        score = (result["return"],)
+        score: tuple[float, ...] = (result["return"],)
         if self.args.eval.select == "success":
             score = (result["success_rate"], result["return"])
         if score > self.best:
@@ -269,6 +271,7 @@ def new_model(
 
 def start_modulation_noise_at(model: PPO, log_std: float) -> None:
     """Sets the log std of the actions after the 18 joints', the gait modulation's."""
+    assert isinstance(model.action_space, spaces.Box), "continuous actions"
     dim = model.action_space.shape[0]
     if dim <= ACTION_DIM:
         raise SystemExit(

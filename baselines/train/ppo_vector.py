@@ -164,7 +164,9 @@ def wrap(envs: gym.vector.VectorEnv, gamma: float) -> gym.vector.VectorEnv:
     envs = gym.wrappers.vector.RecordEpisodeStatistics(envs)
     envs = gym.wrappers.vector.ClipAction(envs)
     envs = gym.wrappers.vector.NormalizeObservation(envs)
-    envs = gym.wrappers.vector.TransformObservation(envs, lambda obs: np.clip(obs, -10, 10))
+    envs = gym.wrappers.vector.TransformObservation(
+        envs, lambda obs: np.clip(np.asarray(obs), -10, 10)
+    )
     # Gymnasium's NormalizeReward resets its running return on `terminated` only; on a
     # truncation it decays on through the restart step (reward 0). That only blurs the
     # scale estimate a little: the rewards are divided by a std, never shifted.
@@ -297,6 +299,7 @@ if __name__ == "__main__":
     envs = wrap(make_env(args, args.num_envs), args.gamma)
     assert envs.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
     assert isinstance(envs.single_action_space, gym.spaces.Box), "continuous actions only"
+    assert isinstance(envs.single_observation_space, gym.spaces.Box)
     obs_dim = int(np.prod(envs.single_observation_space.shape))
     act_dim = int(np.prod(envs.single_action_space.shape))
 
@@ -320,7 +323,7 @@ if __name__ == "__main__":
     recent_returns: list[float] = []
     load_start = os.getloadavg()
     start_time = time.time()
-    next_obs_np, _ = envs.reset(seed=args.seed)
+    next_obs_np, _reset_infos = envs.reset(seed=args.seed)
     next_obs = torch.Tensor(next_obs_np).to(device)
     next_restart = torch.zeros(args.num_envs, dtype=torch.bool).to(device)
 

@@ -29,7 +29,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import torch
@@ -39,6 +39,7 @@ from stable_baselines3.common.vec_env import VecNormalize
 from baselines.config import PretrainArgs
 from baselines.references import Reference, reference_named
 from baselines.rollout import time_limited
+from hexapod_gym.sb3 import HexapodVecEnv
 
 
 @dataclass
@@ -61,8 +62,7 @@ def clone_reference(
     The walks run on the caller's torch threads (beside rayon's); the fits, while
     rayon sleeps, on `fit_threads`.
     """
-    base = norm.unwrapped
-    reference = reference_named(args.reference or "", base)
+    reference = reference_named(args.reference or "", cast(HexapodVecEnv, norm.unwrapped))
     rng = np.random.default_rng(seed)
     start = time.perf_counter()
     walks: list[Walk] = []
@@ -116,21 +116,21 @@ def record(
     (:func:`~baselines.rollout.time_limited`).
     """
     rng = rng or np.random.default_rng(0)
-    base = norm.unwrapped
-    dim = base.action_space.shape[0]
-    obs = norm.reset()
+    dim = cast(HexapodVecEnv, norm.unwrapped).config.action_dim
+    obs = cast(np.ndarray, norm.reset())
     shape = (steps, norm.num_envs)
     raw_obs = np.zeros((*shape, obs.shape[1]), dtype=np.float32)
     labels = np.zeros((*shape, dim), dtype=np.float32)
     rewards, terminated, truncated = np.zeros(shape), np.zeros(shape, bool), np.zeros(shape, bool)
     successes = []
     for t in range(steps):
-        raw_obs[t] = norm.get_original_obs()
+        raw_obs[t] = cast(np.ndarray, norm.get_original_obs())
         labels[t] = reference(raw_obs[t])
         action = labels[t] if use_reference else model.predict(obs, deterministic=True)[0]
         if noise > 0:
             action = np.clip(action + rng.normal(0.0, noise, action.shape), -1.0, 1.0)
-        obs, _, done, infos = norm.step(action)
+        stepped, _, done, infos = norm.step(action)
+        obs = cast(np.ndarray, stepped)
         rewards[t] = norm.get_original_reward()
         for i in np.flatnonzero(done):
             successes.append(float(infos[i]["success"]))
@@ -152,7 +152,8 @@ def fit_actor(
     labels = np.concatenate([w.labels.reshape(-1, w.labels.shape[-1]) for w in walks])
 
     def loss(batch: np.ndarray) -> torch.Tensor:
-        mean = model.policy.get_distribution(torch.as_tensor(obs[batch])).distribution.mean
+        distribution = model.policy.get_distribution(torch.as_tensor(obs[batch])).distribution
+        mean = cast(torch.distributions.Normal, distribution).mean
         return torch.nn.functional.mse_loss(mean, torch.as_tensor(labels[batch]))
 
     return descend(model, loss, len(obs), args, rng, threads)

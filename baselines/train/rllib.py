@@ -33,7 +33,7 @@ import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
 
@@ -56,6 +56,7 @@ from torch.utils.tensorboard import SummaryWriter
 
 from baselines.config import TrainArgs, command_line, load
 from baselines.evaluate.policy import Judged, report_against_the_gait
+from baselines.rollout import Predictor
 from hexapod_gym.rllib import ppo_config
 
 #: Scalars of an iteration's result written to TensorBoard (path in the result -> tag).
@@ -101,7 +102,8 @@ class CheckpointPolicy:
             out = self.module.forward_inference({Columns.OBS: torch.as_tensor(seen).float()})
         action = self.dist.from_logits(out[Columns.ACTION_DIST_INPUTS])
         chosen = action.to_deterministic() if deterministic else action
-        return chosen.sample().numpy().astype(np.float32), None
+        sample = cast(torch.Tensor, chosen.sample())
+        return sample.numpy().astype(np.float32), None
 
 
 @dataclass
@@ -262,7 +264,10 @@ def main(args: Args) -> None:
     print(f"trained: {stats['env_steps']} env steps in {stats['wall_s']:.0f} s; {final}")
     # The judged episodes, the gait beside the policy, as baselines.evaluate.policy does it.
     judged = Judged(args.task, recipe.judged_env(duration), args.eval_seed, args.episodes)
-    policies = {"analytic gait": None, "residual PPO (RLlib)": CheckpointPolicy(final)}
+    policies: dict[str, Predictor | None] = {
+        "analytic gait": None,
+        "residual PPO (RLlib)": CheckpointPolicy(final),
+    }
     report_against_the_gait(policies, judged, out)
 
 
