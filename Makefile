@@ -54,14 +54,19 @@ walk:
 	$(CARGO) run --release -p env-core --example walk -- --gait straight --seconds 24
 	$(CARGO) run --release -p env-core --example walk -- --gait turn --seconds 12
 
-# Set-up: .venv with the package (release build, editable) and the test extra.
+# Set-up: .venv with the package (release build, editable), the test and viewer extras,
+# and Debian's chromium for the viewer's browser tests (where apt-get runs as root).
 install: $(EXT_STAMP)
 
 $(VENV_STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VPY) -m pip install --quiet --upgrade pip
 	$(VPY) -m pip install --quiet "maturin>=1.9,<2"
-	$(MATURIN) develop --release --extras test
+	$(MATURIN) develop --release --extras test,viewer
+	@# tests/test_viewer.py drives Debian's chromium; installed where apt is there and we are root.
+	-@if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && ! command -v chromium >/dev/null; then \
+		apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium \
+		|| echo "chromium not installed: tests/test_viewer.py will be skipped"; fi
 	touch $@
 
 $(EXT_STAMP): $(VENV_STAMP) $(RUST_SOURCES)
@@ -72,7 +77,7 @@ $(EXT_STAMP): $(VENV_STAMP) $(RUST_SOURCES)
 
 # The train extra (PPO, plots) on top of the test set-up.
 $(TRAIN_STAMP): $(EXT_STAMP)
-	$(MATURIN) develop --release --extras test,train
+	$(MATURIN) develop --release --extras test,viewer,train
 	touch $@
 
 # Rebuilds the extension module in place (release: the physics is ~100x slower unoptimised).
@@ -166,7 +171,7 @@ bench-python: $(EXT_STAMP)
 # The peers' extra (Gymnasium's MuJoCo Ant, envpool) on top of the test set-up.
 BENCH_STAMP := $(VENV)/.bench-installed
 $(BENCH_STAMP): $(EXT_STAMP)
-	$(MATURIN) develop --release --extras test,bench
+	$(MATURIN) develop --release --extras test,viewer,bench
 	touch $@
 
 .PHONY: bench-peers

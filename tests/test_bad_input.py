@@ -168,8 +168,11 @@ def test_config_errors_from_every_face(face: str) -> None:
         make(task="straight", width_m=1.0)  # a stairs key: the flat road has no width
     with pytest.raises(TypeError, match="not a config key"):
         make(**{"task.task": "turn"})
-    with pytest.raises(ValueError, match="render_mode 'human' is not supported"):
-        make(render_mode="human")
+    with pytest.raises(ValueError, match="render_mode 'window' is not supported"):
+        make(render_mode="window")
+    if face == "HexapodVecEnv":  # SB3's human mode is an OpenCV window
+        with pytest.raises(ValueError, match="render_mode 'human' is not supported"):
+            make(render_mode="human")
     # Still usable: the same face builds fine right after.
     assert make(task="stairs", **{RISE: 0.01}) is not None
 

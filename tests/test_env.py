@@ -60,7 +60,7 @@ def test_spaces_dt_and_names() -> None:
     assert env.observation_space.shape == (74,)
     assert env.observation_space.dtype == np.float32
     assert u.dt == pytest.approx(0.04)
-    assert u.metadata["render_modes"] == ["rgb_array"]
+    assert u.metadata["render_modes"] == ["rgb_array", "human"]
     assert u.metadata["render_fps"] == 25 == round(1 / u.dt)
     assert len(u.obs_names) == 74
     assert u.obs_names[u.obs_slices["joint_angles"]][0] == "joint_angle_leg1_alpha"

@@ -45,13 +45,17 @@ def is_step(pixels: np.ndarray) -> np.ndarray:
 @pytest.mark.parametrize("env_id", list(hexapod_gym.ENV_IDS.values()))
 def test_check_env_render_checks_pass_for_every_id(env_id: str) -> None:
     env = gym.make(env_id)
-    assert env.unwrapped.metadata["render_modes"] == ["rgb_array"]
+    assert env.unwrapped.metadata["render_modes"] == ["rgb_array", "human"]
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        # Re-makes the env through env.spec with render_mode="rgb_array" and renders it.
+        # Re-makes the env through env.spec in each render mode ("rgb_array", "human":
+        # a page served on 127.0.0.1, closed with the env) and renders it.
         check_env(env.unwrapped)
         # With a render mode set, the checker also renders this env itself.
         check_env(gym.make(env_id, render_mode="rgb_array", width=64, height=48).unwrapped)
+        human = gym.make(env_id, render_mode="human", width=64, height=48)
+        check_env(human.unwrapped)
+        human.close()
     messages = {str(w.message).replace("\x1b[33mWARN: ", "").replace("\x1b[0m", "") for w in caught}
     assert messages <= set(DOCUMENTED_CHECK_ENV_WARNINGS), messages
     env.close()
@@ -81,7 +85,7 @@ def test_render_fps_is_one_frame_per_step() -> None:
     assert HexapodEnv(**{"task.action_repeat": 3}).metadata["render_fps"] == 17
     # The class's list is not shared with instances (RecordVideo-style wrappers append to it).
     fast.metadata["render_modes"].append("rgb_array_list")
-    assert HexapodEnv.metadata["render_modes"] == ["rgb_array"]
+    assert HexapodEnv.metadata["render_modes"] == ["rgb_array", "human"]
 
 
 def test_the_frame_after_an_episode_ends_shows_its_last_state() -> None:
@@ -287,8 +291,14 @@ def test_eval_gait_video_writes_a_nonempty_mp4(tmp_path: Path) -> None:
 
 
 def test_bad_render_arguments_are_rejected() -> None:
-    with pytest.raises(ValueError, match="render_mode 'human' is not supported"):
-        HexapodEnv(render_mode="human")
+    with pytest.raises(ValueError, match="render_mode 'rgb' is not supported"):
+        HexapodEnv(render_mode="rgb")
+    with pytest.raises(ValueError, match="render_mode 'human' is not supported.*OpenCV"):
+        HexapodVecEnv(1, render_mode="human")
+    with pytest.raises(TypeError, match="human_port must be None or an int"):
+        HexapodEnv(render_mode="human", human_port="8000")
+    with pytest.raises(ValueError, match=r"human_envs: \[5\] out of range"):
+        HexapodVectorEnv(2, render_mode="human", human_envs=[0, 5])
     with pytest.raises(UnknownKeyError, match='"zoom" is not a camera setting'):
         HexapodEnv(render_mode="rgb_array", camera_config={"zoom": 2.0})
     with pytest.raises(TypeError, match="zoom"):

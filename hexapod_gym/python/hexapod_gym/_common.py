@@ -18,10 +18,12 @@ from numpy.typing import NDArray
 
 from hexapod_gym._core import SHORTHANDS, ActionError, Config, Renderer, VecCore
 
-#: The render modes of every face: frames as uint8 [height, width, 3] arrays. There
-#: is no "human" mode: drawing to a window needs a display, which the machines
-#: this runs on (CPU-only, headless) do not have.
-RENDER_MODES = ("rgb_array",)
+#: The render modes of HexapodEnv and HexapodVectorEnv: frames as uint8 [height, width, 3]
+#: arrays, or "human": the frames served live to a browser page on 127.0.0.1 (no window,
+#: no display: ``hexapod_gym.view.live``; needs the ``viewer`` extra).
+RENDER_MODES = ("rgb_array", "human")
+#: The SB3 face's: SB3's own "human" opens an OpenCV window, which needs a display.
+SB3_RENDER_MODES = ("rgb_array",)
 #: Default image size in pixels, as Gymnasium's MuJoCo environments.
 DEFAULT_WIDTH = 640
 DEFAULT_HEIGHT = 480
@@ -50,6 +52,10 @@ class FaceArgs:
     width: int = DEFAULT_WIDTH
     height: int = DEFAULT_HEIGHT
     camera_config: Mapping[str, Any] | None = None
+    #: The human mode's TCP port on 127.0.0.1 (None: a free one).
+    human_port: int | None = None
+    #: The environments the human mode's page shows (None: environment 0).
+    human_envs: Any = None
     overrides: Mapping[str, Any] = dataclasses.field(default_factory=dict)
     #: The names the face's signature has, in order (what pickling passes back).
     given: tuple[str, ...] = ()
@@ -86,10 +92,15 @@ class CoreFace:
     _config: Config
     _core: VecCore | None  # None once the face is closed
     _renderer: Renderer | None
+    _human: Any = None  # hexapod_gym.view.live.HumanView, made on the first human render
+    _args: FaceArgs
 
-    def _open(self, args: FaceArgs) -> None:
+    def _open(self, args: FaceArgs, render_modes: Sequence[str] = RENDER_MODES) -> None:
         """Checks ``args``, builds the config, the core and the renderer."""
-        check_render_mode(args.render_mode)
+        check_render_mode(args.render_mode, render_modes)
+        if args.render_mode == "human":
+            check_human_mode(args)
+        self._args = args
         config = make_config(args.task, args.overrides)
         self._config = limit_episode_steps(config, args.max_episode_steps)
         mode = str(getattr(args.autoreset_mode, "value", args.autoreset_mode))
@@ -103,6 +114,27 @@ class CoreFace:
     def _close_core(self) -> None:
         self._core = None
         self._renderer = None
+        if self._human is not None:
+            self._human.close()
+            self._human = None
+
+    def _render_human(self, indices: Sequence[int], status: str) -> None:
+        """Human mode: serves the page on the first call, then shows the state on open pages."""
+        if self._human is None:
+            from hexapod_gym.view.live import HumanView
+
+            args = self._args
+            self._human = HumanView(
+                self._live_core(),
+                indices,
+                args.width,
+                args.height,
+                dict(args.camera_config or {}),
+                fps=render_fps(self._config),
+                port=args.human_port,
+                title=f"hexapod_gym: {self._config.task}",
+            )
+        self._human.show(status)
 
     def __getstate__(self) -> dict[str, Any]:
         """The constructor arguments (EzPickle's) and the whole state of every environment.
@@ -372,7 +404,6 @@ def make_renderer(
             ``camera_config``, or a camera value out of range (naming the field).
         TypeError: ``width`` or ``height`` not an int, or an unknown camera key.
     """
-    check_render_mode(render_mode)
     for name, value in (("width", width), ("height", height)):
         if isinstance(value, bool) or not isinstance(value, int | np.integer):
             hint = (
@@ -392,16 +423,48 @@ def make_renderer(
             )
     camera["width_px"] = int(width)
     camera["height_px"] = int(height)
-    if render_mode is None:
+    if render_mode != "rgb_array":  # human mode draws with renderers of its own
         Renderer.check_camera(camera)
         return None
     return Renderer(core, camera)
 
 
-def check_render_mode(render_mode: str | None) -> None:
-    """Rejects a render mode other than None and those of :data:`RENDER_MODES`."""
-    if render_mode is not None and render_mode not in RENDER_MODES:
+def check_render_mode(render_mode: str | None, modes: Sequence[str] = RENDER_MODES) -> None:
+    """Rejects a render mode other than None and those of ``modes``."""
+    if render_mode is not None and render_mode not in modes:
+        hint = (
+            " (SB3's 'human' opens an OpenCV window; for a browser page use "
+            "HexapodEnv or HexapodVectorEnv with render_mode='human')"
+            if render_mode == "human"
+            else ""
+        )
         raise ValueError(
             f"render_mode {render_mode!r} is not supported: the render modes are "
-            f"{list(RENDER_MODES)} (no 'human' window: rendering is headless)"
+            f"{list(modes)}{hint}"
         )
+
+
+def check_human_mode(args: FaceArgs) -> None:
+    """Checks what human mode needs: the ``viewer`` extra (Bokeh, Pillow) and a valid port.
+
+    Raises:
+        gymnasium.error.DependencyNotInstalled: Bokeh or Pillow is missing.
+        TypeError: ``human_port`` is not None or an int.
+        ValueError: ``human_port`` is outside [0, 65535].
+    """
+    import importlib.util
+
+    from gymnasium.error import DependencyNotInstalled
+
+    missing = [m for m in ("bokeh", "PIL") if importlib.util.find_spec(m) is None]
+    if missing:
+        raise DependencyNotInstalled(
+            f"render_mode='human' serves a page with Bokeh and Pillow ({', '.join(missing)} "
+            "missing): pip install 'hexapod_gym[viewer]'"
+        )
+    port = args.human_port
+    if port is not None:
+        if isinstance(port, bool) or not isinstance(port, int | np.integer):
+            raise TypeError(f"human_port must be None or an int, got {type(port).__name__}")
+        if not 0 <= int(port) <= 65535:
+            raise ValueError(f"human_port must be in [0, 65535] (got {port})")

@@ -519,10 +519,11 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     | Parameter | Type | Default | Description |
     |---|---|---|---|
     | `task` | str | `"straight"` | a task name (`hexapod_gym.TASKS`) or a `.toml` task file |
-    | `render_mode` | str or None | `None` | `"rgb_array"`: `render()` returns the current frame |
+    | `render_mode` | str or None | `None` | `"rgb_array"` (frames), `"human"` (a page): Rendering |
     | `width` | int | `640` | image width in pixels, in [1, 8192] |
     | `height` | int | `480` | image height in pixels, in [1, 8192] |
     | `camera_config` | dict or None | `None` | camera settings (keys below); None: the defaults |
+    | `human_port` | int or None | `None` | the human mode's port on 127.0.0.1; None: a free one |
     | `**overrides` | bool, int, float, str, list, dict | - | any config key by its full path |
 
     The common knobs are keywords too, named as Gymnasium's MuJoCo environments
@@ -567,10 +568,18 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     After the step that ends an episode `render()` shows its last state (the
     fall, if it fell) until `reset()`.
 
-    There is no `"human"` mode: a window needs a display, which the CPU-only,
-    headless machines this is made for do not have (`gymnasium.make(...,
-    render_mode="human")` would wrap the `rgb_array` frames in Gymnasium's
-    `HumanRendering`, which needs pygame and a display).
+    With `render_mode="human"` there is no window (it would need a display): the
+    first `render()`, which `reset()` and `step()` call in this mode as Gymnasium's
+    own environments do, serves a page on 127.0.0.1 (a free port, or `human_port`)
+    and prints its address once, `hexapod_gym: watch it at http://127.0.0.1:<port>/`.
+    Each `reset` and `step` then shows its frame on every open page, paced to
+    `render_fps` frames per second of wall time (the episode plays in real time);
+    drag on the picture to orbit the camera, scroll to zoom. With no page open
+    nothing is drawn and nothing waits: a step costs under 5 % more than without
+    rendering (docs/BENCHMARKS.md). `render()` returns None; `close()` stops the
+    server. It needs the `viewer` extra (Bokeh serves the page and its own
+    scripts: nothing comes from the network). `python -m hexapod_gym.view` plays
+    a whole episode with its plots instead (see its module docs).
 
     `camera_config` keys (any missing one keeps its default); an unknown key
     raises `TypeError` naming it, a value out of range `ValueError` naming it:
@@ -648,11 +657,13 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
         task: a task name (``"straight"``, ``"turn"``, ``"stairs"``, ``"course"``,
             ``"straight_random"``, ``"course_random"``), or the path of a
             task file (``.toml``, read at run time; see ``configs/tasks/base.toml``).
-        render_mode: ``None`` (no rendering) or ``"rgb_array"`` (``render()`` returns frames).
+        render_mode: ``None`` (no rendering), ``"rgb_array"`` (``render()`` returns frames)
+            or ``"human"`` (a live page on 127.0.0.1; see Rendering above).
         width: image width in pixels (``render_mode="rgb_array"``).
         height: image height in pixels (the height reward weight is ``task.reward.height``).
         camera_config: camera settings: ``distance_m``, ``azimuth_rad``, ``elevation_rad``,
             ``vertical_fov_rad`` (see Rendering above).
+        human_port: the human mode's TCP port on 127.0.0.1; None picks a free one.
         duration_s: simulated seconds per episode (``task.duration_s``); None: the task's.
         action_mode: ``"joint_residual"``, ``"foot_residual"`` or ``"joint_absolute"``.
         reset_noise_scale: rad of uniform noise on the starting joints and yaw.
@@ -667,6 +678,8 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
             included: the message names its full path), or a camera key that is not a
             camera setting (a TypeError).
         ValueError: an unsupported render mode.
+        gymnasium.error.DependencyNotInstalled: ``render_mode="human"`` without the
+            ``viewer`` extra (Bokeh, Pillow).
     """
 
     metadata: dict[str, Any] = {  # noqa: RUF012
@@ -682,6 +695,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
         width: int = _common.DEFAULT_WIDTH,
         height: int = _common.DEFAULT_HEIGHT,
         camera_config: dict[str, Any] | None = None,
+        human_port: int | None = None,
         duration_s: float | None = None,
         action_mode: str | None = None,
         reset_noise_scale: float | None = None,
@@ -702,6 +716,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
             "render_fps": _common.render_fps(self._config),
         }
         self._seeded = False
+        self._last_reward = 0.0
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -729,6 +744,8 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
                 )
             self.set_state(options["state"])
             core = self._live_core()
+            if self.render_mode == "human":
+                self.render()
             return core.observations()[0], core.start_info_rows()[0]
         super().reset(seed=seed)
         core = self._live_core()
@@ -739,6 +756,8 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
         else:
             obs = core.reset(None)
         self._seeded = True
+        if self.render_mode == "human":
+            self.render()
         return obs[0], core.start_info_rows()[0]
 
     def step(self, action: Any) -> tuple[NDArray[np.float32], float, bool, bool, dict[str, Any]]:
@@ -760,7 +779,11 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
         info = batch.info_rows()[0]
         if terminated or truncated:
             info["is_success"] = bool(batch.is_success[0])
-        return batch.obs[0], float(batch.rewards[0]), terminated, truncated, info
+        reward = float(batch.rewards[0])
+        if self.render_mode == "human":
+            self._last_reward = reward
+            self.render()
+        return batch.obs[0], reward, terminated, truncated, info
 
     def get_state(self) -> bytes:
         """The whole state of the environment as bytes (see Saved states above).
@@ -802,8 +825,20 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
         A fresh array each call, drawn in Rust on the CPU (about 7 ms at 640 x 480).
         After the step that ends an episode it shows that episode's last state
         (a fall, say) until ``reset()``.
+
+        With ``render_mode="human"`` it returns None and shows the state on the
+        browser page (see Rendering above), which the first call serves; ``reset``
+        and ``step`` call it.
         """
-        self._live_core()
+        core = self._live_core()
+        if self.render_mode == "human":
+            step = int(core.episode_steps()[0])
+            self._render_human(
+                [0],
+                f"step {step} &middot; t = {step * self.dt:.2f} s &middot; "
+                f"reward {self._last_reward:+.4f}",
+            )
+            return None
         return None if self._renderer is None else self._renderer.render(0)
 
     def close(self) -> None:

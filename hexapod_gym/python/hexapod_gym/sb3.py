@@ -119,7 +119,7 @@ class HexapodVecEnv(CoreFace, VecEnv, EzPickle):
         **overrides: Any,
     ):
         # Sets render_mode, which VecEnv.__init__ reads through get_attr("render_mode").
-        self._open(FaceArgs.of_call(locals(), autoreset_mode="SameStep"))
+        self._open(FaceArgs.of_call(locals(), autoreset_mode="SameStep"), _common.SB3_RENDER_MODES)
         self._action_shape = (num_envs, self._config.action_dim)
         self._actions: NDArray[np.float32] | None = None
         super().__init__(

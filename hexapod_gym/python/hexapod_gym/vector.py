@@ -89,10 +89,15 @@ class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
             and the shorter wins, as with ``gymnasium.make``'s ``TimeLimit``.
         autoreset_mode: ``AutoresetMode.NEXT_STEP`` (default, Gymnasium's) or
             ``SAME_STEP`` (see the module docs); ``DISABLED`` is not supported.
-        render_mode: ``None`` or ``"rgb_array"``: ``render()`` returns one frame per environment.
-        width: image width in pixels.
+        render_mode: ``None``, ``"rgb_array"`` (``render()`` returns one frame per
+            environment) or ``"human"``: a live page on 127.0.0.1, as for
+            :class:`~hexapod_gym.HexapodEnv`, of the environments ``human_envs``.
+        width: image width in pixels (in human mode, of each environment shown).
         height: image height in pixels.
         camera_config: camera settings, as for :class:`~hexapod_gym.HexapodEnv`.
+        human_port: the human mode's TCP port on 127.0.0.1; None picks a free one.
+        human_envs: the environments the human mode's page shows: an index, or a
+            list of indices tiled in a grid (at most 16); None: environment 0.
         duration_s, action_mode, reset_noise_scale, reward_weights,
         include_height_scan_in_observation, include_route_offset_in_observation,
         **overrides: the task's knobs and any config value by its full dotted path, as
@@ -123,6 +128,8 @@ class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
         width: int = _common.DEFAULT_WIDTH,
         height: int = _common.DEFAULT_HEIGHT,
         camera_config: dict[str, Any] | None = None,
+        human_port: int | None = None,
+        human_envs: int | Sequence[int] | None = None,
         duration_s: float | None = None,
         action_mode: str | None = None,
         reset_noise_scale: float | None = None,
@@ -145,6 +152,8 @@ class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
             "render_fps": _common.render_fps(self._config),
         }
         self._action_shape = (num_envs, self._config.action_dim)
+        self._human_envs = _human_envs(human_envs, num_envs)
+        self._last_rewards = np.zeros(num_envs)
 
     def reset(
         self,
@@ -179,6 +188,8 @@ class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
             if isinstance(seed, list):
                 raise ValueError("reset_mask takes one seed (environment i gets seed + i)")
             obs = core.reset_where(mask.tolist(), seed)
+        if self.render_mode == "human":
+            self.render()
         return obs, _with_masks(core.start_info(), np.ones(self.num_envs, dtype=np.bool_))
 
     def step(
@@ -205,6 +216,9 @@ class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
             if ended.any():
                 # An ended episode's info has is_success, as HexapodEnv's (SB3 reads it).
                 infos.update(_with_masks({"is_success": batch.is_success}, ended))
+        if self.render_mode == "human":
+            self._last_rewards = batch.rewards.astype(np.float64)
+            self.render()
         return (
             batch.obs,
             batch.rewards.astype(np.float64),
@@ -248,11 +262,24 @@ class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
     def render(self) -> tuple[NDArray[np.uint8], ...] | None:  # type: ignore[override, unused-ignore]
         """One uint8 ``[height, width, 3]`` frame per environment, in order (None without a mode).
 
+        With ``render_mode="human"`` it returns None and shows ``human_envs`` on the
+        page (served on the first call; ``reset`` and ``step`` call it).
+
         Each environment is drawn in its current state (after a SAME_STEP
         autoreset: the new episode's start; NEXT_STEP shows the ended episode's
         last state until the next step), one after another, with the GIL released.
         """
-        self._live_core()
+        core = self._live_core()
+        if self.render_mode == "human":
+            steps = core.episode_steps()
+            self._render_human(
+                self._human_envs,
+                " &middot; ".join(
+                    f"env {i}: step {steps[i]}, reward {self._last_rewards[i]:+.4f}"
+                    for i in self._human_envs
+                ),
+            )
+            return None
         if self._renderer is None:
             return None
         return tuple(self._renderer.render(i) for i in range(self.num_envs))
@@ -260,6 +287,25 @@ class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
     def close_extras(self, **kwargs: Any) -> None:
         """Frees the simulations."""
         self._close_core()
+
+
+#: The most environments the human mode's page tiles.
+MAX_HUMAN_ENVS = 16
+
+
+def _human_envs(human_envs: int | Sequence[int] | None, num_envs: int) -> list[int]:
+    """The indices the human mode shows (checked against ``num_envs``)."""
+    if human_envs is None:
+        return [0]
+    indices = (
+        [human_envs] if isinstance(human_envs, int | np.integer) else [int(i) for i in human_envs]
+    )
+    if not indices or len(indices) > MAX_HUMAN_ENVS:
+        raise ValueError(f"human_envs: expected 1 to {MAX_HUMAN_ENVS} indices, got {len(indices)}")
+    bad = [i for i in indices if not 0 <= int(i) < num_envs]
+    if bad:
+        raise ValueError(f"human_envs: {bad} out of range for {num_envs} environments")
+    return [int(i) for i in indices]
 
 
 def _autoreset_mode(mode: AutoresetMode | str) -> AutoresetMode:
