@@ -52,6 +52,11 @@ vector env of the same configuration (the others are untouched): see
 vector env at the same state (its constructor arguments, the drawn seed
 included, then every environment's state), as for ``HexapodEnv``.
 
+``render_mode="human"`` serves a page on 127.0.0.1 as ``HexapodEnv``'s does (see its
+Rendering), showing environment ``human_envs`` (default 0), or several tiled in a
+grid; ``reset`` and ``step`` show their states on it, nothing is drawn while no page
+is open.
+
 Do not wrap this in ``AsyncVectorEnv`` or SB3's ``SubprocVecEnv``: it is
 already parallel, and a rayon pool does not survive ``fork()``.
 """

@@ -43,6 +43,8 @@ __all__ = ["SPEEDS", "make_document"]
 SPEEDS = ("0.25", "0.5", "1", "2", "4")
 #: The legs' colours by tripod (the renderer's blue and teal).
 TRIPOD_COLOURS = {0: "#2456b3", 1: "#138a80"}
+#: How often the plots' cursors follow a playing episode, per second.
+CURSOR_HZ = 4.0
 #: Plot size in pixels.
 PLOT_WIDTH = 620
 PLOT_HEIGHT = 150
@@ -150,6 +152,7 @@ class Player:
         self._last_tick = time.perf_counter()
         self._shown: tuple[int, int] | None = None
         self._seeking = False
+        self._cursor_moved = 0.0
         self._build(width, height)
         fps = max(1, round(1.0 / episode.dt))
         doc.add_periodic_callback(self._tick, max(10, round(1000 / fps)))
@@ -177,7 +180,9 @@ class Player:
         """Plays or pauses (playing from the end starts over)."""
         if playing and self.index >= self.episode.steps:
             self.show(0)
-        self.playing = playing
+        was_playing, self.playing = self.playing, playing
+        if was_playing and not playing:
+            self.show(self.index)  # the cursors catch up
         self._carry = 0.0
         self._last_tick = time.perf_counter()
         self.play_button.label = "\u23f8 Pause" if playing else "\u25b6 Play"
@@ -188,11 +193,20 @@ class Player:
         self.show(self.index + steps)
 
     def show(self, index: int) -> None:
-        """Shows index ``index``: the picture, the slider, the cursors and the status."""
+        """Shows index ``index``: the picture, the slider, the cursors and the status.
+
+        While playing, the plots' cursors, the slider and the status follow at most
+        :data:`CURSOR_HZ` times a second (each moves redraws seven plots in the
+        page); the picture shows every frame.
+        """
         self.index = max(0, min(int(index), self.episode.steps))
         k = self.index
         self._shown = (k, self.camera.version)
         self.frame.data = {"url": [jpeg_data_url(self.source.frame(k))], "step": [k]}
+        now = time.perf_counter()
+        if self.playing and now - self._cursor_moved < 1.0 / CURSOR_HZ:
+            return
+        self._cursor_moved = now
         self._seeking = True
         try:
             self.seek.value = k
@@ -312,11 +326,16 @@ class Player:
             items.append((name, [line]))
         total = rewards.line("t", "reward", source=series, color="black", line_width=1.5)
         items.append(("total", [total]))
-        legend = Legend(items=items, label_text_font_size="8pt", spacing=0)
+        legend = Legend(items=items, label_text_font_size="8pt", spacing=0, ncols=2)
         rewards.add_layout(legend, "right")
         rewards.legend.click_policy = "hide"
 
-        speeds = plot("joint speeds |w| (18 joints)", "rad/s")
+        fastest = float(np.nanmax(np.abs(s["joint_velocities"]), initial=0.0))
+        speeds = plot(
+            "joint speeds |w| (18 joints) against the no-load speed and the cap",
+            "rad/s",
+            y_range=Range1d(start=0.0, end=max(servo.cap_rad_s, fastest) * 1.08),
+        )
         for j in range(18):
             leg = j // 3
             speeds.line(
@@ -338,7 +357,11 @@ class Player:
             )
 
         envelope = figure(
-            title="torque against speed, each joint (dots: this step)",
+            title=(
+                "torque against speed, each joint (dots: this step)"
+                if ep.has_torques
+                else "servo line; dots: this step's joint speeds (torques not recorded)"
+            ),
             width=PLOT_WIDTH,
             height=PLOT_HEIGHT + 40,
             x_range=Range1d(start=0.0, end=servo.cap_rad_s * 1.15),
@@ -373,17 +396,6 @@ class Player:
             envelope.scatter("speed", "torque", source=self.now, size=7, color="black")
         else:
             envelope.scatter("speed", "torque", source=self.now, size=7, color="black")
-            envelope.add_layout(
-                Label(
-                    x=10,
-                    y=PLOT_HEIGHT - 20,
-                    x_units="screen",
-                    y_units="screen",
-                    text="torques not recorded (the binding has no joint_torques): "
-                    "this step's speeds only",
-                    text_font_size="8pt",
-                )
-            )
 
         gait = plot(
             "gait diagram: feet on the ground",

@@ -1,0 +1,70 @@
+"""The README's screenshot of the viewer: an episode at one step, in headless chromium.
+
+    python baselines/viewer_screenshot.py --task stairs --step 700 --out docs/frames/viewer.png
+    python baselines/viewer_screenshot.py --task stairs --policy runs/train/best_model.zip \\
+        --vecnormalize runs/train/best_vecnormalize.pkl --seed 10000 --step 700
+
+Records the episode (the zero action, or --policy as `python -m hexapod_gym.view` takes
+it), serves the viewer on 127.0.0.1, seeks to --step in Debian's chromium (Playwright)
+and saves the whole page.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+from pathlib import Path
+
+from playwright.sync_api import sync_playwright
+
+from hexapod_gym import HexapodEnv
+from hexapod_gym.view import episode as episodes
+from hexapod_gym.view.__main__ import load_policy, serve
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--task", default="stairs")
+    parser.add_argument("--policy")
+    parser.add_argument("--vecnormalize")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--step", type=int, default=700)
+    parser.add_argument("--out", type=Path, default=Path("docs/frames/viewer.png"))
+    args = parser.parse_args()
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        raise SystemExit("no chromium: apt-get install chromium")
+
+    env = HexapodEnv(args.task)
+    policy = (
+        None if args.policy is None else load_policy(args.policy, vecnormalize=args.vecnormalize)
+    )
+    description = "zero action (the paper's gait)" if policy is None else f"policy {args.policy}"
+    recorded = episodes.record(env, policy, seed=args.seed, description=description)
+    env.close()
+    server = serve(recorded)
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=chromium, args=["--no-sandbox"])
+        page = browser.new_page(viewport={"width": 1330, "height": 1180})
+        page.goto(server.url)
+        page.wait_for_function(
+            "() => window.Bokeh && Bokeh.documents.length > 0"
+            " && Bokeh.documents[0].get_model_by_name('frame')",
+            timeout=120_000,
+        )
+        step = min(args.step, recorded.steps)
+        page.evaluate(f"() => {{ Bokeh.documents[0].get_model_by_name('seek').value = {step}; }}")
+        page.wait_for_function(
+            f"() => Bokeh.documents[0].get_model_by_name('frame').data.step[0] === {step}",
+            timeout=120_000,
+        )
+        page.wait_for_timeout(1500)
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        page.screenshot(path=str(args.out), full_page=True)
+        browser.close()
+    server.stop()
+    print(f"{args.out}: {args.task} seed {args.seed} at step {step} of {recorded.steps}")
+
+
+if __name__ == "__main__":
+    main()
