@@ -293,7 +293,7 @@ def test_eval_gait_video_writes_a_nonempty_mp4(tmp_path: Path) -> None:
 def test_bad_render_arguments_are_rejected() -> None:
     with pytest.raises(ValueError, match="render_mode 'rgb' is not supported"):
         HexapodEnv(render_mode="rgb")
-    with pytest.raises(ValueError, match="render_mode 'human' is not supported.*OpenCV"):
+    with pytest.raises(ValueError, match=r"render_mode 'human' is not supported.*OpenCV"):
         HexapodVecEnv(1, render_mode="human")
     with pytest.raises(TypeError, match="human_port must be None or an int"):
         HexapodEnv(render_mode="human", human_port="8000")
