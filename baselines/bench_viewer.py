@@ -103,11 +103,25 @@ def main() -> None:
             f"human, no page, median {watched:.0f} us {[round(r[k]) for r in runs['human']]}; "
             f"ratio {watched / none:.3f}"
         )
+    # The human mode's own work in a step with no page open is one render() call: timed
+    # alone (CPU), it is what the step ratio above hides in the noise of a shared machine.
+    calls = 20_000
+    cpu = time.process_time()
+    for _ in range(calls):
+        human.render()
+    own = (time.process_time() - cpu) / calls * 1e6
+    none_cpu = statistics.median(r[1] for r in runs["none"])
+    print(
+        f"render() with no page open: {own:.2f} us CPU a call, "
+        f"{100 * own / none_cpu:.2f} % of a step's {none_cpu:.0f} us"
+    )
     print(f"frames drawn with no page open: {human._human.frames_drawn}")
     print(f"one 640 x 480 frame, CPU ms (median): {frame_cpu_ms(plain)}")
     plain.close()
 
     chromium = shutil.which("chromium")
+    if args.fps_seconds <= 0:
+        return
     if chromium is None:
         print("no chromium: frames per second not measured")
         return

@@ -8,7 +8,7 @@ them out as dicts or columns, keys :data:`INFO_KEYS`, and seed each environment.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -118,8 +118,11 @@ class CoreFace:
             self._human.close()
             self._human = None
 
-    def _render_human(self, indices: Sequence[int], status: str) -> None:
-        """Human mode: serves the page on the first call, then shows the state on open pages."""
+    def _render_human(self, indices: Sequence[int], status: Callable[[], str]) -> None:
+        """Human mode: serves the page on the first call, then shows the state on open pages.
+
+        ``status`` makes the line under the picture (called only while a page is open).
+        """
         if self._human is None:
             from hexapod_gym.view.live import HumanView
 

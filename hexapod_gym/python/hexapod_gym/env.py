@@ -830,16 +830,18 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
         browser page (see Rendering above), which the first call serves; ``reset``
         and ``step`` call it.
         """
-        core = self._live_core()
+        self._live_core()
         if self.render_mode == "human":
-            step = int(core.episode_steps()[0])
-            self._render_human(
-                [0],
-                f"step {step} &middot; t = {step * self.dt:.2f} s &middot; "
-                f"reward {self._last_reward:+.4f}",
-            )
+            self._render_human([0], self._human_status)
             return None
         return None if self._renderer is None else self._renderer.render(0)
+
+    def _human_status(self) -> str:
+        step = int(self._live_core().episode_steps()[0])
+        return (
+            f"step {step} &middot; t = {step * self.dt:.2f} s &middot; "
+            f"reward {self._last_reward:+.4f}"
+        )
 
     def close(self) -> None:
         """Frees the simulation; closing twice is fine."""

@@ -274,20 +274,20 @@ class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
         autoreset: the new episode's start; NEXT_STEP shows the ended episode's
         last state until the next step), one after another, with the GIL released.
         """
-        core = self._live_core()
+        self._live_core()
         if self.render_mode == "human":
-            steps = core.episode_steps()
-            self._render_human(
-                self._human_envs,
-                " &middot; ".join(
-                    f"env {i}: step {steps[i]}, reward {self._last_rewards[i]:+.4f}"
-                    for i in self._human_envs
-                ),
-            )
+            self._render_human(self._human_envs, self._human_status)
             return None
         if self._renderer is None:
             return None
         return tuple(self._renderer.render(i) for i in range(self.num_envs))
+
+    def _human_status(self) -> str:
+        steps = self._live_core().episode_steps()
+        return " &middot; ".join(
+            f"env {i}: step {steps[i]}, reward {self._last_rewards[i]:+.4f}"
+            for i in self._human_envs
+        )
 
     def close_extras(self, **kwargs: Any) -> None:
         """Frees the simulations."""

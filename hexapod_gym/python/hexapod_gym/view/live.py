@@ -18,7 +18,7 @@ import functools
 import math
 import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from bokeh.document import Document
@@ -84,11 +84,11 @@ class HumanView:
         """Pages open now (a closed one counts for about 1.5 s more)."""
         return len(self._docs)
 
-    def show(self, status: str) -> None:
+    def show(self, status: Callable[[], str]) -> None:
         """Shows the environments' current state on every open page (nothing without one).
 
         Waits until ``1 / fps`` s after the previous frame, so that the pages see
-        real time; ``status`` is the line under the picture.
+        real time; ``status()`` makes the line under the picture.
         """
         if not self._docs:
             return
@@ -97,7 +97,7 @@ class HumanView:
             time.sleep(self._next_frame_s - now)
             now = self._next_frame_s
         self._next_frame_s = max(now, self._next_frame_s) + self._period_s
-        self._publish(status)
+        self._publish(status())
 
     def _publish(self, status: str) -> None:
         frames = [self._picture.draw(i) for i in self._indices]
