@@ -195,18 +195,21 @@ def test_servers_bind_the_loopback_address_only(episode: episodes.Episode) -> No
 # ---- human mode ----
 
 
-def test_human_mode_draws_nothing_and_waits_for_nothing_without_a_page(capsys) -> None:
+def test_human_mode_draws_nothing_and_waits_for_nothing_without_a_page(capsys, monkeypatch) -> None:
+    from hexapod_gym.view import live
+
+    waits: list[float] = []
+    monkeypatch.setattr(live.time, "sleep", waits.append)
     env = HexapodEnv("straight", render_mode="human", width=64, height=48)
     assert env.render_mode == "human" and "human" in env.metadata["render_modes"]
     env.reset(seed=0)
     assert env.render() is None
     url = env._human.server.url
-    started = time.perf_counter()
     for _ in range(50):
         env.step(np.zeros(18, dtype=np.float32))
-    # Not paced to 25 fps (that would take 2 s) and nothing drawn.
+    # Not paced to render_fps (no wait) and nothing drawn.
     assert env._human.frames_drawn == 0 and env._human.viewers == 0
-    assert time.perf_counter() - started < 2.0
+    assert waits == []
     env.close()
     env.close()
     assert capsys.readouterr().out.count(url) == 1  # the address, printed once
