@@ -262,12 +262,16 @@ def test_the_viewer_plays_pauses_seeks_and_plots_the_episode(
     page = open_page(browser, server.url)
     try:
         assert shown_step(page) == 0
-        # Playing: the frames advance (at 4x real time).
-        page.evaluate("() => { Bokeh.documents[0].get_model_by_name('speed').value = '4'; }")
+        # Playing: the frames advance (at half real time: 80 steps take 6.4 s).
+        page.evaluate("() => { Bokeh.documents[0].get_model_by_name('speed').value = '0.5'; }")
         page.get_by_role("button", name="Play").click()
-        wait_step(page, "s >= 5")
+        wait_step(page, "s >= 3")
         # Paused: they stop.
         page.get_by_role("button", name="Pause").click()
+        page.wait_for_function(
+            "() => Bokeh.documents[0].get_model_by_name('play').label.includes('Play')",
+            timeout=WAIT_MS,
+        )
         time.sleep(0.5)
         paused = shown_step(page)
         time.sleep(1.5)

@@ -27,7 +27,7 @@ from bokeh.document import Document
 from bokeh.layouts import column, row
 from bokeh.models import ColumnDataSource, Range1d
 from bokeh.models.annotations import Label, Legend, Span
-from bokeh.models.widgets.buttons import Button
+from bokeh.models.widgets.buttons import Button, Toggle
 from bokeh.models.widgets.inputs import Select
 from bokeh.models.widgets.markups import Div
 from bokeh.models.widgets.sliders import Slider
@@ -178,6 +178,8 @@ class Player:
 
     def set_playing(self, playing: bool) -> None:
         """Plays or pauses (playing from the end starts over)."""
+        if playing == self.playing and self.play_button.active == playing:
+            return
         if playing and self.index >= self.episode.steps:
             self.show(0)
         was_playing, self.playing = self.playing, playing
@@ -186,6 +188,8 @@ class Player:
         self._carry = 0.0
         self._last_tick = time.perf_counter()
         self.play_button.label = "\u23f8 Pause" if playing else "\u25b6 Play"
+        if self.play_button.active != playing:
+            self.play_button.active = playing  # calls back here, with nothing to change
 
     def step_by(self, steps: int) -> None:
         """Pauses and moves ``steps`` steps (back if negative)."""
@@ -234,8 +238,10 @@ class Player:
         fig, self.frame = picture_figure(
             width, height, self.camera if self.source.can_orbit else None, None
         )
-        self.play_button = Button(label="\u25b6 Play", name="play", width=90)
-        self.play_button.on_click(lambda: self.set_playing(not self.playing))
+        # A toggle, not a button: its state is the one the user saw when clicking, so a
+        # click that crosses the episode's end (which pauses) cannot restart it.
+        self.play_button = Toggle(label="\u25b6 Play", active=False, name="play", width=90)
+        self.play_button.on_change("active", lambda _a, _o, new: self.set_playing(bool(new)))
         back = Button(label="\u25c0 Step", name="step_back", width=70)
         back.on_click(lambda: self.step_by(-1))
         forward = Button(label="Step \u25b6", name="step_forward", width=70)
