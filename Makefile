@@ -70,10 +70,22 @@ walk:
 # and Debian's chromium for the viewer's browser tests (where apt-get runs as root).
 install: $(EXT_STAMP)
 
+# The requirements of the package and of its extra $(1), as pyproject.toml lists them (pip -r).
+REQUIREMENTS = $(VPY) -c "import tomllib; p = tomllib.load(open('pyproject.toml', 'rb'))['project']; \
+	print('\n'.join(p['dependencies'] + p['optional-dependencies']['$(1)']))"
+
+# pip fetches the test extra (torch's CUDA wheels and Ray: gigabytes, mostly waiting on the
+# network) while cargo builds the release module (whose last crates, rapier3d, env-core and the
+# module's LTO, compile one at a time and leave a core free); then maturin installs the package
+# over both (its build fresh, its requirements met). One after the other, the two took the
+# sum of their times.
 $(VENV_STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VPY) -m pip install --quiet --upgrade pip
 	$(VPY) -m pip install --quiet "maturin>=1.9,<2"
+	$(VPY) -m pip install --quiet -r <($(call REQUIREMENTS,test); $(call REQUIREMENTS,viewer)) & pip=$$!; \
+		$(MATURIN) develop --release --skip-install; built=$$?; \
+		wait $$pip && exit $$built
 	$(MATURIN) develop --release --extras test,viewer
 	@# tests/test_viewer.py drives Debian's chromium; installed where apt is there and we are root.
 	-@if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && ! command -v chromium >/dev/null; then \
