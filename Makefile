@@ -154,11 +154,12 @@ test-wheel: $(WHEEL_STAMP)
 # The extension module's stub, generated from the binding's #[gen_stub_*] attributes by
 # pyo3-stub-gen (hexapod_gym/src/bin/stub_gen.rs), then put in the repo's style by ruff's
 # fixes and formatter. The generator embeds Python, so it is built without
-# extension-module and finds libpython in the interpreter's LIBDIR.
+# extension-module and finds libpython in the interpreter's LIBDIR, in the unoptimised
+# `stub-gen` profile of Cargo.toml (nothing of the generator needs optimising).
 STUB := hexapod_gym/python/hexapod_gym/_core.pyi
 PY_LIBDIR = $(shell $(PYTHON) -c "import sysconfig; print(sysconfig.get_config_var('LIBDIR'))")
-STUB_TEXT = LD_LIBRARY_PATH=$(PY_LIBDIR) $(CARGO) run --quiet -p hexapod_gym --bin stub_gen \
-	--no-default-features --features stub-gen \
+STUB_TEXT = LD_LIBRARY_PATH=$(PY_LIBDIR) $(CARGO) run --quiet --profile stub-gen -p hexapod_gym \
+	--bin stub_gen --no-default-features --features stub-gen \
 	| $(VENV)/bin/ruff check --fix-only --quiet --stdin-filename $(STUB) - \
 	| $(VENV)/bin/ruff format --quiet --stdin-filename $(STUB) -
 stub: $(VENV_STAMP)
