@@ -8,6 +8,7 @@ so; the rest (the file format, the replay, the bound address) still run.
 from __future__ import annotations
 
 import io
+import re
 import shutil
 import threading
 import time
@@ -84,6 +85,33 @@ def wait_step(page: Any, condition: str) -> None:
         f" return {condition}; }}",
         timeout=WAIT_MS,
     )
+
+
+def play_then_pause(page: Any) -> int:
+    """Plays from where the page is, pauses after 3 steps; returns the step it stopped at.
+
+    On a loaded machine a click can take seconds to arrive: the episode may have
+    ended first (the step is then ``STEPS``), or the click may land on the button
+    after it turned back into Play (which plays again: the wait for the pause then
+    lasts until the end).
+    """
+    page.get_by_role("button", name="Play").click()
+    page.wait_for_function(
+        "() => Bokeh.documents[0].get_model_by_name('play').label.includes('Pause')",
+        timeout=WAIT_MS,
+    )
+    # Not the end's picture (playing from the end starts over at 0).
+    wait_step(page, f"s >= 3 && s < {STEPS}")
+    # The play button by its role, whatever its label is by the time the click arrives.
+    page.get_by_role("button", name=re.compile("Pause|Play")).click()
+    # Paused as the page and the server see it: the toggle up, the label the server's.
+    page.wait_for_function(
+        "() => { const play = Bokeh.documents[0].get_model_by_name('play');"
+        " return !play.active && play.label.includes('Play'); }",
+        timeout=WAIT_MS,
+    )
+    time.sleep(0.5)
+    return shown_step(page)
 
 
 def listening_addresses(port: int) -> list[str]:
@@ -262,24 +290,23 @@ def test_the_viewer_plays_pauses_seeks_and_plots_the_episode(
     page = open_page(browser, server.url)
     try:
         assert shown_step(page) == 0
-        # Playing: the frames advance (at half real time: 80 steps take 6.4 s).
-        page.evaluate("() => { Bokeh.documents[0].get_model_by_name('speed').value = '0.5'; }")
-        page.get_by_role("button", name="Play").click()
-        wait_step(page, "s >= 3")
-        # Paused: they stop.
-        page.get_by_role("button", name="Pause").click()
-        page.wait_for_function(
-            "() => Bokeh.documents[0].get_model_by_name('play').label.includes('Play')",
-            timeout=WAIT_MS,
-        )
-        time.sleep(0.5)
-        paused = shown_step(page)
+        # Playing: the frames advance (at a quarter of real time: 80 steps take 12.8 s).
+        page.evaluate("() => { Bokeh.documents[0].get_model_by_name('speed').value = '0.25'; }")
+        # Paused: they stop, before the end (a busy machine may need another go at it).
+        for _attempt in range(3):
+            paused = play_then_pause(page)
+            if paused < STEPS:
+                break
+        assert 3 <= paused < STEPS
         time.sleep(1.5)
         assert shown_step(page) == paused
+        assert model(page, "play", "active") is False
         # Seek: the slider's step is the one shown, its picture the replay's of that step.
+        # The page gets the picture last: with the step shown, its status is there too.
         page.evaluate("() => { Bokeh.documents[0].get_model_by_name('seek').value = 37; }")
         wait_step(page, "s === 37")
         assert "step <b>37</b>" in model(page, "status", "text")
+        assert "Play" in model(page, "play", "label")  # a seek while paused stays paused
         page.get_by_role("button", name="Step \u25b6").click()
         wait_step(page, "s === 38")
         page.get_by_role("button", name="\u25c0 Step").click()

@@ -122,8 +122,8 @@ class HumanView:
             return
         source, status_div = entry
         url, count, status = frame
-        source.data = {"url": [url], "step": [count]}
         status_div.text = status
+        source.data = {"url": [url], "step": [count]}  # last: the page gets it after the status
 
     def _make_document(self, doc: Document) -> None:
         width, height = self._page_size
@@ -136,8 +136,8 @@ class HumanView:
             self._docs[doc] = (source, status)
             if self._frame is not None:
                 url, count, text = self._frame
-                source.data = {"url": [url], "step": [count]}
                 status.text = text
+                source.data = {"url": [url], "step": [count]}
 
         doc.on_session_destroyed(lambda _: self._forget(doc))
 

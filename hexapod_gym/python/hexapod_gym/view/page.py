@@ -15,6 +15,10 @@ One Bokeh document per browser tab, each with its own position, speed and camera
 The models the tests read back have names: ``frame`` (the picture's source, its
 ``step`` the index shown), ``series`` (the plotted series by name), ``gait`` (the
 stance bars), ``seek`` (the slider), ``speed``, ``play``, ``status``.
+
+Bokeh sends each model's change to the page as its own message, in the order they
+are made; the picture's is made last, so a page (or a test) that sees the picture
+of a step has already received that step's slider, cursors and status.
 """
 
 from __future__ import annotations
@@ -151,6 +155,7 @@ class Player:
         self._carry = 0.0  # fractional steps not yet played
         self._last_tick = time.perf_counter()
         self._shown: tuple[int, int] | None = None
+        self._url = ""  # the picture of ``_shown``, as a data URL
         self._seeking = False
         self._cursor_moved = 0.0
         self._build(width, height)
@@ -170,8 +175,10 @@ class Player:
             if advance:
                 target = min(self.index + advance, self.episode.steps)
                 if target >= self.episode.steps:
-                    self.set_playing(False)
-                self.show(target)
+                    self.index = target
+                    self.set_playing(False)  # shows the end, cursors and status included
+                else:
+                    self.show(target)
                 return
         if self._shown != (self.index, self.camera.version):
             self.show(self.index)
@@ -205,12 +212,19 @@ class Player:
         """
         self.index = max(0, min(int(index), self.episode.steps))
         k = self.index
-        self._shown = (k, self.camera.version)
-        self.frame.data = {"url": [jpeg_data_url(self.source.frame(k))], "step": [k]}
+        shown = (k, self.camera.version)
+        if shown != self._shown:
+            self._url = jpeg_data_url(self.source.frame(k))
+            self._shown = shown
         now = time.perf_counter()
-        if self.playing and now - self._cursor_moved < 1.0 / CURSOR_HZ:
-            return
-        self._cursor_moved = now
+        if not (self.playing and now - self._cursor_moved < 1.0 / CURSOR_HZ):
+            self._cursor_moved = now
+            self._follow(k)
+        # Last: the page receives the picture of ``k`` after the rest of ``k``.
+        self.frame.data = {"url": [self._url], "step": [k]}
+
+    def _follow(self, k: int) -> None:
+        """Moves the slider, the plots' cursors and the status to index ``k``."""
         self._seeking = True
         try:
             self.seek.value = k
@@ -319,7 +333,10 @@ class Player:
                 **kwargs,
             )
             fig.yaxis.axis_label = y_label
-            cursor = Span(location=0.0, dimension="height", line_color="black", line_width=1)
+            # On the overlay layer: moving it repaints the cursor, not the plot's lines.
+            cursor = Span(
+                location=0.0, dimension="height", line_color="black", line_width=1, level="overlay"
+            )
             fig.add_layout(cursor)
             self.cursors.append(cursor)
             return fig
@@ -399,9 +416,8 @@ class Player:
                 }
             )
             envelope.scatter("speed", "torque", source=everything, size=2, alpha=0.15)
-            envelope.scatter("speed", "torque", source=self.now, size=7, color="black")
-        else:
-            envelope.scatter("speed", "torque", source=self.now, size=7, color="black")
+        # This step's dots, on the overlay layer (they move without repainting the rest).
+        envelope.scatter("speed", "torque", source=self.now, size=7, color="black", level="overlay")
 
         gait = plot(
             "gait diagram: feet on the ground",
