@@ -79,11 +79,13 @@ TOOLS = [
     "evaluate.gait",
     "evaluate.plan_mpc",
     "evaluate.frames",
+    "evaluate.screenshot",
     "diagnose.reward_terms",
     "diagnose.action_noise",
     "bench.faces",
     "bench.peers",
     "bench.ppo",
+    "bench.viewer",
 ]
 
 

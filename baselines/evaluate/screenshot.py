@@ -1,7 +1,7 @@
 """The README's screenshot of the viewer: an episode at one step, in headless chromium.
 
-    python baselines/viewer_screenshot.py --task stairs --step 700 --out docs/frames/viewer.png
-    python baselines/viewer_screenshot.py --task stairs --policy runs/train/best_model.zip \\
+    python -m baselines.evaluate.screenshot --task stairs --step 700 --out docs/frames/viewer.png
+    python -m baselines.evaluate.screenshot --task stairs --policy runs/train/best_model.zip \\
         --vecnormalize runs/train/best_vecnormalize.pkl --seed 10000 --step 700
 
 Records the episode (the zero action, or --policy as `python -m hexapod_gym.view` takes
@@ -11,29 +11,38 @@ and saves the whole page.
 
 from __future__ import annotations
 
-import argparse
 import shutil
+from dataclasses import dataclass
 from pathlib import Path
 
-from playwright.sync_api import sync_playwright
+import tyro
 
 from hexapod_gym import HexapodEnv
 from hexapod_gym.view import episode as episodes
 from hexapod_gym.view.__main__ import load_policy, serve
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--task", default="stairs")
-    parser.add_argument("--policy")
-    parser.add_argument("--vecnormalize")
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--step", type=int, default=700)
-    parser.add_argument("--out", type=Path, default=Path("docs/frames/viewer.png"))
-    args = parser.parse_args()
+@dataclass
+class Args:
+    """The README's screenshot of the viewer: an episode at one step, in headless chromium."""
+
+    task: str = "stairs"
+    policy: str | None = None
+    """an SB3 PPO .zip, as python -m hexapod_gym.view takes it (default: the zero action)."""
+    vecnormalize: str | None = None
+    """its VecNormalize statistics."""
+    seed: int = 0
+    step: int = 700
+    """the step the page shows."""
+    out: Path = Path("docs/frames/viewer.png")
+    """the PNG to write."""
+
+
+def main(args: Args) -> None:
     chromium = shutil.which("chromium")
     if chromium is None:
         raise SystemExit("no chromium: apt-get install chromium")
+    from playwright.sync_api import sync_playwright  # the test extra's; chromium drives it
 
     env = HexapodEnv(args.task)
     policy = (
@@ -67,4 +76,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(tyro.cli(Args))

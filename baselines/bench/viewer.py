@@ -1,7 +1,7 @@
 """What render_mode="human" costs: a step with no page open against no rendering, and
 the frames per second a page receives (docs/BENCHMARKS.md, "Watching").
 
-    python baselines/bench_viewer.py --repeats 7 --steps 400 --fps-seconds 10
+    python -m baselines.bench.viewer --repeats 7 --steps 400 --fps-seconds 10
 
 Step cost: HexapodEnv("stairs") with render_mode=None and with "human" (its server
 started by a first render(), no page open), run in alternation, `--repeats` times
@@ -15,13 +15,14 @@ stairs episode at 4x: its frames per second in the page.
 
 from __future__ import annotations
 
-import argparse
 import shutil
 import statistics
 import threading
 import time
+from dataclasses import dataclass
 
 import numpy as np
+import tyro
 
 from hexapod_gym import HexapodEnv
 
@@ -79,12 +80,19 @@ def page_fps(browser: object, url: str, seconds: float) -> float:
     return frames / seconds
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=7)
-    parser.add_argument("--steps", type=int, default=400)
-    parser.add_argument("--fps-seconds", type=float, default=10.0)
-    args = parser.parse_args()
+@dataclass
+class Args:
+    """What render_mode="human" costs, and the frames per second a page receives."""
+
+    repeats: int = 7
+    """runs of each mode, alternated."""
+    steps: int = 400
+    """zero-action steps a run."""
+    fps_seconds: float = 10.0
+    """seconds the page counts frames over (0: the step cost only)."""
+
+
+def main(args: Args) -> None:
 
     plain = HexapodEnv("stairs")
     human = HexapodEnv("stairs", render_mode="human")
@@ -173,4 +181,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(tyro.cli(Args))
