@@ -144,8 +144,8 @@ def test_evaluate_reports_several_models_and_each_episode_is_its_seeds(tmp_path)
     for name in ("s0", "s1"):
         models += ["--model", str(tmp_path / name / "model.zip")]
         models += ["--vecnormalize", str(tmp_path / name / "vecnormalize.pkl")]
-    run = [*command, *models, "--episodes", "3", "--name", "both"]
-    run(run, check=True, capture_output=True, timeout=240)
+    both = [*command, *models, "--episodes", "3", "--name", "both"]
+    run(both, check=True, capture_output=True, timeout=240)
     summary = json.loads((tmp_path / "both" / "evaluate.json").read_text())
     policies = summary["policies"]
     assert list(policies) == ["analytic gait", "residual PPO (s0)", "residual PPO (s1)"]
