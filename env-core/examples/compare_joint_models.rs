@@ -33,7 +33,7 @@
 use std::time::Instant;
 
 use env_core::gait::{GaitKind, GaitSchedule};
-use env_core::model::{BodyState, Hexapod, LegAngles};
+use env_core::physics::{BodyState, Hexapod, LegAngles};
 use env_core::robot::kinematics::forward_kinematics;
 use env_core::robot::mount::NUM_LEGS;
 use env_core::terrain::{self, ROBOT_GROUP, TERRAIN_GROUP};

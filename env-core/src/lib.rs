@@ -8,8 +8,8 @@
 //! - [`gait`]: the straight (eq. 5-7) and turning (eq. 8) gaits as pure
 //!   functions of time, giving 18 joint targets;
 //! - [`gait::GaitSchedule`]: the walking plan of Table 2, gait after gait;
-//! - [`config`]: [`RobotConfig`], every physical number, checked against the gaits;
-//! - [`model`]: the rapier3d multibody with 18 position servos;
+//! - [`robot_config`]: [`RobotConfig`], every physical number, checked against the gaits;
+//! - [`physics`]: the rapier3d multibody with 18 position servos;
 //! - [`terrain`]: flat road and pad, stairs, the paper's course;
 //! - [`walk`]: the paper's experiment, the analytic gait on flat ground;
 //! - [`task`]: routes, reward terms, metrics, success, the observation layout;
@@ -40,21 +40,21 @@
 
 #![warn(missing_docs)]
 
-pub mod config;
 pub mod env;
 pub mod error;
 pub mod gait;
-pub mod model;
 mod overrides;
+pub mod physics;
 pub mod render;
 pub mod robot;
+pub mod robot_config;
 pub mod task;
 pub mod terrain;
 mod validate;
 pub mod vec_env;
 pub mod walk;
 
-pub use config::RobotConfig;
 pub use error::{CoreError, Result, StateProblem};
 pub use overrides::SHORTHANDS;
+pub use robot_config::RobotConfig;
 pub use walk::{Walk, WalkSummary};

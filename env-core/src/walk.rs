@@ -1,11 +1,11 @@
 //! The analytic gait walking on flat ground: the paper's experiment, as used by
 //! the `walk` example, the reproduction tests and the benches.
 
-use crate::config::RobotConfig;
 use crate::error::Result;
 use crate::gait::{GaitKind, GaitSchedule};
-use crate::model::{BodyState, Hexapod};
+use crate::physics::{BodyState, Hexapod};
 use crate::robot::kinematics::wrap_angle;
+use crate::robot_config::RobotConfig;
 use crate::terrain;
 
 /// Settling time in s excluded from the attitude ranges (the first touch-down).

@@ -3,7 +3,7 @@
 
 use env_core::env::{Env, EnvConfig, StepRecord, ACTION_DIM};
 use env_core::gait::{AnalyticGait, GaitKind};
-use env_core::model::{Hexapod, LegAngles};
+use env_core::physics::{Hexapod, LegAngles};
 use env_core::task::{ActionMode, TaskKind};
 use env_core::terrain::{flat_ground, ROBOT_GROUP, TERRAIN_GROUP};
 use env_core::RobotConfig;

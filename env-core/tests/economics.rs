@@ -16,7 +16,7 @@
 use std::path::PathBuf;
 
 use env_core::env::{Env, EnvConfig, StepRecord};
-use env_core::model::BodyState;
+use env_core::physics::BodyState;
 use env_core::task::{task_names, StepEvidence, TaskTracker, METRICS, REWARD_TERMS};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

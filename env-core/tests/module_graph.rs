@@ -13,19 +13,19 @@ use std::path::{Path, PathBuf};
 
 /// The layers, bottom first. Each line may use only the lines above it.
 const LAYERS: &[&str] = &[
-    "error",     // the one error type
-    "validate",  // range checks with field-named errors
-    "robot",     // leg kinematics (eq. 1-4) and mounts: pure geometry
-    "gait",      // the gaits (eq. 5-8) as pure functions of time
-    "config",    // RobotConfig: robot + gait numbers, checked against both
-    "terrain",   // terrains as rapier colliders, their TOML
-    "model",     // the rapier3d multibody of the robot
-    "task",      // task configs, rewards, metrics, observation layout
-    "walk",      // the paper's experiment on flat ground
-    "render",    // software rendering of a model on its terrain
-    "env",       // one environment
-    "vec_env",   // many environments on a rayon pool
-    "overrides", // configs changed key by key (uses env's EnvConfig)
+    "error",        // the one error type
+    "validate",     // range checks with field-named errors
+    "robot",        // leg kinematics (eq. 1-4) and mounts: pure geometry
+    "gait",         // the gaits (eq. 5-8) as pure functions of time
+    "robot_config", // RobotConfig: robot + gait numbers, checked against both
+    "terrain",      // terrains as rapier colliders, their TOML
+    "physics",      // the rapier3d multibody of the robot
+    "task",         // task configs, rewards, metrics, observation layout
+    "walk",         // the paper's experiment on flat ground
+    "render",       // software rendering of the robot on its terrain
+    "env",          // one environment
+    "vec_env",      // many environments on a rayon pool
+    "overrides",    // configs changed key by key (uses env's EnvConfig)
 ];
 
 fn src_dir() -> PathBuf {
@@ -167,7 +167,11 @@ fn every_module_has_a_layer() {
 fn no_module_imports_a_higher_layer() {
     let imports = imports();
     // The scan sees the graph: a few arrows that must be there.
-    for (from, to) in [("model", "config"), ("env", "model"), ("config", "gait")] {
+    for (from, to) in [
+        ("physics", "robot_config"),
+        ("env", "physics"),
+        ("robot_config", "gait"),
+    ] {
         assert!(
             imports.iter().any(|i| i.from == from && i.to == to),
             "the scan missed {from} -> {to}"

@@ -4,7 +4,7 @@
 //! truncation, the fall's penalty) running on from that time.
 
 use env_core::env::{Env, EnvConfig, StepRecord};
-use env_core::model::BodyState;
+use env_core::physics::BodyState;
 use env_core::task::{EpisodeStart, StepEvidence, TaskTracker, METRICS, REWARD_TERMS};
 
 const PHASE: usize = 5;

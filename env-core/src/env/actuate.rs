@@ -7,7 +7,7 @@ use rand::Rng;
 
 use super::{Env, NO_MODULATION};
 use crate::gait::Modulation;
-use crate::model::LegAngles;
+use crate::physics::LegAngles;
 use crate::robot::kinematics::{forward_kinematics, inverse_kinematics};
 use crate::task::{ActionMode, JOINT_ACTIONS};
 use crate::terrain::at_level;

@@ -2,8 +2,8 @@
 //! what follows from the pair (control period, episode length, observation
 //! layout).
 
-use crate::config::RobotConfig;
 use crate::error::Result;
+use crate::robot_config::RobotConfig;
 use crate::task::{ObsLayout, ObsOptions, TaskConfig, TaskKind};
 
 /// The robot and the task: everything an environment is made from.

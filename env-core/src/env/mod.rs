@@ -18,7 +18,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::error::{CoreError, Result};
 use crate::gait::{GaitSchedule, Modulation};
-use crate::model::{BodyState, Hexapod, LegAngles};
+use crate::physics::{BodyState, Hexapod, LegAngles};
 use crate::robot::mount::NUM_LEGS;
 use crate::task::{
     ObsLayout, StepEvidence, TaskTracker, JOINT_ACTIONS, METRICS, MODULATION_ACTIONS, REWARD_TERMS,

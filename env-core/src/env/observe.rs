@@ -4,7 +4,7 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 
 use super::{Env, CONTACT_FORCE_N, SCAN_CLEARANCE_M};
-use crate::model::BodyState;
+use crate::physics::BodyState;
 use crate::terrain::ground_height_by_ray;
 
 impl Env {

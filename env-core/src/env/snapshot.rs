@@ -52,7 +52,7 @@ use xxhash_rust::xxh3::xxh3_64;
 
 use super::{Env, EnvConfig, NUM_METRICS, POSE_DIM};
 use crate::error::{CoreError, Result, StateProblem};
-use crate::model::{Hexapod, LegAngles};
+use crate::physics::{Hexapod, LegAngles};
 use crate::robot::mount::NUM_LEGS;
 use crate::task::{TaskTracker, MODULATION_ACTIONS};
 use crate::terrain::Terrain;

@@ -14,7 +14,7 @@
 use rand::Rng;
 
 use super::Env;
-use crate::model::LegAngles;
+use crate::physics::LegAngles;
 use crate::task::PlannedPose;
 
 /// The body is first put this far above the ground under its centre, m: above

@@ -14,9 +14,9 @@
 
 use toml::{Table, Value};
 
-use crate::config::RobotConfig;
 use crate::env::EnvConfig;
 use crate::error::{CoreError, Result};
+use crate::robot_config::RobotConfig;
 use crate::task::TaskConfig;
 
 /// The common knobs by name, each standing for one or more full paths. The

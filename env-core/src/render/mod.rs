@@ -30,7 +30,7 @@
 //! ```
 //! use env_core::render::{CameraConfig, Renderer};
 //! use env_core::{gait::GaitKind, RobotConfig};
-//! use env_core::model::Hexapod;
+//! use env_core::physics::Hexapod;
 //! use env_core::terrain::{Terrain, TerrainConfig};
 //!
 //! let config = RobotConfig::default();
@@ -57,9 +57,9 @@ pub use camera::{Camera, CameraConfig, MAX_IMAGE_SIDE_PX, NEAR_PLANE_M};
 
 use camera::PixelRays;
 
-use crate::config::RobotConfig;
 use crate::error::{CoreError, Result};
-use crate::model::Hexapod;
+use crate::physics::Hexapod;
+use crate::robot_config::RobotConfig;
 use crate::terrain::Terrain;
 use raster::{clip_triangle, rasterize, ClipPlane, MAX_CLIP_PLANES};
 use scene::{Light, Rgb, RobotShape, Tri};

@@ -4,9 +4,9 @@
 use rapier3d::math::{Rotation, Vector};
 use rapier3d::prelude::PhysicsWorld;
 
-use crate::config::RobotConfig;
-use crate::model::Hexapod;
+use crate::physics::Hexapod;
 use crate::robot::mount::NUM_LEGS;
+use crate::robot_config::RobotConfig;
 use crate::terrain::Terrain;
 
 /// Linear RGB in [0, 1].

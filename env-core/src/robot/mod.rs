@@ -1,5 +1,6 @@
 //! The robot as a mechanism: leg kinematics (paper eq. 1-4) and the six leg
-//! mounts. Pure geometry, no physics: the rapier3d model is [`crate::model`].
+//! mounts. Pure geometry, no physics: the rapier3d model is [`crate::physics`],
+//! the robot's numbers [`crate::robot_config`].
 
 pub mod kinematics;
 pub mod mount;

@@ -25,7 +25,7 @@ pub use route::{Route, RoutePosition};
 use std::collections::VecDeque;
 
 use crate::gait::{GaitKind, GaitSchedule};
-use crate::model::BodyState;
+use crate::physics::BodyState;
 use crate::robot::kinematics::wrap_angle;
 use crate::terrain::LayoutChange;
 

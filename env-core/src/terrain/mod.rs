@@ -4,7 +4,7 @@
 //! Every terrain is a 40 m square ground slab with its top at z = 0, plus, for
 //! stairs, one fixed cuboid per step (a heightfield cannot make vertical
 //! risers). [`Terrain::build`] makes a new world holding the terrain, into which
-//! [`crate::model::Hexapod::new`] then inserts the robot; [`Terrain`]
+//! [`crate::physics::Hexapod::new`] then inserts the robot; [`Terrain`]
 //! keeps the geometry, so [`Terrain::height_at`] is exact and needs no world,
 //! while [`ground_height_by_ray`] asks the colliders themselves.
 //!

@@ -4,8 +4,8 @@
 use rapier3d::prelude::*;
 
 use super::{Hexapod, ANGULAR_X, NUM_JOINTS, ROOT_DOFS};
-use crate::config::RobotConfig;
 use crate::robot::LegAngles;
+use crate::robot_config::RobotConfig;
 
 /// Where a joint lives in the multibody, and the two links it turns.
 #[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
@@ -18,7 +18,7 @@ pub(super) struct ServoJoint {
     pub(super) axis: Vector,
 }
 
-/// The servo law of [`crate::config::ServoConfig`], scaled by the motor strength.
+/// The servo law of [`crate::robot_config::ServoConfig`], scaled by the motor strength.
 #[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
 pub(super) struct ServoGains {
     pub(super) stiffness: f64,

@@ -27,9 +27,9 @@ use rapier3d::prelude::*;
 pub use crate::robot::LegAngles;
 pub use state::BodyState;
 
-use crate::config::RobotConfig;
 use crate::error::Result;
 use crate::robot::mount::NUM_LEGS;
+use crate::robot_config::RobotConfig;
 use build::{configure_integration, insert_body, insert_leg, standing_height};
 use friction::SlipFriction;
 use servo::{ServoGains, ServoJoint, ServoMode};

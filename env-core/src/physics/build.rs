@@ -4,10 +4,10 @@
 use rapier3d::prelude::*;
 
 use super::state::to_vector;
-use crate::config::RobotConfig;
 use crate::robot::kinematics::forward_kinematics;
 use crate::robot::mount::NUM_LEGS;
 use crate::robot::LegAngles;
+use crate::robot_config::RobotConfig;
 use crate::terrain::{ROBOT_GROUP, TERRAIN_GROUP};
 
 pub(super) fn configure_integration(world: &mut PhysicsWorld, config: &RobotConfig) {

@@ -3,7 +3,7 @@
 
 use rapier3d::prelude::*;
 
-use crate::config::RobotConfig;
+use crate::robot_config::RobotConfig;
 
 /// Static/kinetic Coulomb friction chosen from the slip speed, blended as ADAMS does.
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
