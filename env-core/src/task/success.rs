@@ -1,0 +1,57 @@
+//! Success: the task's condition, held long enough, and what clears it.
+
+use super::{RoutePosition, StepEvidence, TaskKind, TaskTracker, SUCCESS_METRIC};
+
+impl TaskTracker {
+    /// Whether the task's condition holds after this step, and since when: a
+    /// success once it has held `success.hold_s` (at once without a hold).
+    pub(super) fn hold_success(
+        &mut self,
+        position: &RoutePosition,
+        heading_error: f64,
+        step: &StepEvidence,
+    ) {
+        let achieved = self.is_achieved(position, heading_error, step.ground_m);
+        self.held_s = if achieved {
+            self.held_s + step.dt_s
+        } else {
+            0.0
+        };
+        let hold_s = self.config.success.hold_s;
+        // A small tolerance: the held time is a sum of control periods.
+        self.success = achieved && self.held_s >= hold_s - 1e-9;
+    }
+
+    /// Whether the episode ends here as a success: the condition has held for
+    /// `success.hold_s` (tasks with a hold only).
+    pub fn goal_held(&self) -> bool {
+        self.config.success.hold_s > 0.0 && self.success
+    }
+
+    /// A physics fault cut the episode short: no success.
+    pub fn end_with_fault(&mut self, metrics: &mut [f32]) {
+        self.success = false;
+        metrics[SUCCESS_METRIC] = 0.0;
+    }
+
+    fn is_achieved(&self, position: &RoutePosition, heading_error: f64, ground_m: f64) -> bool {
+        let s = &self.config.success;
+        let on_route = position.deviation_m <= s.max_deviation_m;
+        let heading_held = heading_error.abs() <= s.heading_tolerance_rad;
+        let walked = if self.has_command() {
+            // The speed tracked, over a full window at least.
+            self.speed_error_steps > 0 && self.speed_error() <= s.max_speed_error
+        } else {
+            position.along_m >= s.distance_m
+        };
+        let goal = match self.config.task {
+            TaskKind::Straight => walked && heading_held,
+            TaskKind::Turn => heading_held,
+            // Standing on the top step: the stairs' top under the body centre.
+            TaskKind::Stairs | TaskKind::Course => {
+                self.top_height_m.is_some_and(|top| ground_m >= top - 1e-3)
+            }
+        };
+        on_route && goal
+    }
+}
