@@ -171,7 +171,7 @@ class Args:
     """Residual PPO on a hexapod_gym task; defaults from ``configs/train/<task>.toml``."""
 
     task: str = "straight"
-    """straight, turn, stairs or course."""
+    """a shipped task's name (one of hexapod_gym.TASKS)."""
     config: Path | None = None
     """the TOML of defaults (default: configs/train/<task>.toml)."""
     name: str | None = None

@@ -107,7 +107,7 @@ class CheckpointPolicy:
 def parse_args() -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     add = parser.add_argument
-    add("--task", default="straight", help="straight, turn, stairs or course")
+    add("--task", default="straight", help="a task name (hexapod_gym.TASKS) or a .toml task file")
     add("--config", type=Path, default=None, help="a configs/train TOML: its task and [env]")
     add("--address", default=None, help="a running cluster ('auto'); default: start one here")
     add("--num-env-runners", type=int, default=2, help="remote env runners")

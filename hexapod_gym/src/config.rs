@@ -32,8 +32,8 @@ impl PyConfig {
     /// The shipped configuration of `task` with `overrides` applied and validated.
     ///
     /// Args:
-    ///     task: "straight", "turn", "stairs" or "course", or the path of a task
-    ///         file ending in ".toml", read now (it may `extends` a shipped task;
+    ///     task: a shipped task's name (one of hexapod_gym.TASKS), or the path of a
+    ///         task file ending in ".toml", read now (it may `extends` a shipped task;
     ///         see configs/tasks/base.toml).
     ///     overrides: config key -> value; a key is a full dotted path
     ///         ("task.terrain.step_rise_m") or a shorthand ("duration_s",

@@ -1,7 +1,8 @@
 """Gymnasium and Stable-Baselines3 environments for the hexapod of Liu et al. (2020).
 
 - :class:`HexapodEnv`: one environment (``gymnasium.Env``); also through
-  ``gymnasium.make("hexapod_gym/Straight-v2")`` (``Turn-v2``, ``Stairs-v2``, ``Course-v2``);
+  ``gymnasium.make("hexapod_gym/Straight-v2")``, one id per task of :data:`TASKS`
+  (``hexapod_gym.registration.ENV_IDS``);
 - :class:`HexapodVectorEnv`: N environments (``gymnasium.vector.VectorEnv``), what
   ``gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")`` returns;
 - ``hexapod_gym.sb3.HexapodVecEnv``: N environments as a Stable-Baselines3 ``VecEnv``

@@ -1,10 +1,11 @@
-"""Gymnasium ids of the tasks: `hexapod_gym/Straight-v2`, ..., `StraightRandom-v2`.
+"""Gymnasium ids of the tasks: one per shipped task, the names of ``hexapod_gym.TASKS``.
 
-One per shipped task: `Straight-v2`, `Turn-v2`, `Stairs-v2`, `Course-v2` and the
-randomised `StraightRandom-v2`.
+A task's id is its name in CamelCase with the tasks' version: ``straight`` is
+``hexapod_gym/Straight-v2``, ``straight_random`` is ``hexapod_gym/StraightRandom-v2``;
+:data:`ENV_IDS` maps every task to its id.
 
 ``import hexapod_gym`` registers them. Each id's ``max_episode_steps`` is the
-task's duration over the control period (600, 300, 1100, 2000 steps), and its
+task's duration over the control period (``Config(task).max_episode_steps``), and its
 ``vector_entry_point`` is :class:`hexapod_gym.HexapodVectorEnv`, so that
 
 ```python

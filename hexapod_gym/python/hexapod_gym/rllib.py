@@ -71,7 +71,7 @@ def ppo_config(
     """An RLlib ``PPOConfig`` over ``HexapodVectorEnv``, one per env runner.
 
     Args:
-        task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``, or the path of a
+        task: a shipped task's name (one of ``hexapod_gym.TASKS``), or the path of a
             task file (``.toml``, read at run time; see ``configs/tasks/base.toml``).
         num_env_runners: remote env runners (0: the driver samples itself).
         num_envs_per_env_runner: environments in each runner's vector env.

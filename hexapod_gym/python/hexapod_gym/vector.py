@@ -80,7 +80,7 @@ class HexapodVectorEnv(CoreFace, VectorEnv, EzPickle):
 
     Args:
         num_envs: number of environments (>= 1).
-        task: ``"straight"``, ``"turn"``, ``"stairs"`` or ``"course"``, or the path of a
+        task: a shipped task's name (one of ``hexapod_gym.TASKS``), or the path of a
             task file (``.toml``, read at run time; see ``configs/tasks/base.toml``).
         num_threads: threads of the Rust pool; 0 (default) means one per core.
         seed: environment ``i`` is seeded with ``seed + i``; ``None`` draws a seed.
