@@ -27,13 +27,15 @@
 //! else about the joint axis only), `xN` N extra substeps on every robot body
 //! (`additional_solver_iterations`), `pN` N PGS sweeps per substep
 //! (`num_internal_pgs_iterations`), `t` every servo a position motor (no
-//! torque-speed line), `c` no leg capsules. The builders live here, not in the
-//! library: no candidate met the bars (docs/BENCHMARKS.md).
+//! torque-speed line), `c` no leg capsules. Every candidate carries the
+//! library's servo law ([`ServoGains`]) and friction hook ([`SlipFriction`]);
+//! the builders live here, not in the library: no candidate met the bars
+//! (docs/BENCHMARKS.md).
 
 use std::time::Instant;
 
 use env_core::gait::{GaitKind, GaitSchedule};
-use env_core::physics::{BodyState, Hexapod, LegAngles};
+use env_core::physics::{BodyState, Hexapod, LegAngles, ServoGains, ServoMode, SlipFriction};
 use env_core::robot::kinematics::forward_kinematics;
 use env_core::robot::mount::NUM_LEGS;
 use env_core::terrain::{self, ROBOT_GROUP, TERRAIN_GROUP};
@@ -197,90 +199,35 @@ impl Model {
     }
 }
 
-/// The servo envelope of the library's model (env-core/src/robot/model.rs,
-/// `ServoGains::mode`), restated for the candidates: tracking within the
-/// stall torque, saturated on the torque-speed line, the speed limiter beyond
-/// the no-load speed.
-#[derive(Clone, Copy, Debug)]
-struct Envelope {
-    stiffness: f64,
-    damping: f64,
-    stall: f64,
-    back_emf: f64,
-    max_speed: f64,
-    brake: f64,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Mode {
-    Track,
-    /// Drive torque, N m (the back-EMF acts on top).
-    Saturated(f64),
-    /// Limiter toward this speed, rad/s.
-    SpeedLimit(f64),
-}
-
-impl Envelope {
-    fn new(config: &RobotConfig) -> Self {
-        let servo = &config.servo;
-        Envelope {
-            stiffness: servo.stiffness_nm_per_rad,
-            damping: servo.damping_nms_per_rad,
-            stall: servo.torque_limit_nm,
-            back_emf: servo.back_emf_nms_per_rad(),
-            max_speed: servo.speed_limit_rad_s,
-            brake: servo.back_emf_nms_per_rad() / servo.overspeed_margin,
+/// A servo's mode ([`ServoGains::mode`], the library's envelope) as a
+/// ForceBased joint motor, solved implicitly by rapier: tracking is the PD law
+/// (k, D) capped at the stall torque; the saturated drive minus the back-EMF is
+/// a velocity motor `b (drive / b - w)`; the limiter is one toward the no-load
+/// speed with the brake's slope. Each mode's slope (D, b or the brake's) is its
+/// damping in [`ServoGains::law`].
+fn set_motor(gains: &ServoGains, mode: ServoMode, setpoint: f64, q: f64, joint: &mut GenericJoint) {
+    let axis = JointAxis::AngX;
+    let (_, slope) = gains.law(mode, setpoint, q);
+    // The torque-speed line itself bounds the velocity motors; the cap
+    // only keeps rapier's impulse bound finite.
+    let uncapped = (4.0 * gains.stall_torque_nm()) as Real;
+    match mode {
+        ServoMode::Track => {
+            joint.set_motor_position(
+                axis,
+                setpoint as Real,
+                gains.stiffness_nm_per_rad() as Real,
+                slope as Real,
+            );
+            joint.set_motor_max_force(axis, gains.stall_torque_nm() as Real);
         }
-    }
-
-    fn mode(&self, setpoint: f64, q: f64, w: f64) -> Mode {
-        let drive = self.stiffness * (setpoint - q) - (self.damping - self.back_emf) * w;
-        if w.abs() >= self.max_speed && drive * w > 0.0 {
-            let full_reverse = -self.stall.copysign(w) - self.back_emf * w;
-            let limiter = self.brake * (self.max_speed.copysign(w) - w);
-            if limiter.abs() < full_reverse.abs() {
-                Mode::SpeedLimit(self.max_speed.copysign(w))
-            } else {
-                Mode::Saturated(-self.stall.copysign(w))
-            }
-        } else if drive.abs() <= self.stall {
-            Mode::Track
-        } else {
-            Mode::Saturated(self.stall.copysign(drive))
+        ServoMode::Saturated(drive) => {
+            joint.set_motor_velocity(axis, (drive / slope) as Real, slope as Real);
+            joint.set_motor_max_force(axis, uncapped);
         }
-    }
-
-    /// The mode as a ForceBased joint motor, solved implicitly by rapier:
-    /// tracking is the PD law (k, D) capped at the stall torque; the saturated
-    /// drive minus the back-EMF is a velocity motor `b (drive / b - w)`; the
-    /// limiter is one toward the no-load speed with the brake's slope.
-    fn apply(&self, mode: Mode, setpoint: f64, joint: &mut GenericJoint) {
-        let axis = JointAxis::AngX;
-        // The torque-speed line itself bounds the velocity motors; the cap
-        // only keeps rapier's impulse bound finite.
-        let uncapped = (4.0 * self.stall) as Real;
-        match mode {
-            Mode::Track => {
-                joint.set_motor_position(
-                    axis,
-                    setpoint as Real,
-                    self.stiffness as Real,
-                    self.damping as Real,
-                );
-                joint.set_motor_max_force(axis, self.stall as Real);
-            }
-            Mode::Saturated(drive) => {
-                joint.set_motor_velocity(
-                    axis,
-                    (drive / self.back_emf) as Real,
-                    self.back_emf as Real,
-                );
-                joint.set_motor_max_force(axis, uncapped);
-            }
-            Mode::SpeedLimit(speed) => {
-                joint.set_motor_velocity(axis, speed as Real, self.brake as Real);
-                joint.set_motor_max_force(axis, uncapped);
-            }
+        ServoMode::SpeedLimit(speed) => {
+            joint.set_motor_velocity(axis, speed as Real, slope as Real);
+            joint.set_motor_max_force(axis, uncapped);
         }
     }
 }
@@ -311,7 +258,7 @@ struct Jointed {
     feet: Vec<ColliderHandle>,
     capsules: Vec<ColliderHandle>,
     setpoints: [f64; NUM_JOINTS],
-    envelope: Envelope,
+    gains: ServoGains,
     limits: RobotConfig,
     max_step_rad: f64,
     track_only: bool,
@@ -349,7 +296,7 @@ impl Jointed {
             feet: Vec::new(),
             capsules: Vec::new(),
             setpoints: std::array::from_fn(|i| initial[i / 3][i % 3]),
-            envelope: Envelope::new(config),
+            gains: ServoGains::new(config, 1.0),
             limits: config.clone(),
             max_step_rad: config.servo.speed_limit_rad_s * settings.dt_s,
             track_only: settings.track_only,
@@ -551,16 +498,16 @@ impl Robot for Jointed {
                 self.setpoints[i] += (q - self.setpoints[i]).clamp(-max, max);
             }
         }
-        let envelope = self.envelope;
+        let gains = self.gains;
         for i in 0..NUM_JOINTS {
             let servo = self.servos[i];
+            let (setpoint, q) = (self.setpoints[i], self.angle(&servo));
             let mode = if self.track_only {
-                Mode::Track
+                ServoMode::Track
             } else {
-                envelope.mode(self.setpoints[i], self.angle(&servo), self.speed(&servo))
+                gains.mode(setpoint, q, self.speed(&servo))
             };
-            let setpoint = self.setpoints[i];
-            envelope.apply(mode, setpoint, self.joint_mut(servo.handle));
+            set_motor(&gains, mode, setpoint, q, self.joint_mut(servo.handle));
         }
         self.world.step_with_events(&self.hook, &());
     }
@@ -658,54 +605,6 @@ fn to_vector(v: [f64; 3]) -> Vector {
 
 fn to_array(v: Vector) -> [f64; 3] {
     [v.x as f64, v.y as f64, v.z as f64]
-}
-
-/// The library's static/kinetic friction blend (model.rs `SlipFriction`),
-/// restated: the candidates must see the same contacts.
-struct SlipFriction {
-    static_mu: Real,
-    kinetic_mu: Real,
-    stiction: Real,
-    friction: Real,
-}
-
-impl SlipFriction {
-    fn new(config: &RobotConfig) -> Self {
-        let c = &config.contact;
-        SlipFriction {
-            static_mu: c.static_friction as Real,
-            kinetic_mu: c.kinetic_friction as Real,
-            stiction: c.stiction_velocity_m_s as Real,
-            friction: c.friction_velocity_m_s as Real,
-        }
-    }
-}
-
-impl PhysicsHooks for SlipFriction {
-    fn modify_solver_contacts(&self, context: &mut ContactModificationContext) {
-        let slip = {
-            let Some(manifold) = context.rigid() else {
-                return;
-            };
-            match manifold.solver_contacts.first() {
-                None => 0.0,
-                Some(contact) => {
-                    let v = |h: Option<RigidBodyHandle>, p: Vector| {
-                        h.map_or(Vector::ZERO, |h| context.bodies[h].velocity_at_point(p))
-                    };
-                    let rel = v(context.rigid_body1, contact.anchor1)
-                        - v(context.rigid_body2, contact.anchor2);
-                    let n = *manifold.normal;
-                    (rel - n * rel.dot(n)).length()
-                }
-            }
-        };
-        let blend = ((slip - self.stiction) / (self.friction - self.stiction)).clamp(0.0, 1.0);
-        let mu = self.static_mu + (self.kinetic_mu - self.static_mu) * blend;
-        if let Some(manifold) = context.rigid_mut() {
-            *manifold.friction = mu;
-        }
-    }
 }
 
 /// What one run of a gait gave.

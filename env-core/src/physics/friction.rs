@@ -6,8 +6,12 @@ use rapier3d::prelude::*;
 use crate::robot_config::RobotConfig;
 
 /// Static/kinetic Coulomb friction chosen from the slip speed, blended as ADAMS does.
+///
+/// A rapier [`PhysicsHooks`]: the feet's and links' colliders ask for it with
+/// `ActiveHooks::MODIFY_SOLVER_CONTACTS`. Public for other joint models to see
+/// the same contacts (`examples/compare_joint_models.rs`).
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-pub(super) struct SlipFriction {
+pub struct SlipFriction {
     static_mu: Real,
     kinetic_mu: Real,
     stiction_speed: Real,
@@ -15,7 +19,8 @@ pub(super) struct SlipFriction {
 }
 
 impl SlipFriction {
-    pub(super) fn new(config: &RobotConfig) -> Self {
+    /// The hook of `config.contact` (paper Table 1).
+    pub fn new(config: &RobotConfig) -> Self {
         let contact = &config.contact;
         SlipFriction {
             static_mu: contact.static_friction as Real,
@@ -26,7 +31,7 @@ impl SlipFriction {
     }
 
     /// Static up to the stiction speed, kinetic from the friction speed, linear between.
-    pub(super) fn coefficient(&self, slip_speed: Real) -> Real {
+    pub fn coefficient(&self, slip_speed: Real) -> Real {
         let blend =
             (slip_speed - self.stiction_speed) / (self.friction_speed - self.stiction_speed);
         self.static_mu + (self.kinetic_mu - self.static_mu) * blend.clamp(0.0, 1.0)

@@ -31,8 +31,9 @@ use crate::error::Result;
 use crate::robot::mount::NUM_LEGS;
 use crate::robot_config::RobotConfig;
 use build::{configure_integration, insert_body, insert_leg, standing_height};
-use friction::SlipFriction;
-use servo::{ServoGains, ServoJoint, ServoMode};
+pub use friction::SlipFriction;
+use servo::ServoJoint;
+pub use servo::{ServoGains, ServoMode};
 use state::{to_array, to_vector};
 
 const NUM_JOINTS: usize = 3 * NUM_LEGS;

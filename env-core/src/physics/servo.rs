@@ -19,8 +19,12 @@ pub(super) struct ServoJoint {
 }
 
 /// The servo law of [`crate::robot_config::ServoConfig`], scaled by the motor strength.
+///
+/// Public for other joint models to carry the same envelope
+/// (`examples/compare_joint_models.rs`); [`Hexapod`] applies it through rapier's
+/// implicit joint springs and dof damping.
 #[derive(Clone, Copy, Debug, serde::Serialize, serde::Deserialize)]
-pub(super) struct ServoGains {
+pub struct ServoGains {
     pub(super) stiffness: f64,
     /// Damping while tracking (back-EMF and derivative gain), N m s/rad.
     pub(super) damping: f64,
@@ -41,7 +45,8 @@ pub(super) struct ServoGains {
 }
 
 impl ServoGains {
-    pub(super) fn new(config: &RobotConfig, strength: f64) -> Self {
+    /// The servo law of `config`, its torques scaled by `strength` (1: as configured).
+    pub fn new(config: &RobotConfig, strength: f64) -> Self {
         let (servo, physics) = (&config.servo, &config.physics);
         ServoGains {
             stiffness: servo.stiffness_nm_per_rad * strength,
@@ -66,7 +71,7 @@ impl ServoGains {
     /// no-load speed to the stall torque at `1 + overspeed_margin` times it (or
     /// at full reverse drive, if that brakes harder): a load that overhauls the
     /// motor cannot run the joint away.
-    pub(super) fn mode(&self, setpoint: f64, q: f64, w: f64) -> ServoMode {
+    pub fn mode(&self, setpoint: f64, q: f64, w: f64) -> ServoMode {
         let drive = self.stiffness * (setpoint - q) - (self.damping - self.back_emf) * w;
         if w.abs() >= self.max_speed && drive * w > 0.0 {
             let full_reverse = -self.max_torque.copysign(w) - self.back_emf * w;
@@ -86,18 +91,28 @@ impl ServoGains {
     /// The constant part of a mode's torque (N m) and its damping (N m s/rad),
     /// applied implicitly: torque = constant - damping * speed (tracking's
     /// constant is the spring's at the step's start, `stiffness * (setpoint - q)`).
-    pub(super) fn law(&self, mode: ServoMode, setpoint: f64, q: f64) -> (f64, f64) {
+    pub fn law(&self, mode: ServoMode, setpoint: f64, q: f64) -> (f64, f64) {
         match mode {
             ServoMode::Track => (self.stiffness * (setpoint - q), self.damping),
             ServoMode::Saturated(drive) => (drive, self.back_emf),
             ServoMode::SpeedLimit(speed) => (self.brake * speed, self.brake),
         }
     }
+
+    /// The PD law's stiffness while tracking, N m/rad.
+    pub fn stiffness_nm_per_rad(&self) -> f64 {
+        self.stiffness
+    }
+
+    /// The stall torque, N m: the most a drive gives.
+    pub fn stall_torque_nm(&self) -> f64 {
+        self.max_torque
+    }
 }
 
-/// How a servo acts during one physics step.
+/// How a servo acts during one physics step ([`ServoGains::mode`]).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub(super) enum ServoMode {
+pub enum ServoMode {
     /// The PD law, as rapier's implicit joint spring and the dof's damping.
     Track,
     /// A constant drive of this torque, N m, less the back-EMF (the dof's damping).
