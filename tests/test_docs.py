@@ -121,7 +121,7 @@ def test_every_link_points_at_a_file_and_heading_that_exist(path: Path) -> None:
 
 
 def test_every_repository_path_in_the_readme_exists() -> None:
-    """Backticked paths such as `env-core/src/model/` name files or folders that exist."""
+    """Backticked paths such as `env-core/src/physics/` name files or folders that exist."""
     readme = (ROOT / "README.md").read_text()
     paths = set(REPO_PATH.findall(readme))
     assert paths, "no repository paths found"
