@@ -74,7 +74,11 @@ fn assert_config_continues(task: &str, config: EnvConfig, k: usize, m: usize, sc
     let mut other = Env::new(config, 99).unwrap();
     run(&mut other, 0, 3, scale);
     other.restore(&state).unwrap();
-    assert_eq!(other.start_time_s(), env.start_time_s(), "{task}: plan time restored");
+    assert_eq!(
+        other.start_time_s(),
+        env.start_time_s(),
+        "{task}: plan time restored"
+    );
     let elsewhere = run(&mut other, k, m, scale);
     assert_eq!(first, elsewhere, "{task}: another env, k = {k}");
     // Not vacuous: the continuation moved the robot and paid something.
