@@ -70,10 +70,22 @@ walk:
 # and Debian's chromium for the viewer's browser tests (where apt-get runs as root).
 install: $(EXT_STAMP)
 
+# The requirements of the package and of its extra $(1), as pyproject.toml lists them (pip -r).
+REQUIREMENTS = $(VPY) -c "import tomllib; p = tomllib.load(open('pyproject.toml', 'rb'))['project']; \
+	print('\n'.join(p['dependencies'] + p['optional-dependencies']['$(1)']))"
+
+# pip fetches the test extra (torch's CUDA wheels and Ray: gigabytes, mostly waiting on the
+# network) while cargo builds the release module (whose last crates, rapier3d, env-core and the
+# module's LTO, compile one at a time and leave a core free); then maturin installs the package
+# over both (its build fresh, its requirements met). One after the other, the two took the
+# sum of their times.
 $(VENV_STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VPY) -m pip install --quiet --upgrade pip
 	$(VPY) -m pip install --quiet "maturin>=1.9,<2"
+	$(VPY) -m pip install --quiet -r <($(call REQUIREMENTS,test); $(call REQUIREMENTS,viewer)) & pip=$$!; \
+		$(MATURIN) develop --release --skip-install; built=$$?; \
+		wait $$pip && exit $$built
 	$(MATURIN) develop --release --extras test,viewer
 	@# tests/test_viewer.py drives Debian's chromium; installed where apt is there and we are root.
 	-@if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null && ! command -v chromium >/dev/null; then \
@@ -142,11 +154,12 @@ test-wheel: $(WHEEL_STAMP)
 # The extension module's stub, generated from the binding's #[gen_stub_*] attributes by
 # pyo3-stub-gen (hexapod_gym/src/bin/stub_gen.rs), then put in the repo's style by ruff's
 # fixes and formatter. The generator embeds Python, so it is built without
-# extension-module and finds libpython in the interpreter's LIBDIR.
+# extension-module and finds libpython in the interpreter's LIBDIR, in the unoptimised
+# `stub-gen` profile of Cargo.toml (nothing of the generator needs optimising).
 STUB := hexapod_gym/python/hexapod_gym/_core.pyi
 PY_LIBDIR = $(shell $(PYTHON) -c "import sysconfig; print(sysconfig.get_config_var('LIBDIR'))")
-STUB_TEXT = LD_LIBRARY_PATH=$(PY_LIBDIR) $(CARGO) run --quiet -p hexapod_gym --bin stub_gen \
-	--no-default-features --features stub-gen \
+STUB_TEXT = LD_LIBRARY_PATH=$(PY_LIBDIR) $(CARGO) run --quiet --profile stub-gen -p hexapod_gym \
+	--bin stub_gen --no-default-features --features stub-gen \
 	| $(VENV)/bin/ruff check --fix-only --quiet --stdin-filename $(STUB) - \
 	| $(VENV)/bin/ruff format --quiet --stdin-filename $(STUB) -
 stub: $(VENV_STAMP)
