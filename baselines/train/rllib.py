@@ -111,7 +111,7 @@ class Args:
     """Residual PPO with Ray RLlib: env runners across a Ray cluster, each one native vector env."""
 
     task: str = "straight"
-    """a task (hexapod_gym.TASKS); --config's task wins."""
+    """a task (hexapod_gym.TASKS) or a .toml task file; --config's task wins."""
     config: Path | None = None
     """a training recipe (configs/train/*.toml): its task and episodes ([env] to train on,
     the judged ones to report); its PPO settings are SB3's and are not read."""
