@@ -341,6 +341,21 @@ def task_keywords(texts: list[str]) -> dict[str, Any]:
 # ---- a run's files ----------------------------------------------------------------------
 
 
+def checkpoint_of(model: Path) -> Path:
+    """A ``--model`` as a checkpoint: a run's folder means its ``best_model.zip`` (the
+    best evaluated policy), else its ``model.zip`` (the last); a file is itself.
+
+    Raises:
+        SystemExit: a folder with neither.
+    """
+    if not model.is_dir():
+        return model
+    for name in ("best_model.zip", "model.zip"):
+        if (model / name).exists():
+            return model / name
+    raise SystemExit(f"--model {model}: a folder without best_model.zip or model.zip")
+
+
 def vecnormalize_beside(checkpoint: Path) -> Path:
     """The observation statistics a run saved with ``checkpoint``.
 

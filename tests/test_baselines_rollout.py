@@ -86,3 +86,17 @@ def test_evaluation_finds_each_models_statistics_beside_it(tmp_path, capsys) -> 
     # A model saved without statistics sees raw observations, and a note says so.
     assert statistics_of([tmp_path / "model.zip"], []) == [None]
     assert "sees raw observations" in capsys.readouterr().err
+
+
+def test_a_runs_folder_as_model_means_its_best_model_then_its_last(tmp_path) -> None:
+    from baselines.config import checkpoint_of
+
+    run = tmp_path / "run"
+    run.mkdir()
+    with pytest.raises(SystemExit, match=r"without best_model\.zip or model\.zip"):
+        checkpoint_of(run)
+    (run / "model.zip").touch()
+    assert checkpoint_of(run) == run / "model.zip"
+    (run / "best_model.zip").touch()
+    assert checkpoint_of(run) == run / "best_model.zip"
+    assert checkpoint_of(run / "model.zip") == run / "model.zip"  # a file is itself

@@ -30,7 +30,7 @@ import tyro
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
-from baselines.config import load, vecnormalize_beside
+from baselines.config import checkpoint_of, load, vecnormalize_beside
 from baselines.references import GaitModulation, ScriptedPolicy
 from baselines.rollout import Episode, Predictor, Step, first_episodes, make_env
 from hexapod_gym import ACTION_DIM
@@ -45,7 +45,8 @@ class Args:
     config: Path
     """the training recipe (configs/train/*.toml): its task and its training episodes ([env])."""
     models: tyro.conf.Positional[list[Path]] = field(default_factory=list)
-    """SB3 PPO .zip checkpoints (each with the VecNormalize statistics saved beside it)."""
+    """SB3 PPO .zip checkpoints, or runs' folders (their best_model.zip); each with the
+    VecNormalize statistics saved beside it."""
     episodes: int = 16
     seed: int = 10_000
     """the first held-out seed."""
@@ -120,7 +121,7 @@ def main(args: Args) -> None:
     task, overrides = recipe.task, recipe.training_env()
     wanted = {"feed-forward": args.feed_forward, "steering": args.steering}
     scripted = [name for name in SCRIPTED if wanted[name]]
-    for model in [None, *scripted, *args.models]:
+    for model in [None, *scripted, *map(checkpoint_of, args.models)]:
         report(
             "analytic gait" if model is None else str(model),
             run(model, task, overrides, args.episodes, args.seed),

@@ -1,15 +1,15 @@
 """Compare trained policies and scripted rules with the analytic gait on held-out seeds.
 
 For one task, runs the paper's analytic gait (zero residual) and, with ``--model``, a
-Stable-Baselines3 policy (repeat it for several, such as one per training seed), with
-``--reference``, a scripted rule (``baselines/references.py``), each for
-``--episodes`` episodes on seeds ``--seed``, ``--seed + 1``, ... (side by side in one
-vector env, by ``baselines.rollout``: episode ``k`` is the one a single environment on
-seed ``--seed + k`` gives). A model sees its observations through the
-``VecNormalize`` statistics its run saved beside it (``best_vecnormalize.pkl`` beside
-``best_model.zip``, ``vecnormalize.pkl`` beside ``model.zip``,
-``ppo_vecnormalize_<steps>_steps.pkl`` beside a checkpoint); ``--vecnormalize`` names
-them instead, one per ``--model`` in the same order.
+Stable-Baselines3 policy (a run's folder means its ``best_model.zip``; repeat it for
+several, such as one per training seed), with ``--reference``, a scripted rule
+(``baselines/references.py``), each for ``--episodes`` episodes on seeds ``--seed``,
+``--seed + 1``, ... (side by side in one vector env, by ``baselines.rollout``: episode
+``k`` is the one a single environment on seed ``--seed + k`` gives). A model sees its
+observations through the ``VecNormalize`` statistics its run saved beside it
+(``best_vecnormalize.pkl`` beside ``best_model.zip``, ``vecnormalize.pkl`` beside
+``model.zip``, ``ppo_vecnormalize_<steps>_steps.pkl`` beside a checkpoint);
+``--vecnormalize`` names them instead, one per ``--model`` in the same order.
 
 Writes ``runs/<name>/evaluate.md`` (per policy, mean and spread over the
 episodes of: return, distance, final heading, energy per metre, the fastest
@@ -61,7 +61,14 @@ import tyro
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
-from baselines.config import TrainArgs, command_line, load, task_keywords, vecnormalize_beside
+from baselines.config import (
+    TrainArgs,
+    checkpoint_of,
+    command_line,
+    load,
+    task_keywords,
+    vecnormalize_beside,
+)
 from baselines.references import ReferenceName, ScriptedPolicy
 from baselines.rollout import Episode, Predictor, first_episodes, make_env, summarise
 from hexapod_gym import Config
@@ -77,7 +84,8 @@ class Args:
     config: Path | None = None
     """a training recipe (configs/train/*.toml): its task and its judged episodes."""
     model: tyro.conf.UseAppendAction[list[Path]] = field(default_factory=list)
-    """an SB3 PPO .zip to evaluate; repeat for several (training seeds)."""
+    """an SB3 PPO .zip to evaluate, or a run's folder (its best_model.zip); repeat for
+    several (training seeds)."""
     vecnormalize: tyro.conf.UseAppendAction[list[Path]] = field(default_factory=list)
     """a --model's VecNormalize .pkl, one per --model in the same order (default: the
     statistics its run saved beside it)."""
@@ -269,7 +277,8 @@ def statistics_of(models: list[Path], given: list[Path]) -> list[Path | None]:
 
 
 def main(args: Args) -> dict[str, dict[str, Any]]:
-    statistics = statistics_of(args.model, args.vecnormalize)
+    models = [checkpoint_of(model) for model in args.model]
+    statistics = statistics_of(models, args.vecnormalize)
     recipe = TrainArgs(task=args.task) if args.config is None else load(args.config)
     overrides = recipe.judged_env(task_keywords(args.env))
     if args.duration_s is not None:
@@ -289,7 +298,7 @@ def main(args: Args) -> dict[str, dict[str, Any]]:
         policies[f"{rule} rule (scripted)"] = ScriptedPolicy(rule, probe)
         probe.close()
     by_name: dict[str, Path] = {}
-    for name, model, stats in zip(model_names(args.model), args.model, statistics, strict=True):
+    for name, model, stats in zip(model_names(models), models, statistics, strict=True):
         policies[name] = PPO.load(model, device="cpu")
         if stats is not None:
             by_name[name] = stats
