@@ -47,7 +47,7 @@ train-stairs: $(TRAIN_STAMP)
 		--seed $(SEED) --no-progress-bar
 	$(VPY) -m baselines.evaluate.policy --config configs/train/stairs_hard.toml --name $(TRAIN_NAME) \
 		--episodes 100 --video \
-		--model $(TRAIN_RUN)/best_model.zip --vecnormalize $(TRAIN_RUN)/best_vecnormalize.pkl
+		--model $(TRAIN_RUN)/best_model.zip
 
 # PPO alone on the randomised course (configs/train/course_random.toml: start states along
 # the plan, no clone, no scripted reference), then its best policy against the gait on 100
@@ -59,7 +59,7 @@ train-course: $(TRAIN_STAMP)
 		--seed $(SEED) --no-progress-bar
 	$(VPY) -m baselines.evaluate.policy --config configs/train/course_random.toml --name $(COURSE_NAME) \
 		--episodes 100 --video \
-		--model $(COURSE_RUN)/best_model.zip --vecnormalize $(COURSE_RUN)/best_vecnormalize.pkl
+		--model $(COURSE_RUN)/best_model.zip
 
 # The paper's straight (24 s) and turning (12 s) phases, printed once per simulated second.
 walk:
