@@ -374,7 +374,7 @@ def test_ppo_vector_trains_saves_and_evaluates_against_the_gait(tmp_path):
         assert all(math.isfinite(r) for r in result["returns"]), name
         assert 0.0 < result["max_joint_speed_rad_s"] < 30.0, name
         assert 0.0 <= result["no_feet_share"] <= result["few_feet_share"] <= 1.0, name
-    # The held-out seeds are evaluate.py's: the gait's episodes there, cut to 1 s.
+    # The held-out seeds are baselines.evaluate.policy's: the gait's episodes there, cut to 1 s.
     assert summary["gait"]["return_std"] > 0 and summary["gait"]["ended_early"] == 0
     assert list((out / "tb").glob("events.out.tfevents.*"))
 
