@@ -47,6 +47,32 @@ fn run(config: EnvConfig, seed: u64, action: &[f32], max_steps: usize) -> Episod
     episode
 }
 
+/// [`run`] of seed 0 with action `first` for `switch_at` steps, then `then`.
+fn run_changing(
+    config: EnvConfig,
+    first: &[f32],
+    switch_at: usize,
+    then: &[f32],
+    max_steps: usize,
+) -> Episode {
+    let mut env = Env::new(config, 0).unwrap();
+    let mut episode = Episode {
+        records: vec![],
+        outcomes: vec![],
+    };
+    for step in 0..max_steps {
+        let mut record = StepRecord::new(env.obs_layout().dim());
+        let action = if step < switch_at { first } else { then };
+        let outcome = env.step(action, record.buffers()).unwrap();
+        episode.records.push(record);
+        episode.outcomes.push(outcome);
+        if outcome.terminated || outcome.truncated {
+            break;
+        }
+    }
+    episode
+}
+
 /// The 22-entry action with the joint residual 0 and modulation `m`.
 fn modulated(m: [f32; 4]) -> Vec<f32> {
     let mut action = vec![0.0; 22];
@@ -518,6 +544,50 @@ fn a_phase_that_ends_modulated_hands_over_without_slamming_the_servos() {
         assert!(
             switching < 1.5 * walking.max(1.0),
             "period {period}: {switching} rad/s after the switch, {walking} before"
+        );
+    }
+}
+
+#[test]
+fn a_tripod_left_in_the_air_by_a_modulated_phase_lands_before_the_other_lifts() {
+    // At twice the period (and the lift), the course's walk reaches 24 s with
+    // tripod B mid-swing. The turn lifts tripod A first; had B held in the air
+    // meanwhile, no foot would bear the body: it fell 4 cm and ended the
+    // episode within 0.5 s (a course policy fell there in 14 of 100 episodes).
+    let config = with_modulation(EnvConfig::paper_reproduction(TaskKind::Course));
+    let layout = config.obs_layout();
+    let (height, contacts) = (
+        layout.range("height").unwrap(),
+        layout.range("foot_contacts").unwrap(),
+    );
+    for period in [1.0, 0.8, 0.5] {
+        // The paper's gait to 21.6 s, then the clock slowed: 24 s falls mid-stride.
+        let (paper, slowed) = (modulated([0.0; 4]), modulated([0.0, 1.0, period, 0.0]));
+        let episode = run_changing(config.clone(), &paper, 540, &slowed, 700);
+        let lowest = |steps: std::ops::Range<usize>| {
+            episode.records[steps]
+                .iter()
+                .map(|r| r.obs[height.start])
+                .fold(f32::INFINITY, f32::min)
+        };
+        let fewest_feet = episode.records[600..]
+            .iter()
+            .map(|r| r.obs[contacts.clone()].iter().filter(|&&c| c > 0.5).count())
+            .min()
+            .unwrap_or(0);
+        let (walking, switching) = (lowest(500..600), lowest(600..episode.records.len()));
+        eprintln!(
+            "period +{period}: body at least {walking:.4} m walking, {switching:.4} m after the \
+             switch, {fewest_feet} feet down at the fewest"
+        );
+        assert_eq!(episode.records.len(), 700, "period +{period}: no fall");
+        assert!(
+            switching > walking - 0.01,
+            "period +{period}: the body sank to {switching} m after the switch (from {walking})"
+        );
+        assert!(
+            fewest_feet >= 3,
+            "period +{period}: {fewest_feet} feet down"
         );
     }
 }

@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 use rand::Rng;
 
 use super::{Env, NO_MODULATION};
-use crate::gait::Modulation;
+use crate::gait::{Modulation, PhaseStart};
 use crate::physics::LegAngles;
 use crate::robot::kinematics::{forward_kinematics, inverse_kinematics};
 use crate::task::{ActionMode, JOINT_ACTIONS};
@@ -102,12 +102,22 @@ impl Env {
             // start pose; a modulated gait can end mid-stride, and jumping
             // from there to the new gait's start drove the servos at 6 rad/s
             // (the course's turn, period x1.3). From its real pose instead,
-            // each leg holds until its first swing and blends in during it.
+            // each leg holds until its first swing and blends in during it; a
+            // tripod left in the air swings first (`PhaseStart`).
             let modulated =
                 self.gait_clock_offset_s != 0.0 || self.modulation_in_use != NO_MODULATION;
-            self.phase_start_pose = modulated.then_some(self.last_gait_targets);
+            let previous = self.gait_clock_phase;
+            let previous_s = self.schedule.time_in_phase(previous, t) + self.gait_clock_offset_s;
+            self.phase_start = modulated.then(|| {
+                PhaseStart::after(
+                    self.schedule.gait(previous),
+                    previous_s,
+                    self.schedule.gait(phase),
+                    self.last_gait_targets,
+                )
+            });
             self.gait_clock_phase = phase;
-            self.gait_clock_offset_s = 0.0;
+            self.gait_clock_offset_s = self.phase_start.map_or(0.0, |start| start.clock_s);
         }
         let a = |leg: usize, j: usize| action[3 * leg + j] as f64;
         let robot = &self.config.robot;
@@ -123,7 +133,7 @@ impl Env {
             });
         }
         let offset = self.gait_clock_offset_s;
-        let gait = match &self.phase_start_pose {
+        let gait = match &self.phase_start {
             Some(from) => self
                 .schedule
                 .modulated_joint_targets_from(t, offset, modulation, from),

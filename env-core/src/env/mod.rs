@@ -17,7 +17,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::error::{CoreError, Result};
-use crate::gait::{GaitSchedule, Modulation};
+use crate::gait::{GaitSchedule, Modulation, PhaseStart};
 use crate::physics::{BodyState, Hexapod, LegAngles};
 use crate::robot::mount::NUM_LEGS;
 use crate::task::{
@@ -90,9 +90,10 @@ pub struct Env {
     /// The gait's last targets (before the residual): where a phase that
     /// ends modulated left the legs.
     last_gait_targets: LegAngles,
-    /// The current phase's start pose when the previous one ended modulated
-    /// (None: the plan's, which the paper's whole periods end on exactly).
-    phase_start_pose: Option<LegAngles>,
+    /// How the current phase started when the previous one ended modulated:
+    /// its pose and the gait's clock (None: the plan's pose at clock 0, which
+    /// the paper's whole periods end on exactly).
+    phase_start: Option<PhaseStart>,
     /// Gait modulation's factors in use, which follow the action's smoothly:
     /// stride, lift and period factors and the turn ([`NO_MODULATION`] at a reset).
     modulation_in_use: [f64; MODULATION_ACTIONS],
@@ -147,7 +148,7 @@ impl Env {
             gait_clock_offset_s: 0.0,
             gait_clock_phase: 0,
             last_gait_targets: initial,
-            phase_start_pose: None,
+            phase_start: None,
             modulation_in_use: NO_MODULATION,
             command_m_s: None,
             gravity_direction: DOWN,
@@ -280,7 +281,7 @@ impl Env {
         self.gait_clock_offset_s = 0.0;
         self.gait_clock_phase = 0;
         self.last_gait_targets = self.schedule.initial_pose();
-        self.phase_start_pose = None;
+        self.phase_start = None;
         self.modulation_in_use = NO_MODULATION;
         let mut episode = crate::task::EpisodeStart {
             ground_m: 0.0,

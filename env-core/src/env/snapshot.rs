@@ -11,7 +11,7 @@
 //! - the servos: set-points, gains (the drawn motor strength), last modes,
 //!   laws and torques, and the slip-friction law (the drawn friction);
 //! - the gait's clock and phase, the modulation's lag (the factors in use), the
-//!   phase's start pose, the last gait targets and the previous action;
+//!   phase's start (pose and clock), the last gait targets and the previous action;
 //! - the random generator (the next push, the next episode's draws), the
 //!   episode's step count and time, its command and gravity (slope), the
 //!   curriculum's level (this episode's and the next's);
@@ -52,13 +52,14 @@ use xxhash_rust::xxh3::xxh3_64;
 
 use super::{Env, EnvConfig, NUM_METRICS, POSE_DIM};
 use crate::error::{CoreError, Result, StateProblem};
+use crate::gait::PhaseStart;
 use crate::physics::{Hexapod, LegAngles};
 use crate::robot::mount::NUM_LEGS;
 use crate::task::{TaskTracker, MODULATION_ACTIONS};
 use crate::terrain::Terrain;
 
 /// The version of the state's layout this build writes and reads.
-pub const STATE_FORMAT_VERSION: u16 = 1;
+pub const STATE_FORMAT_VERSION: u16 = 2;
 /// The first bytes of every state.
 const MAGIC: [u8; 8] = *b"HEXAPODS";
 /// The package that wrote a state: another one may step differently.
@@ -88,7 +89,7 @@ struct EnvState<'a> {
     gait_clock_offset_s: f64,
     gait_clock_phase: usize,
     last_gait_targets: LegAngles,
-    phase_start_pose: Option<LegAngles>,
+    phase_start: Option<PhaseStart>,
     modulation_in_use: [f64; MODULATION_ACTIONS],
     command_m_s: Option<f64>,
     gravity_direction: [f64; 3],
@@ -157,7 +158,7 @@ impl Env {
             gait_clock_offset_s,
             gait_clock_phase,
             last_gait_targets,
-            phase_start_pose,
+            phase_start,
             modulation_in_use,
             command_m_s,
             gravity_direction,
@@ -180,7 +181,7 @@ impl Env {
             gait_clock_offset_s: *gait_clock_offset_s,
             gait_clock_phase: *gait_clock_phase,
             last_gait_targets: *last_gait_targets,
-            phase_start_pose: *phase_start_pose,
+            phase_start: *phase_start,
             modulation_in_use: *modulation_in_use,
             command_m_s: *command_m_s,
             gravity_direction: *gravity_direction,
@@ -261,7 +262,7 @@ impl Env {
             gait_clock_offset_s,
             gait_clock_phase,
             last_gait_targets,
-            phase_start_pose,
+            phase_start,
             modulation_in_use,
             command_m_s,
             gravity_direction,
@@ -287,7 +288,7 @@ impl Env {
         self.gait_clock_offset_s = gait_clock_offset_s;
         self.gait_clock_phase = gait_clock_phase;
         self.last_gait_targets = last_gait_targets;
-        self.phase_start_pose = phase_start_pose;
+        self.phase_start = phase_start;
         self.modulation_in_use = modulation_in_use;
         self.command_m_s = command_m_s;
         self.gravity_direction = gravity_direction;

@@ -129,6 +129,24 @@ impl AnalyticGait {
         Some((start, swing))
     }
 
+    /// `(start, duration)` in s of `leg`'s first swing that starts at `from_s`
+    /// or later (`None` for standing): [`Self::first_swing`] from 0, exactly.
+    pub fn first_swing_from(&self, leg: usize, from_s: f64) -> Option<(f64, f64)> {
+        let (start, swing) = self.first_swing(leg)?;
+        let period = self.period_s()?;
+        // Whole periods to skip; the tolerance keeps a swing that starts at `from_s`.
+        let periods = ((from_s - start) / period - 1e-9).ceil().max(0.0);
+        Some((start + periods * period, swing))
+    }
+
+    /// Whether `leg` swings (its foot in the air) at time `t` in s of the gait's clock.
+    pub fn in_swing(&self, leg: usize, t: f64) -> bool {
+        match (self.first_swing(leg), self.period_s()) {
+            (Some((start, swing)), Some(period)) => (t - start).rem_euclid(period) < swing,
+            _ => false,
+        }
+    }
+
     /// The 18 joint targets at time `t` in s.
     pub fn joint_targets(&self, t: f64) -> JointTargets {
         self.modulated_joint_targets(t, &Modulation::NONE)

@@ -12,7 +12,7 @@ mod straight;
 mod turn;
 
 pub use analytic::{AnalyticGait, GaitGeometry, GaitKind, Modulation};
-pub use schedule::GaitSchedule;
+pub use schedule::{GaitSchedule, PhaseStart};
 pub use straight::{FootPlan, StraightGait};
 pub use turn::TurnGait;
 

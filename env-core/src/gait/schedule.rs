@@ -8,11 +8,49 @@
 //! 3.2): "both sets of legs are in the supporting phase in the initial
 //! position", legs 1, 3, 5 swing first, then legs 2, 4, 6.
 
+use serde::{Deserialize, Serialize};
+
 use crate::gait::{AnalyticGait, GaitGeometry, GaitKind, Modulation};
+use crate::robot::mount::NUM_LEGS;
 use crate::robot::LegAngles;
 
 /// Two poses closer than this (rad, per joint) count as the same.
 const SAME_POSE_RAD: f64 = 1e-9;
+
+/// Where and when on its clock a phase really started, where a modulated gait
+/// left the legs off the plan's pose.
+///
+/// A modulated gait can end its phase mid-stride, one tripod in the air. The
+/// new gait then starts its clock where that tripod's first swing begins
+/// (`clock_s`: half a period in for tripod B), so the lifted legs swing on
+/// and land while the others stand; started at 0, its tripod A would lift
+/// while tripod B still held in the air, and the body fell (the course's
+/// turn, period x 2: 4 cm down in 0.5 s).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PhaseStart {
+    /// The legs' pose when the phase began.
+    pub pose: LegAngles,
+    /// The new gait's clock when the phase began, s.
+    pub clock_s: f64,
+}
+
+impl PhaseStart {
+    /// The start of a phase whose previous gait, on its clock at `previous_s`,
+    /// left the legs at `pose`: `gait`'s clock starts at the first swing of a
+    /// leg that `previous` had in the air (0 if none was).
+    pub fn after(
+        previous: &AnalyticGait,
+        previous_s: f64,
+        gait: &AnalyticGait,
+        pose: LegAngles,
+    ) -> Self {
+        let clock_s = (0..NUM_LEGS)
+            .find(|&leg| previous.in_swing(leg, previous_s))
+            .and_then(|leg| gait.first_swing(leg))
+            .map_or(0.0, |(start, _)| start);
+        PhaseStart { pose, clock_s }
+    }
+}
 
 /// Analytic gaits in sequence, each for a duration.
 #[derive(Clone, Debug, PartialEq)]
@@ -103,22 +141,27 @@ impl GaitSchedule {
         clock_offset_s: f64,
         m: &Modulation,
     ) -> LegAngles {
-        let from = &self.phases[self.phase_at(t)].start_pose;
-        self.modulated_joint_targets_from(t, clock_offset_s, m, from)
+        let start = PhaseStart {
+            pose: self.phases[self.phase_at(t)].start_pose,
+            clock_s: 0.0,
+        };
+        self.modulated_joint_targets_from(t, clock_offset_s, m, &start)
     }
 
-    /// [`Self::modulated_joint_targets`], the current phase started from
-    /// `start_pose` instead of the plan's: where a modulated gait really left
-    /// the legs, which the plan's unmodulated pose need not be.
+    /// [`Self::modulated_joint_targets`], the current phase started as
+    /// `started` says instead of as the plan has it: from where a modulated
+    /// gait really left the legs, its clock `started.clock_s` in (which
+    /// `clock_offset_s` includes).
     pub fn modulated_joint_targets_from(
         &self,
         t: f64,
         clock_offset_s: f64,
         m: &Modulation,
-        start_pose: &LegAngles,
+        started: &PhaseStart,
     ) -> LegAngles {
         let phase = &self.phases[self.phase_at(t)];
         let tau = t - phase.start_s + clock_offset_s;
+        let start_pose = &started.pose;
         let gait = &phase.gait;
         let now = gait.modulated_joint_targets(tau, m).angles;
         // Whether a leg starts the phase where the plan has it is the plan's
@@ -129,7 +172,7 @@ impl GaitSchedule {
             if same_pose(from, start[leg]) {
                 return now[leg];
             }
-            match gait.first_swing(leg) {
+            match gait.first_swing_from(leg, started.clock_s) {
                 Some((swing_start, _)) if tau < swing_start => from,
                 Some((swing_start, swing)) if tau < swing_start + swing => {
                     let at_lift_off = gait.modulated_joint_targets(swing_start, m).angles[leg];
@@ -157,6 +200,7 @@ fn smoothstep(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::gait::is_tripod_a;
 
     fn config() -> crate::RobotConfig {
         crate::RobotConfig::default()
@@ -193,6 +237,47 @@ mod tests {
         let gait = AnalyticGait::new(GaitKind::Turn, &c);
         let t = 2.0 * c.gait.turn.period_s + 0.3;
         assert_eq!(schedule.joint_targets(t), gait.joint_targets(t).angles);
+    }
+
+    #[test]
+    fn a_phase_left_with_tripod_b_in_the_air_swings_it_first() {
+        let c = config();
+        let schedule = GaitSchedule::new(&[(GaitKind::Straight, 24.0), (GaitKind::Turn, 12.0)], &c);
+        let (straight, turn) = (schedule.gait(0), schedule.gait(1));
+        let half = 0.5 * c.gait.turn.period_s;
+        // The straight gait a quarter period into tripod B's swing: B in the air, A down.
+        let t_b = 0.5 * straight.period_s().unwrap() + 0.25 * c.gait.straight.swing_time_s;
+        assert!((0..NUM_LEGS).all(|leg| straight.in_swing(leg, t_b) != is_tripod_a(leg)));
+        let pose = straight.joint_targets(t_b).angles;
+        let started = PhaseStart::after(straight, t_b, turn, pose);
+        assert_eq!(
+            started.clock_s, half,
+            "the turn starts where tripod B swings"
+        );
+        let at = |s: f64| {
+            schedule.modulated_joint_targets_from(24.0 + s, half, &Modulation::NONE, &started)
+        };
+        assert_eq!(at(0.0), pose, "the handover is continuous");
+        for k in 1..20 {
+            let s = half * k as f64 / 20.0;
+            let q = at(s);
+            for leg in (0..NUM_LEGS).filter(|&leg| is_tripod_a(leg)) {
+                assert_eq!(
+                    q[leg], pose[leg],
+                    "tripod A stands while B swings, leg {leg} at {s}"
+                );
+            }
+            assert!(
+                (0..NUM_LEGS).any(|leg| q[leg] != pose[leg]),
+                "tripod B moves at {s}"
+            );
+        }
+        // A phase left at a whole period (or unmodulated) starts at the clock's 0, as before.
+        let whole = PhaseStart::after(straight, 2.0 * straight.period_s().unwrap(), turn, pose);
+        assert_eq!(whole.clock_s, 0.0);
+        for leg in 0..NUM_LEGS {
+            assert_eq!(turn.first_swing_from(leg, 0.0), turn.first_swing(leg));
+        }
     }
 
     #[test]
