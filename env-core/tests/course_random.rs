@@ -325,6 +325,10 @@ fn bad_ranges_are_errors_naming_the_key() {
             "[command]\nspeed_kernel = \"cauchy\"\n",
             "command.speed_kernel: unknown variant `cauchy`, expected `gaussian` or `laplacian`",
         ),
+        (
+            "[command]\nspeed_precision = 0.5\n",
+            "command.speed_precision: must be in [0.01, 0.25]",
+        ),
     ];
     for (table, expected) in cases {
         let message = error_with(table);

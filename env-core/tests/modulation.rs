@@ -253,7 +253,7 @@ fn the_speed_reward_tracks_the_command_not_the_distance() {
 }
 
 #[test]
-fn the_laplacian_kernel_charges_the_last_percent_that_the_gaussian_does_not() {
+fn the_laplacian_kernel_and_a_precision_half_charge_the_last_percent_that_the_gaussian_does_not() {
     // The same walk (the gait, a command 10 % above its speed) under both
     // kernels: the action is the same, so is the trajectory; only the pay differs.
     let mut gaussian = commanded([0.05225, 0.05225]);
@@ -261,19 +261,32 @@ fn the_laplacian_kernel_charges_the_last_percent_that_the_gaussian_does_not() {
     let mut laplacian = gaussian.clone();
     laplacian.task.command.speed_kernel = SpeedKernel::Laplacian;
     laplacian.task.command.speed_tolerance = 0.15;
+    // ... and the Gaussian with a narrow half (`speed_precision`).
+    let mut precise = gaussian.clone();
+    precise.task.command.speed_precision = 0.07;
     let g = run(gaussian, 0, &[0.0; 18], 600);
     let l = run(laplacian, 0, &[0.0; 18], 600);
+    let p = run(precise, 0, &[0.0; 18], 600);
     let dt = 0.04;
-    let mut paid = [0.0; 2];
-    for (k, (rg, rl)) in g.records.iter().zip(&l.records).enumerate().skip(100) {
+    let mut paid = [0.0; 3];
+    for (k, ((rg, rl), rp)) in g
+        .records
+        .iter()
+        .zip(&l.records)
+        .zip(&p.records)
+        .enumerate()
+        .skip(100)
+    {
         assert_eq!(rg.pose, rl.pose, "step {k}");
+        assert_eq!(rg.pose, rp.pose, "step {k}");
         let speed = rg.metrics[metric("speed")] as f64;
         let error = speed / 0.05225 - 1.0;
         let expected = [
             (-(error / 0.25).powi(2)).exp(),
             (-(error / 0.15).abs()).exp(),
+            0.5 * (-(error / 0.25).powi(2)).exp() + 0.5 * (-(error / 0.07).powi(2)).exp(),
         ];
-        for (i, r) in [rg, rl].into_iter().enumerate() {
+        for (i, r) in [rg, rl, rp].into_iter().enumerate() {
             let pay = r.terms[term("speed")] as f64 / dt;
             assert!(
                 (pay - expected[i]).abs() < 1e-4,
@@ -283,9 +296,11 @@ fn the_laplacian_kernel_charges_the_last_percent_that_the_gaussian_does_not() {
         }
     }
     eprintln!(
-        "mean pay at a 10 % slow walk: gaussian 0.25 {:.3}, laplacian 0.15 {:.3}",
-        paid[0], paid[1]
+        "mean pay at a 10 % slow walk: gaussian 0.25 {:.3}, laplacian 0.15 {:.3}, \
+         gaussian 0.25 with precision 0.07 {:.3}",
+        paid[0], paid[1], paid[2]
     );
+    assert!(paid[2] < 0.55, "the narrow half does: {}", paid[2]);
     assert!(
         paid[0] > 0.75,
         "the Gaussian barely minds 10 %: {}",

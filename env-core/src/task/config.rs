@@ -266,6 +266,13 @@ pub struct CommandConfig {
     pub speed_tolerance: f64,
     /// Shape of the `speed` reward's kernel (default `gaussian`).
     pub speed_kernel: SpeedKernel,
+    /// Width of a second, narrow Gaussian in the `speed` reward, a fraction of
+    /// the command (default `0`: none). When set, the reward pays half the
+    /// kernel above and half exp(-(e / width)^2): the wide half still tells a
+    /// walk far off the command which way to go, the narrow one makes the last
+    /// percent pay where the success bar is (at width 0.07, 0.60 of its most at
+    /// a 5 % error and 0.13 at 10 %, where the Gaussian of 0.25 pays 0.96 and 0.85).
+    pub speed_precision: f64,
     /// Instead of a drawn command, pace each walking phase by its route
     /// (default `false`): its command is the route it has to walk over its
     /// duration. A walking phase before a turn walks to the route point where
@@ -309,6 +316,7 @@ impl Default for CommandConfig {
             speed_window_s: 4.0,
             speed_tolerance: 0.25,
             speed_kernel: SpeedKernel::Gaussian,
+            speed_precision: 0.0,
             paced_by_route: false,
         }
     }

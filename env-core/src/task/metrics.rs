@@ -1,6 +1,6 @@
 //! The metrics of every step, and the tracked speed they report.
 
-use super::{RoutePosition, StepEvidence, TaskTracker};
+use super::{RoutePosition, SpeedKernel, StepEvidence, TaskTracker};
 
 /// Metrics, in the order of the metric buffers; `info["<metric>"]`.
 ///
@@ -104,7 +104,12 @@ impl TaskTracker {
             self.speed_error_steps += 1;
         }
         let c = &self.config.command;
-        c.speed_kernel.pay(error, c.speed_tolerance)
+        let wide = c.speed_kernel.pay(error, c.speed_tolerance);
+        if c.speed_precision > 0.0 {
+            0.5 * wide + 0.5 * SpeedKernel::Gaussian.pay(error, c.speed_precision)
+        } else {
+            wide
+        }
     }
 
     /// RMS of (speed - command) / command over the walking steps with a full

@@ -298,6 +298,16 @@ impl TaskConfig {
             ));
         }
         require_in_range("command.speed_window_s", c.speed_window_s, 0.04, 60.0)?;
-        require_in_range("command.speed_tolerance", c.speed_tolerance, 0.01, 10.0)
+        require_in_range("command.speed_tolerance", c.speed_tolerance, 0.01, 10.0)?;
+        if c.speed_precision != 0.0 {
+            // 0 is "none"; a set width is narrower than the kernel's (or it adds nothing).
+            require_in_range(
+                "command.speed_precision",
+                c.speed_precision,
+                0.01,
+                c.speed_tolerance,
+            )?;
+        }
+        Ok(())
     }
 }

@@ -406,7 +406,9 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     command); `task.command.speed_kernel = "laplacian"` (default `"gaussian"`)
     pays exp(-|v - c| / (w c)) instead: the Gaussian is flat at its peak (0.85 of
     its most at a 10 % error), the Laplacian as steep there as anywhere, so each
-    last percent of error costs.
+    last percent of error costs. `task.command.speed_precision` > 0 (default 0)
+    pays half the kernel and half a narrow Gaussian of that width: at 0.07, 0.60
+    of the most at a 5 % error and 0.13 at 10 %, straight_random's success bar.
 
     With `task.reward.energy_reference_speed_m_s` > 0 (0, off, in every built-in
     task), a commanded walk's `energy` term charges each J times that speed over
