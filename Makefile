@@ -128,9 +128,10 @@ test-fast: $(EXT_STAMP)
 test-rust:
 	$(CARGO) test --workspace --all-targets --exclude hexapod_gym
 
-# The Python package: Gymnasium/SB3 conformance, trajectories, bad input.
+# The Python package: Gymnasium/SB3 conformance, trajectories, bad input. The 25 slowest
+# tests are listed at the end: where CI's time goes.
 test-python: $(EXT_STAMP)
-	$(VPY) -m pytest
+	$(VPY) -m pytest --durations=25
 
 # The abi3 wheel (one for CPython >= 3.11; maturin checks its manylinux tag and fails
 # rather than vendor a library) and the sdist, into dist/.
