@@ -91,6 +91,23 @@ def config_error_as_documented() -> None:
     print("errors: ConfigError (ValueError) and UnknownKeyError (TypeError) as documented")
 
 
+def shipped_policies_reproduce_their_reports() -> None:
+    from hexapod_gym import policies  # numpy only: this venv has no torch and no SB3
+
+    assert policies.available(), "no shipped policies in the wheel"
+    for name in policies.available():
+        policy = policies.load(name)
+        rerun = policy.evaluate(20)  # held-out seeds from the report's first, side by side
+        needed = policy.report.minimum_successes(20)
+        successes = int(rerun.success.sum())
+        assert successes >= needed, f"{name}: {successes} of 20 succeeded, needs {needed}"
+        print(
+            f"policy {name}: {successes} of 20 held-out episodes succeeded (seeds "
+            f"{rerun.seeds[0]}-{rerun.seeds[-1]}; its report {policy.report.success:.0%} of "
+            f"{policy.report.episodes}, so at least {needed})"
+        )
+
+
 def raised(build: Callable[[], object]) -> Exception | None:
     """The exception ``build()`` raises, or None."""
     try:
@@ -108,6 +125,7 @@ def main() -> None:
     vector_step_on_two_threads()
     one_rendered_frame()
     config_error_as_documented()
+    shipped_policies_reproduce_their_reports()
     print("smoke suite passed")
 
 
