@@ -185,6 +185,25 @@ def test_the_command_line_records_an_episode_with_overrides_and_a_policy(tmp_pat
         main(["turn", "--episode", str(out)])  # one or the other
 
 
+def test_a_shipped_policy_plays_on_the_environment_it_was_trained_for(tmp_path) -> None:
+    from hexapod_gym import policies
+
+    out = tmp_path / "climb.npz"
+    argv = ["--policy", "stairs_hard", "--max-steps", "6", "--record", str(out), "--no-serve"]
+    assert main([*argv, "--no-frames", "--seed", "10000"]) == 0
+    recorded = episodes.load(out)
+    shipped = policies.load("stairs_hard")
+    assert recorded.meta["task"] == shipped.task and recorded.steps == 6
+    # Its 88 observations (height scan, route offset) and foot-residual actions, not the
+    # plain stairs task's 74 and joint residuals: the first action is the policy's.
+    env = shipped.make_env()
+    obs, _ = env.reset(seed=10000)
+    np.testing.assert_allclose(recorded.actions[0], shipped(obs), atol=1e-6)
+    env.close()
+    with pytest.raises(SystemExit):
+        main(["turn", *argv])  # trained on the stairs, not on the turn
+
+
 def test_an_sb3_policy_file_drives_the_recorded_episode(tmp_path) -> None:
     sb3 = pytest.importorskip("stable_baselines3")
     env = HexapodEnv("straight", duration_s=0.4)

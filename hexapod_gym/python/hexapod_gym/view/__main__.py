@@ -5,6 +5,7 @@ Examples::
     python -m hexapod_gym.view stairs                      # the paper's gait (zero action)
     python -m hexapod_gym.view stairs --policy runs/train/best_model.zip \\
         --vecnormalize runs/train/best_vecnormalize.pkl --seed 10000
+    python -m hexapod_gym.view --policy stairs_hard        # a policy that ships, on its task
     python -m hexapod_gym.view stairs --record stairs.npz  # keep it (frames stored too)
     python -m hexapod_gym.view --episode stairs.npz        # play a kept one
 
@@ -12,7 +13,10 @@ A task (or a task file) runs one episode first (the zero action, or ``--policy``
 then serves the viewer on 127.0.0.1 and prints its address; Ctrl-C stops it.
 ``--policy`` takes a Stable-Baselines3 ``.zip`` (``--algo``, default PPO; with
 ``--vecnormalize``, its observation statistics) or ``module:function``, a function
-returning a policy (observation -> action). ``--record`` writes the episode
+returning a policy (observation -> action), or the name of a policy that ships
+(:mod:`hexapod_gym.policies`), which runs on the environment it was trained for
+(``policy.make_env()``: its task and keyword arguments, ``--set`` on top), so the
+task may be left out. ``--record`` writes the episode
 (:mod:`hexapod_gym.view.episode`): its series, its keyframes and, unless
 ``--no-frames``, each step's picture as a JPEG, so that ``--episode`` plays it
 without the simulator; with this package's version it replays instead, at any camera.
@@ -75,12 +79,10 @@ def load_policy(spec: str, *, vecnormalize: str | None = None, algo: str = "PPO"
         return getattr(importlib.import_module(module), name)()
     path = Path(spec)
     if not path.exists():
-        try:
-            shipped = importlib.import_module("hexapod_gym.policies")
-        except ImportError:
-            shipped = None
-        if shipped is not None and hasattr(shipped, "load"):
-            return shipped.load(spec)
+        if _is_shipped(spec):
+            from hexapod_gym import policies
+
+            return policies.load(spec)
         raise FileNotFoundError(f"--policy {spec}: no such file")
     import stable_baselines3
 
@@ -98,6 +100,13 @@ def load_policy(spec: str, *, vecnormalize: str | None = None, algo: str = "PPO"
         return np.asarray(action, dtype=np.float32)
 
     return policy
+
+
+def _is_shipped(spec: str) -> bool:
+    """Whether ``spec`` names a policy that ships (and is not a file or a factory)."""
+    from hexapod_gym import policies
+
+    return ":" not in spec and not Path(spec).exists() and spec in policies.available()
 
 
 def _value(text: str) -> Any:
@@ -143,8 +152,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--no-serve", action="store_true", help="record only (with --record), serve nothing"
     )
     args = parser.parse_args(argv)
-    if (args.task is None) == (args.episode is None):
-        parser.error("give a task or --episode FILE (one of them)")
+    shipped = args.policy is not None and _is_shipped(args.policy)
+    if args.episode is not None and (args.task is not None or args.policy is not None):
+        parser.error("--episode FILE plays a recorded episode: no task or --policy with it")
+    if args.episode is None and args.task is None and not shipped:
+        parser.error("give a task, --episode FILE, or --policy NAME of a policy that ships")
     camera = {"width_px": args.width, "height_px": args.height}
 
     if args.episode is not None:
@@ -158,12 +170,21 @@ def main(argv: Sequence[str] | None = None) -> int:
             if not sep:
                 parser.error(f"--set {item}: expected KEY=VALUE")
             overrides[key] = _value(value)
-        env = HexapodEnv(args.task, **overrides)
         policy = None
         description = "zero action (the paper's gait)"
         if args.policy:
             policy = load_policy(args.policy, vecnormalize=args.vecnormalize, algo=args.algo)
             description = f"policy {args.policy}"
+        if shipped:
+            # Its observation has the layout it was trained on (the task's options in its
+            # env_kwargs), which the plain task may not have.
+            if args.task is not None and args.task != policy.task:
+                parser.error(
+                    f"--policy {args.policy} was trained on {policy.task}, not {args.task}"
+                )
+            env = policy.make_env(**overrides)
+        else:
+            env = HexapodEnv(args.task, **overrides)
         started = time.perf_counter()
 
         def progress(done: int, total: int) -> None:
