@@ -170,7 +170,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             if not sep:
                 parser.error(f"--set {item}: expected KEY=VALUE")
             overrides[key] = _value(value)
-        policy = None
+        policy: Any = None
         description = "zero action (the paper's gait)"
         if args.policy:
             policy = load_policy(args.policy, vecnormalize=args.vecnormalize, algo=args.algo)
