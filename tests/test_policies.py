@@ -206,8 +206,8 @@ def test_the_shipped_policy_equals_sb3_predict_on_real_observations(stairs: Poli
 
 
 def make_run(tmp_path: Path, activation: str = "ReLU") -> tuple[Path, Path]:
-    """A small PPO run on straight (random weights, statistics of random steps), as train_ppo.py
-    leaves one: model, VecNormalize and train.json."""
+    """A small PPO run on straight (random weights, statistics of random steps), as
+    baselines.train.ppo leaves one: model, VecNormalize and train.json."""
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.vec_env import VecNormalize
@@ -231,7 +231,7 @@ def make_run(tmp_path: Path, activation: str = "ReLU") -> tuple[Path, Path]:
     model.save(tmp_path / "best_model.zip")
     norm.save(str(tmp_path / "best_vecnormalize.pkl"))
     train = {
-        "command": "python baselines/train_ppo.py --task straight",
+        "command": "python -m baselines.train.ppo --task straight",
         "args": {
             "task": "straight",
             "config": "configs/train/straight.toml",

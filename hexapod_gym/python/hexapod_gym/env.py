@@ -406,7 +406,9 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     command); `task.command.speed_kernel = "laplacian"` (default `"gaussian"`)
     pays exp(-|v - c| / (w c)) instead: the Gaussian is flat at its peak (0.85 of
     its most at a 10 % error), the Laplacian as steep there as anywhere, so each
-    last percent of error costs.
+    last percent of error costs. `task.command.speed_precision` > 0 (default 0)
+    pays half the kernel and half a narrow Gaussian of that width: at 0.07, 0.60
+    of the most at a 5 % error and 0.13 at 10 %, straight_random's success bar.
 
     With `task.reward.energy_reference_speed_m_s` > 0 (0, off, in every built-in
     task), a commanded walk's `energy` term charges each J times that speed over
@@ -439,7 +441,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     `reset.yaw_noise_rad` (0.03 rad) on the heading, so different seeds give
     different episodes, as Gymnasium's MuJoCo envs do with `reset_noise_scale`.
     The paper's experiment sets both to 0 (`reset_noise_scale=0.0`;
-    baselines/eval_gait.py does). The
+    baselines/evaluate/gait.py does). The
     `randomization.*_scale` ranges draw friction, body-mass and servo-strength
     scales per episode, `randomization.slope_rad` a slope (gravity tilted by up
     to that angle away from a random uphill direction; the observed gravity is
@@ -458,7 +460,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     terrain and settled for `start.settle_s` (0.3 s) with the joints held. The
     gait's clock reads t0; the phases, the command, success and truncation at
     `duration_s` run on from there (`info["start_time"]` is t0). Evaluation
-    (baselines/evaluate.py, train_ppo.py's periodic evaluation) always starts at
+    (baselines/evaluate/policy.py, baselines.train.ppo's periodic evaluation) always starts at
     t = 0.
 
     ## Episode End
@@ -618,7 +620,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     from there the same actions give the same observations, rewards,
     terminations, truncations and infos, bit for bit (planning from snapshots,
     replaying a failure from the step where it began, start-state curricula;
-    `baselines/plan_mpc.py` plans on the stairs this way).
+    `baselines/evaluate/plan_mpc.py` plans on the stairs this way).
 
     A state holds everything the next step reads: the rapier world (bodies,
     colliders, the multibody's joints, contacts with their solver warm starts,

@@ -30,7 +30,7 @@ of an exported ``.json`` or ``.npz`` (a policy of your own).
 The environment a policy expects is ``make_env()``: the task and
 ``env_kwargs``, which are the training config's ``[env]`` (``train.json``'s
 ``args.env``), its ``[eval.env]`` on top, and no curriculum and no start along
-the plan (the episodes baselines/evaluate.py judges). Keyword arguments of
+the plan (the episodes `python -m baselines.evaluate.policy` judges). Keyword arguments of
 ``make_env`` override them (``render_mode="rgb_array"``, another physics step
 for a sim-to-sim check, ...).
 
@@ -42,7 +42,7 @@ should reach ``policy.report.minimum_successes(20)`` (a binomial bound, see
 :meth:`Report.minimum_successes`).
 
 Adding a policy is one call from the repository's root, after
-baselines/evaluate.py has written the run's report::
+`python -m baselines.evaluate.policy` has written the run's report::
 
     policies.export(
         "runs/course_s0/best_model.zip",
@@ -91,7 +91,7 @@ __all__ = [
 FORMAT = "hexapod_gym.policy/1"
 
 #: What the episodes a policy is judged on set, whatever it trained with: no terrain
-#: curriculum and every episode from the plan's start (baselines/train_ppo.py's
+#: curriculum and every episode from the plan's start (`baselines.config`'s
 #: ``EVALUATION_OVERRIDES``). Part of every exported policy's ``env_kwargs``.
 JUDGED_OVERRIDES: Mapping[str, Any] = MappingProxyType(
     {"task.curriculum.enabled": False, "task.start.along_plan": False}
@@ -125,7 +125,7 @@ class Report:
         episodes: how many episodes, on seeds ``first_seed``, ``first_seed + 1``, ...
         first_seed: the first episode's seed.
         source: where the report is written (a document and section).
-        command: the command that made it (baselines/evaluate.py's), if known.
+        command: the command that made it (`baselines.evaluate.policy`'s), if known.
         failed_seeds: the seeds whose episode failed, if known.
     """
 

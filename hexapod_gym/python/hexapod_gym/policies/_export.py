@@ -71,7 +71,7 @@ def export(
     """Writes an SB3 PPO ``MlpPolicy`` run as ``<out>.npz`` and ``<out>.json``, and loads it.
 
     The task, its keyword arguments, the training config and seed come from the
-    run's ``train.json`` (baselines/train_ppo.py writes it beside the model);
+    run's ``train.json`` (`baselines.train.ppo` writes it beside the model);
     ``env_kwargs`` is its ``args.env`` with ``args.eval.env`` on top and
     :data:`~hexapod_gym.policies.JUDGED_OVERRIDES` last. Before writing, the
     numpy policy is checked against ``model.predict(VecNormalize.normalize_obs(obs),
@@ -86,7 +86,7 @@ def export(
         out: the files' path without suffix; its name is the policy's
             (``hexapod_gym/python/hexapod_gym/policies/data/stairs_hard``).
         commit: the git commit the run trained at (``train.json`` does not hold it).
-        report: the held-out evaluation the policy ships with: baselines/evaluate.py's
+        report: the held-out evaluation the policy ships with: `baselines.evaluate.policy`'s
             ``evaluate.json``, a :class:`~hexapod_gym.policies.Report`, or a mapping of
             its fields.
         train_json: the run's ``train.json`` (default: beside ``model_zip``).

@@ -15,24 +15,25 @@ a share of the core's median step time.
 
 Zero actions (the paper's gait) on the ``straight`` task, each repeat from a fresh
 reset so that every face steps the same physics; prints a markdown table of medians:
-``python baselines/bench.py --num-envs 64 --threads 2 --repeats 5``.
+``python -m baselines.bench.faces --num-envs 64 --threads 2 --repeats 5``.
 """
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import subprocess
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import tyro
 
 import hexapod_gym
 from hexapod_gym import HexapodVectorEnv, VecCore
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 RUST_BENCH = ROOT / "target" / "release" / "examples" / "bench_vec"
 
 
@@ -68,15 +69,20 @@ class Replay:
         return getattr(self.core, name)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--task", default="straight")
-    parser.add_argument("--num-envs", type=int, default=64)
-    parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument("--steps", type=int, default=200, help="timed batch steps per repeat")
-    parser.add_argument("--warmup", type=int, default=20)
-    parser.add_argument("--repeats", type=int, default=5)
-    args = parser.parse_args()
+@dataclass
+class Args:
+    """Throughput of the Python faces against the Rust core alone."""
+
+    task: str = "straight"
+    num_envs: int = 64
+    threads: int = 2
+    steps: int = 200
+    """timed batch steps per repeat."""
+    warmup: int = 20
+    repeats: int = 5
+
+
+def main(args: Args) -> None:
     n, threads = args.num_envs, args.threads
     actions = np.zeros((n, hexapod_gym.ACTION_DIM), dtype=np.float32)
 
@@ -91,25 +97,25 @@ def main() -> None:
     def rust() -> float:
         return rust_env_steps_per_s(args.task, n, threads, args.steps, args.warmup)
 
-    def restart_sb3() -> None:
-        sb3.seed(0)
-        sb3.reset()
-
     # Every face starts each repeat from the same reset, as the Rust example does, so
     # that all of them step the same physics (the first warmup + steps of an episode).
+    def sb3_face() -> float:
+        sb3.seed(0)
+        sb3.reset()
+        return timed(lambda: sb3.step(actions), args.steps, args.warmup, n)
+
+    def vector_face() -> float:
+        vector.reset(seed=0)
+        return timed(lambda: vector.step(actions), args.steps, args.warmup, n)
+
+    def core_face() -> float:
+        core.reset(0)
+        return timed(lambda: core.step(actions), args.steps, args.warmup, n)
+
     faces: dict[str, Callable[[], float]] = {
-        "HexapodVecEnv (SB3)": lambda: (
-            restart_sb3(),
-            timed(lambda: sb3.step(actions), args.steps, args.warmup, n),
-        )[1],
-        "HexapodVectorEnv (Gymnasium)": lambda: (
-            vector.reset(seed=0),
-            timed(lambda: vector.step(actions), args.steps, args.warmup, n),
-        )[1],
-        "VecCore (binding alone)": lambda: (
-            core.reset(0),
-            timed(lambda: core.step(actions), args.steps, args.warmup, n),
-        )[1],
+        "HexapodVecEnv (SB3)": sb3_face,
+        "HexapodVectorEnv (Gymnasium)": vector_face,
+        "VecCore (binding alone)": core_face,
     }
     if RUST_BENCH.exists():
         faces["Rust VecEnv (no Python)"] = rust
@@ -121,17 +127,19 @@ def main() -> None:
             results[name].append(run())
 
     layers: dict[str, float] = {}
-    for name, face in (
-        ("HexapodVecEnv", HexapodVecEnv(num_envs=n, task=args.task, num_threads=threads, seed=0)),
-        ("HexapodVectorEnv", HexapodVectorEnv(n, args.task, num_threads=threads, seed=0)),
-    ):
+    alone: dict[str, HexapodVecEnv | HexapodVectorEnv] = {
+        "HexapodVecEnv": HexapodVecEnv(num_envs=n, task=args.task, num_threads=threads, seed=0),
+        "HexapodVectorEnv": HexapodVectorEnv(n, args.task, num_threads=threads, seed=0),
+    }
+    for name, face in alone.items():
         face.reset()
         replay = Replay(VecCore(hexapod_gym.Config(args.task), n, threads, 0), actions)
         face._core = replay  # type: ignore[assignment]
-        steps_per_s = [
-            timed(lambda face=face: face.step(actions), 10 * args.steps, args.warmup, 1)
-            for _ in range(args.repeats)
-        ]
+
+        def step(face: HexapodVecEnv | HexapodVectorEnv = face) -> object:
+            return face.step(actions)
+
+        steps_per_s = [timed(step, 10 * args.steps, args.warmup, 1) for _ in range(args.repeats)]
         layers[name] = 1e6 / statistics.median(steps_per_s)
     core_us = 1e6 * n / statistics.median(results["VecCore (binding alone)"])
 
@@ -156,4 +164,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(tyro.cli(Args))

@@ -7,15 +7,15 @@ For each task, runs the analytic gait (zero residual) through
 (12 s on the road, 6 s into the turn, 30 s and 60 s on the stairs).
 
 With ``--video``, it instead picks frames out of a recorded episode (an MP4 of
-``baselines/evaluate.py --video``) at the times ``--at`` gives and writes them
+``baselines/evaluate/policy.py --video``) at the times ``--at`` gives and writes them
 side by side to ``--png``: how the figures of a trained policy in docs/RESULTS.md
 are made.
 
 Usage::
 
-    python baselines/render_frames.py                 # docs/frames/*.png
-    python baselines/render_frames.py --out /tmp/frames --task stairs
-    python baselines/render_frames.py --video runs/train_stairs/residual_PPO.mp4 \\
+    python -m baselines.evaluate.frames                 # docs/frames/*.png
+    python -m baselines.evaluate.frames --out /tmp/frames --task stairs
+    python -m baselines.evaluate.frames --video runs/train_stairs/residual_PPO.mp4 \\
         --at 0 2 4 6 --png docs/frames/stairs_v1_policy.png
 
 Needs imageio (the ``video`` extra) to write PNGs.
@@ -23,11 +23,12 @@ Needs imageio (the ``video`` extra) to write PNGs.
 
 from __future__ import annotations
 
-import argparse
+from dataclasses import dataclass
 from pathlib import Path
 
 import imageio.v2 as imageio
 import numpy as np
+import tyro
 
 import hexapod_gym
 
@@ -43,7 +44,7 @@ def frames(task: str, walk_s: float, width: int, height: int) -> tuple[np.ndarra
     env = hexapod_gym.HexapodEnv(task=task, render_mode="rgb_array", width=width, height=height)
     env.reset(seed=0)
     start = env.render()
-    zero = np.zeros(env.action_space.shape, dtype=np.float32)
+    zero = np.zeros(env.config.action_dim, dtype=np.float32)
     for _ in range(round(walk_s / env.dt)):
         _, _, terminated, truncated, _ = env.step(zero)
         if terminated or truncated:
@@ -66,21 +67,37 @@ def video_frames(video: Path, at_s: list[float], scale: int) -> np.ndarray:
     return np.concatenate(row, axis=1)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--out", type=Path, default=Path("docs/frames"), help="output folder")
-    parser.add_argument("--task", choices=hexapod_gym.TASKS, help="one task only")
-    parser.add_argument("--width", type=int, default=640, help="frame width in pixels")
-    parser.add_argument("--height", type=int, default=480, help="frame height in pixels")
-    parser.add_argument("--video", type=Path, help="pick frames out of this MP4 instead")
-    parser.add_argument("--at", type=float, nargs="+", default=[0.0], help="seconds (--video)")
-    parser.add_argument("--scale", type=int, default=2, help="shrink factor (--video)")
-    parser.add_argument("--png", type=Path, help="where the --video frames go")
-    args = parser.parse_args()
+@dataclass
+class Args:
+    """One picture per task for the README: the start pose and a moment mid-walk."""
+
+    out: Path = Path("docs/frames")
+    """the output folder."""
+    task: str | None = None
+    """one task only (hexapod_gym.TASKS)."""
+    width: int = 640
+    """frame width in pixels."""
+    height: int = 480
+    """frame height in pixels."""
+    video: Path | None = None
+    """pick frames out of this MP4 instead."""
+    at: tuple[float, ...] = (0.0,)
+    """seconds into --video of the frames."""
+    scale: int = 2
+    """shrink factor of the --video frames."""
+    png: Path | None = None
+    """where the --video frames go."""
+
+
+def main(args: Args) -> None:
+    if args.task is not None and args.task not in hexapod_gym.TASKS:
+        raise SystemExit(f"--task {args.task!r}: not a task ({', '.join(hexapod_gym.TASKS)})")
     if args.video is not None:
         if args.png is None:
-            parser.error("--video needs --png")
-        imageio.imwrite(args.png, video_frames(args.video, args.at, args.scale), optimize=True)
+            raise SystemExit("--video needs --png")
+        imageio.imwrite(
+            args.png, video_frames(args.video, list(args.at), args.scale), optimize=True
+        )
         print(f"{args.png} ({args.png.stat().st_size // 1024} KB)")
         return
     args.out.mkdir(parents=True, exist_ok=True)
@@ -93,4 +110,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(tyro.cli(Args))

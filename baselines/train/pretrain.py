@@ -29,32 +29,17 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecNormalize
 
-from references import Reference, reference_named
-
-
-@dataclass
-class PretrainArgs:
-    """``[pretrain]``: clone a scripted reference before PPO (off unless ``reference`` is set)."""
-
-    reference: str | None = None
-    """"steering", "feed-forward" or "course" (baselines/references.py); None: PPO from scratch."""
-    rounds: int = 3
-    """walks to record: the reference's, then the clone's (DAgger), each fitted after."""
-    steps_per_round: int = 600
-    """steps of each environment in a round (600: one 24 s straight episode)."""
-    noise: float = 0.1
-    """std of the Gaussian noise on the walker's actions (the labels stay clean)."""
-    epochs: int = 20
-    """passes over the recorded data after each round."""
-    batch_size: int = 1024
-    learning_rate: float = 1e-3
+from baselines.config import PretrainArgs
+from baselines.references import Reference, reference_named
+from baselines.rollout import time_limited
+from hexapod_gym.sb3 import HexapodVecEnv
 
 
 @dataclass
@@ -77,8 +62,7 @@ def clone_reference(
     The walks run on the caller's torch threads (beside rayon's); the fits, while
     rayon sleeps, on `fit_threads`.
     """
-    base = norm.unwrapped
-    reference = reference_named(args.reference or "", base.obs_slices, base.action_space.shape[0])
+    reference = reference_named(args.reference or "", cast(HexapodVecEnv, norm.unwrapped))
     rng = np.random.default_rng(seed)
     start = time.perf_counter()
     walks: list[Walk] = []
@@ -124,27 +108,33 @@ def record(
     rng: np.random.Generator | None = None,
 ) -> Walk:
     """`steps` steps of every environment, walked by the reference or the clone (its mean
-    action), with `noise` on what it does, all labelled with the reference's clean action."""
+    action), with `noise` on what it does, all labelled with the reference's clean action.
+
+    Not :func:`baselines.rollout.first_episodes`: a walk of a fixed length across
+    episodes, through the training ``VecNormalize`` (whose statistics it updates, as
+    PPO's rollouts do), labelled by the teacher; an episode's end is read alike
+    (:func:`~baselines.rollout.time_limited`).
+    """
     rng = rng or np.random.default_rng(0)
-    base = norm.unwrapped
-    slices, dim = base.obs_slices, base.action_space.shape[0]
-    obs = norm.reset()
+    dim = cast(HexapodVecEnv, norm.unwrapped).config.action_dim
+    obs = cast(np.ndarray, norm.reset())
     shape = (steps, norm.num_envs)
     raw_obs = np.zeros((*shape, obs.shape[1]), dtype=np.float32)
     labels = np.zeros((*shape, dim), dtype=np.float32)
     rewards, terminated, truncated = np.zeros(shape), np.zeros(shape, bool), np.zeros(shape, bool)
     successes = []
     for t in range(steps):
-        raw_obs[t] = norm.get_original_obs()
-        labels[t] = reference(raw_obs[t], slices, dim)
+        raw_obs[t] = cast(np.ndarray, norm.get_original_obs())
+        labels[t] = reference(raw_obs[t])
         action = labels[t] if use_reference else model.predict(obs, deterministic=True)[0]
         if noise > 0:
             action = np.clip(action + rng.normal(0.0, noise, action.shape), -1.0, 1.0)
-        obs, _, done, infos = norm.step(action)
+        stepped, _, done, infos = norm.step(action)
+        obs = cast(np.ndarray, stepped)
         rewards[t] = norm.get_original_reward()
         for i in np.flatnonzero(done):
             successes.append(float(infos[i]["success"]))
-            truncated[t, i] = infos[i].get("TimeLimit.truncated", False)
+            truncated[t, i] = time_limited(infos[i])
             terminated[t, i] = not truncated[t, i]
     return Walk(raw_obs, labels, rewards, terminated, truncated, successes)
 
@@ -162,7 +152,8 @@ def fit_actor(
     labels = np.concatenate([w.labels.reshape(-1, w.labels.shape[-1]) for w in walks])
 
     def loss(batch: np.ndarray) -> torch.Tensor:
-        mean = model.policy.get_distribution(torch.as_tensor(obs[batch])).distribution.mean
+        distribution = model.policy.get_distribution(torch.as_tensor(obs[batch])).distribution
+        mean = cast(torch.distributions.Normal, distribution).mean
         return torch.nn.functional.mse_loss(mean, torch.as_tensor(labels[batch]))
 
     return descend(model, loss, len(obs), args, rng, threads)

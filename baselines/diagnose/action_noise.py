@@ -5,7 +5,7 @@ measures that starting point on held-out episodes, with the noise on every
 action, on the 18 joint actions only, on gait modulation's 4 only, or on one
 of those (``stride``, ``lift``, ``period``, ``turn``):
 
-    python baselines/action_noise.py --task straight_random --std 0.37 0.135 \\
+    python -m baselines.diagnose.action_noise --task straight_random --std 0.37 0.135 \\
         --env task.action.residual_scale_rad=0.1
 
 prints one row per (noise, actions) pair: mean energy in J, distance from the
@@ -15,18 +15,37 @@ command; 0 without a command).
 
 from __future__ import annotations
 
-import argparse
-from typing import Any
+from dataclasses import dataclass, field
+from typing import Any, Literal, get_args
 
 import numpy as np
+import tyro
 
-from evaluate import env_override
-from hexapod_gym import HexapodVectorEnv
+from baselines.config import task_keywords
+from baselines.rollout import first_episodes, make_env
 from hexapod_gym._core import ACTION_DIM
 
 # The modulation's actions, in order after the 18 joints' (HexapodEnv's Action Space).
 MODULATION = ("stride", "lift", "period", "turn")
-GROUPS = ("all", "joints", "modulation", *MODULATION)
+Group = Literal["all", "joints", "modulation", "stride", "lift", "period", "turn"]
+GROUPS: tuple[Group, ...] = get_args(Group)
+assert GROUPS[3:] == MODULATION
+
+
+@dataclass
+class Args:
+    """What zero-mean action noise alone does to the analytic gait."""
+
+    task: str = "straight_random"
+    std: tuple[float, ...] = (0.37,)
+    """the noise's standard deviations, each a row per group."""
+    groups: tuple[Group, ...] = GROUPS
+    """the actions the noise is on."""
+    episodes: int = 16
+    seed: int = 10_000
+    """the first held-out seed."""
+    env: tyro.conf.UseAppendAction[list[str]] = field(default_factory=list)
+    """a task keyword as KEY=JSON (as baselines.evaluate.policy takes it)."""
 
 
 def noisy(group: str, dim: int) -> np.ndarray:
@@ -43,50 +62,40 @@ def noisy(group: str, dim: int) -> np.ndarray:
     return mask
 
 
+class Noise:
+    """A "policy" of zero-mean Gaussian actions of std `std` on the actions `mask` picks,
+    zero on the others, drawn from a generator seeded with `seed`."""
+
+    def __init__(self, std: float, mask: np.ndarray, seed: int) -> None:
+        self.std, self.mask, self.rng = std, mask, np.random.default_rng(seed)
+
+    def predict(
+        self, observation: np.ndarray, deterministic: bool = True
+    ) -> tuple[np.ndarray, None]:
+        actions = self.rng.normal(0.0, self.std, (len(observation), len(self.mask)))
+        actions = actions.astype(np.float32)
+        actions[:, ~self.mask] = 0.0
+        return actions, None
+
+
 def noisy_episodes(
     task: str, std: float, group: str, episodes: int, seed: int, overrides: dict[str, Any]
 ) -> dict[str, float]:
     """One episode per environment under N(0, std) actions on ``group``; the means at the end."""
-    env = HexapodVectorEnv(episodes, task=task, seed=seed, **overrides)
-    env.reset(seed=seed)
-    dim = env.single_action_space.shape[0]
-    rng = np.random.default_rng(seed)
-    ended = np.zeros(episodes, dtype=bool)
-    last: dict[str, np.ndarray] = {
-        key: np.zeros(episodes) for key in ("energy", "deviation", "yaw", "speed_error")
-    }
-    quiet = ~noisy(group, dim)
-    while not ended.all():
-        actions = rng.normal(0.0, std, (episodes, dim)).astype(np.float32)
-        actions[:, quiet] = 0.0
-        _, _, terminated, truncated, info = env.step(actions)
-        # Each environment's first episode, read on the step it ends (a fall included).
-        now = (terminated | truncated) & ~ended
-        for key in last:
-            last[key][now] = np.asarray(info[key])[now]
-        ended |= now
+    env = make_env(task, episodes, seed, overrides)
+    noise = Noise(std, noisy(group, env.config.action_dim), seed)
+    ended = first_episodes(env, noise)
     env.close()
     return {
-        "energy_j": float(last["energy"].mean()),
-        "deviation_m": float(last["deviation"].mean()),
-        "abs_yaw_deg": float(np.degrees(np.abs(last["yaw"])).mean()),
-        "speed_error": float(last["speed_error"].mean()),
+        "energy_j": float(np.mean([e.energy_j for e in ended])),
+        "deviation_m": float(np.mean([e.deviation_m for e in ended])),
+        "abs_yaw_deg": float(np.mean([abs(e.final_yaw_deg) for e in ended])),
+        "speed_error": float(np.mean([e.speed_error for e in ended])),
     }
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--task", default="straight_random")
-    parser.add_argument("--std", type=float, nargs="+", default=[0.37])
-    parser.add_argument("--groups", nargs="+", choices=GROUPS, default=list(GROUPS))
-    parser.add_argument("--episodes", type=int, default=16)
-    parser.add_argument("--seed", type=int, default=10_000, help="first held-out seed")
-    parser.add_argument(
-        "--env", action="append", default=[], metavar="KEY=JSON", type=env_override,
-        help="a task keyword, as evaluate.py takes it",
-    )  # fmt: skip
-    args = parser.parse_args()
-    overrides = dict(args.env)
+def main(args: Args) -> None:
+    overrides = task_keywords(args.env)
     print(
         "| Noise (std) on | Energy / J | Deviation at the end / m | abs(yaw) / deg | Speed error |"
     )
@@ -105,4 +114,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    main(tyro.cli(Args))

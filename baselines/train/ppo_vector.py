@@ -16,7 +16,7 @@ In that mode:
 
 The policy is a residual on the paper's analytic gait (the task's action mode):
 a zero action walks the gait, so the actor's last layer starts near zero. The
-defaults are baselines/train_ppo.py's on ``configs/train/straight.toml`` (its
+defaults are baselines/train/ppo.py's on ``configs/train/straight.toml`` (its
 [env] overrides: the 10 m road, reset noise, physics randomisation; and its PPO
 settings: a constant 1e-4, 16 x 256 steps, 4 minibatches, 5 epochs, [128, 128],
 log std -1), for 1 M steps instead of 1.5 M. What differs from CleanRL: restart
@@ -30,9 +30,9 @@ held-out evaluation against the gait).
 
 Usage::
 
-    .venv/bin/python baselines/ppo_vector.py                     # Straight-v2, 1 M steps: ~6 min
-    .venv/bin/python baselines/ppo_vector.py --seed 1 --name s1  # runs/s1/
-    .venv/bin/python baselines/ppo_vector.py --help              # every option
+    .venv/bin/python -m baselines.train.ppo_vector                    # Straight-v2, 1 M steps
+    .venv/bin/python -m baselines.train.ppo_vector --seed 1 --name s1 # runs/s1/
+    .venv/bin/python -m baselines.train.ppo_vector --help             # every option
 """
 
 from __future__ import annotations
@@ -43,9 +43,7 @@ import json
 import math
 import os
 import random
-import sys
 import time
-import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -58,12 +56,9 @@ from torch import nn
 from torch.distributions.normal import Normal
 from torch.utils.tensorboard import SummaryWriter
 
-import hexapod_gym  # noqa: F401  (registers the hexapod_gym/* ids)
-
-ROOT = Path(__file__).resolve().parent.parent
-
-#: A foot bears weight above this normal force (as in the foot-contact observation).
-FOOT_DOWN_N = 0.1
+import hexapod_gym  # registers the hexapod_gym/* ids that make_vec makes
+from baselines import rollout
+from baselines.config import CONFIGS, TrainArgs, command_line, load
 
 
 @dataclass
@@ -84,8 +79,8 @@ class Args:
     # Environment
     env_id: str = "hexapod_gym/Straight-v2"
     """the id of the environment"""
-    env_config: Path | None = ROOT / "configs" / "train" / "straight.toml"
-    """a TOML whose [env] table overrides the task config (that of baselines/train_ppo.py)"""
+    env_config: Path | None = CONFIGS / "straight.toml"
+    """a TOML whose [env] table overrides the task config (that of baselines/train/ppo.py)"""
     duration_s: float | None = None
     """cut every episode (training and evaluation) to this many seconds (tests)"""
     num_threads: int = 2
@@ -129,7 +124,7 @@ class Args:
     log_std_init: float = -1.0
     """the initial log std of the actions: std 0.37 of [-1, 1], the gait survives exploration"""
 
-    # Held-out evaluation, as baselines/evaluate.py
+    # Held-out evaluation, as baselines/evaluate/policy.py
     eval_episodes: int = 20
     """held-out episodes, seeds eval_seed, eval_seed + 1, ... (policy and gait on the same)"""
     eval_seed: int = 10_000
@@ -146,10 +141,7 @@ class Args:
 
 def env_overrides(args: Args) -> dict[str, Any]:
     """The task config overrides: the TOML's [env] table, then --duration-s."""
-    overrides: dict[str, Any] = {}
-    if args.env_config is not None:
-        with args.env_config.open("rb") as f:
-            overrides = dict(tomllib.load(f).get("env", {}))
+    overrides = {} if args.env_config is None else load(args.env_config).training_env()
     if args.duration_s is not None:
         overrides["duration_s"] = args.duration_s
     return overrides
@@ -172,7 +164,9 @@ def wrap(envs: gym.vector.VectorEnv, gamma: float) -> gym.vector.VectorEnv:
     envs = gym.wrappers.vector.RecordEpisodeStatistics(envs)
     envs = gym.wrappers.vector.ClipAction(envs)
     envs = gym.wrappers.vector.NormalizeObservation(envs)
-    envs = gym.wrappers.vector.TransformObservation(envs, lambda obs: np.clip(obs, -10, 10))
+    envs = gym.wrappers.vector.TransformObservation(
+        envs, lambda obs: np.clip(np.asarray(obs), -10, 10)
+    )
     # Gymnasium's NormalizeReward resets its running return on `terminated` only; on a
     # truncation it decays on through the restart step (reward 0). That only blurs the
     # scale estimate a little: the rewards are divided by a std, never shifted.
@@ -230,60 +224,51 @@ def normalize_obs(obs: np.ndarray, stats: dict[str, Any]) -> np.ndarray:
     return np.clip((obs - stats["mean"]) / np.sqrt(stats["var"] + stats["epsilon"]), -10, 10)
 
 
-def first_episodes(args: Args, agent: Agent | None, stats: dict[str, Any]) -> dict[str, Any]:
+class MeanAction:
+    """The agent's deterministic action, its mean clipped to the bounds, on observations
+    normalised with frozen statistics: SB3's ``predict``, for baselines.rollout."""
+
+    def __init__(self, agent: Agent, stats: dict[str, Any]) -> None:
+        self.agent, self.stats = agent, stats
+
+    def predict(
+        self, observation: np.ndarray, deterministic: bool = True
+    ) -> tuple[np.ndarray, None]:
+        with torch.no_grad():
+            mean = self.agent.actor_mean(torch.Tensor(normalize_obs(observation, self.stats)))
+        return np.clip(mean.numpy(), -1.0, 1.0), None
+
+
+def held_out(args: Args, agent: Agent | None, stats: dict[str, Any]) -> dict[str, Any]:
     """Each held-out environment's first episode, `agent` deterministic (None: the gait).
 
-    Environment i is seeded with eval_seed + i, as baselines/evaluate.py's i-th
-    episode. Returns are the task's raw reward, undiscounted. In NEXT_STEP mode the
-    ending step's observation and info are the episode's last, so they need no
-    special case; the steps after it (a restart, then the next episode) are ignored.
+    Environment i is seeded with eval_seed + i, as baselines.evaluate.policy's i-th
+    episode, on the same judged episodes (baselines.rollout, baselines.config); returns
+    are the task's raw reward, undiscounted.
     """
-    envs = make_env(args, args.eval_episodes)
-    n = args.eval_episodes
-    joints = envs.unwrapped.obs_slices["joint_velocities"]
-    obs, _ = envs.reset(seed=args.eval_seed)
-    ret, ended = np.zeros(n), np.zeros(n, dtype=bool)
-    top_speed, steps, few_feet, no_feet = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
-    end: dict[str, np.ndarray] = {k: np.zeros(n) for k in ("distance", "yaw", "x", "y")}
-    success, terminated_early = np.zeros(n, dtype=bool), np.zeros(n, dtype=bool)
-    while not ended.all():
-        if agent is None:
-            action = np.zeros((n, *envs.single_action_space.shape), dtype=np.float32)
-        else:
-            with torch.no_grad():
-                mean = agent.actor_mean(torch.Tensor(normalize_obs(obs, stats)))
-            action = np.clip(mean.numpy(), -1.0, 1.0)
-        obs, reward, terminated, truncated, infos = envs.step(action)
-        live = ~ended
-        feet = np.count_nonzero(infos["foot_forces"] > FOOT_DOWN_N, axis=1)
-        ret += np.where(live, reward, 0.0)
-        steps += live
-        few_feet += live & (feet < 3)
-        no_feet += live & (feet == 0)
-        top_speed = np.where(live, np.maximum(top_speed, np.abs(obs[:, joints]).max(1)), top_speed)
-        done = live & (terminated | truncated)
-        if done.any():  # is_success is in the infos of the steps that end an episode only
-            for key, info_key in (("distance", "distance"), ("yaw", "yaw"), ("x", "x_position")):
-                end[key] = np.where(done, infos[info_key], end[key])
-            end["y"] = np.where(done, infos["y_position"], end["y"])
-            success |= done & infos["is_success"]
-            terminated_early |= done & terminated
-        ended |= done
+    task = next(task for task, env_id in hexapod_gym.ENV_IDS.items() if env_id == args.env_id)
+    recipe = TrainArgs() if args.env_config is None else load(args.env_config)
+    duration = {} if args.duration_s is None else {"duration_s": args.duration_s}
+    envs = rollout.make_env(task, args.eval_episodes, args.eval_seed, recipe.judged_env(duration))
+    policy = None if agent is None else MeanAction(agent, stats)
+    episodes = rollout.first_episodes(envs, policy)
     envs.close()
+    returns = [e.ret for e in episodes]
+    yaws = [e.final_yaw_deg for e in episodes]
     return {
-        "return_mean": float(ret.mean()),
-        "return_std": float(ret.std()),
-        "success_rate": float(success.mean()),
-        "ended_early": int(terminated_early.sum()),
-        "distance_m_mean": float(end["distance"].mean()),
-        "final_x_m": end["x"].round(2).tolist(),
-        "final_y_m": end["y"].round(2).tolist(),
-        "final_yaw_deg_mean": float(np.degrees(end["yaw"]).mean()),
-        "final_yaw_deg_std": float(np.degrees(end["yaw"]).std()),
-        "max_joint_speed_rad_s": float(top_speed.max()),
-        "few_feet_share": float(few_feet.sum() / steps.sum()),
-        "no_feet_share": float(no_feet.sum() / steps.sum()),
-        "returns": ret.round(3).tolist(),
+        "return_mean": float(np.mean(returns)),
+        "return_std": float(np.std(returns)),
+        "success_rate": float(np.mean([e.success for e in episodes])),
+        "ended_early": sum(e.ended_early for e in episodes),
+        "distance_m_mean": float(np.mean([e.distance_m for e in episodes])),
+        "final_x_m": np.round([e.final_x_m for e in episodes], 2).tolist(),
+        "final_y_m": np.round([e.final_y_m for e in episodes], 2).tolist(),
+        "final_yaw_deg_mean": float(np.mean(yaws)),
+        "final_yaw_deg_std": float(np.std(yaws)),
+        "max_joint_speed_rad_s": max(e.max_joint_speed_rad_s for e in episodes),
+        "few_feet_share": rollout.pooled_share(episodes, lambda e: e.few_feet_steps),
+        "no_feet_share": rollout.pooled_share(episodes, lambda e: e.no_feet_steps),
+        "returns": np.round(returns, 3).tolist(),
     }
 
 
@@ -314,6 +299,7 @@ if __name__ == "__main__":
     envs = wrap(make_env(args, args.num_envs), args.gamma)
     assert envs.metadata["autoreset_mode"] == gym.vector.AutoresetMode.NEXT_STEP
     assert isinstance(envs.single_action_space, gym.spaces.Box), "continuous actions only"
+    assert isinstance(envs.single_observation_space, gym.spaces.Box)
     obs_dim = int(np.prod(envs.single_observation_space.shape))
     act_dim = int(np.prod(envs.single_action_space.shape))
 
@@ -337,7 +323,7 @@ if __name__ == "__main__":
     recent_returns: list[float] = []
     load_start = os.getloadavg()
     start_time = time.time()
-    next_obs_np, _ = envs.reset(seed=args.seed)
+    next_obs_np, _reset_infos = envs.reset(seed=args.seed)
     next_obs = torch.Tensor(next_obs_np).to(device)
     next_restart = torch.zeros(args.num_envs, dtype=torch.bool).to(device)
 
@@ -515,15 +501,15 @@ if __name__ == "__main__":
     # Held-out evaluation: the deterministic policy and the gait on the same seeds.
     eval_start = time.time()
     agent.eval()
-    policy = first_episodes(args, agent, stats)
-    gait = first_episodes(args, None, stats)
+    policy = held_out(args, agent, stats)
+    gait = held_out(args, None, stats)
     for key in ("return_mean", "success_rate", "distance_m_mean", "max_joint_speed_rad_s"):
         writer.add_scalar(f"eval/{key}", policy[key], global_step)
         writer.add_scalar(f"eval/gait_{key}", gait[key], global_step)
     writer.close()
     final_mean = float(np.mean(recent_returns[-20:])) if recent_returns else math.nan
     summary = {
-        "command": " ".join(["python", *sys.argv]),
+        "command": command_line(),
         "args": json.loads(json.dumps(dataclasses.asdict(args), default=str)),
         "env_overrides": env_overrides(args),
         "global_step": global_step,

@@ -1,14 +1,16 @@
 """Train a residual gait policy with Stable-Baselines3 PPO on two cores.
 
 The policy adds a residual to the paper's analytic gait (the task's action
-mode); a zero action walks the gait. Options come from
-``configs/train/<task>.toml`` (``--config`` picks another file; a task
-without one, such as ``turn``, trains with this script's built-in defaults),
-and any option given on the command line wins over the file. A run writes, under
-``runs/<name>/``:
+mode); a zero action walks the gait. Options come from a training recipe in
+``configs/train/`` (``baselines.config``'s schema): ``--task NAME`` takes the recipe
+called NAME, or the one recipe that trains the task NAME (a task that several train,
+such as ``stairs``, is refused with their names; a task that none trains, such as
+``turn``, trains with the built-in defaults); ``--config`` picks a file. Any option
+given on the command line wins over the file. A run writes, under ``runs/<name>/``:
 
 - ``model.zip`` and ``vecnormalize.pkl``: the final policy and its observation
-  statistics (load both to evaluate: ``baselines/evaluate.py``);
+  statistics (``python -m baselines.evaluate.policy --model runs/<name>/model.zip``
+  finds the statistics beside the model);
 - ``best_model.zip`` and ``best_vecnormalize.pkl``: the best evaluation so far;
 - ``checkpoints/ppo_<steps>_steps.zip`` and ``ppo_vecnormalize_<steps>_steps.pkl``;
 - ``tb/``: TensorBoard logs (``rollout/``, ``train/``, ``time/fps`` and the
@@ -19,13 +21,14 @@ and any option given on the command line wins over the file. A run writes, under
 
 Usage::
 
-    python baselines/train_ppo.py --task straight             # configs/train/straight.toml
-    python baselines/train_ppo.py --config configs/train/stairs_hard.toml --name stairs
-    python baselines/train_ppo.py --resume runs/straight/checkpoints/ppo_500000_steps.zip
-    python baselines/train_ppo.py --help                      # every option
+    python -m baselines.train.ppo --task straight             # configs/train/straight.toml
+    python -m baselines.train.ppo --task stairs_hard          # configs/train/stairs_hard.toml
+    python -m baselines.train.ppo --config configs/train/stairs_hard.toml --name stairs
+    python -m baselines.train.ppo --resume runs/straight/checkpoints/ppo_500000_steps.zip
+    python -m baselines.train.ppo --help                      # every option
 
 With ``[pretrain] reference = "steering"``, the policy starts as a clone of that
-scripted rule (baselines/pretrain.py: DAgger, the value function fitted too),
+scripted rule (baselines/train/pretrain.py: DAgger, the value function fitted too),
 judged on the evaluation seeds and saved as ``checkpoints/ppo_0_steps.zip``
 before PPO's first step; ``train.json``'s ``pretrain`` has what it measured.
 
@@ -38,278 +41,34 @@ the update alternate, they do not overlap, so the gradient epochs can take
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
-import itertools
 import json
 import sys
 import time
-import tomllib
-from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 import torch
-import tyro
+from gymnasium import spaces
 from stable_baselines3 import PPO
 from stable_baselines3.common.callbacks import BaseCallback, CallbackList, CheckpointCallback
 from stable_baselines3.common.vec_env import VecEnv, VecMonitor, VecNormalize
 
+from baselines.config import TrainArgs as Args
+from baselines.config import command_line, parse_args, vecnormalize_beside
+from baselines.rollout import first_episodes, headline
+from baselines.train.pretrain import clone_reference
 from hexapod_gym import ACTION_DIM
 from hexapod_gym.sb3 import HexapodVecEnv
-from pretrain import PretrainArgs, clone_reference
-
-CONFIGS = Path(__file__).resolve().parent.parent / "configs" / "train"
-
-
-@dataclass
-class PPOArgs:
-    """stable_baselines3.PPO hyperparameters (``net_arch``, ``log_std_init``: policy_kwargs).
-
-    ``log_std_init_modulation``, when set, starts the gait modulation's 4 actions
-    (the last 4 with ``task.action.modulation.enabled``) at their own log std: the
-    environment's lag on the factors averages their noise away (a 0.5 s time
-    constant keeps a fifth of a step's std), so they need more than the joints.
-    """
-
-    learning_rate: float = 3e-4
-    n_steps: int = 256
-    batch_size: int = 1024
-    n_epochs: int = 5
-    gamma: float = 0.99
-    gae_lambda: float = 0.95
-    clip_range: float = 0.2
-    ent_coef: float = 0.0
-    vf_coef: float = 0.5
-    max_grad_norm: float = 0.5
-    net_arch: tuple[int, ...] = (128, 128)
-    log_std_init: float = -1.0
-    log_std_init_modulation: float | None = None
-    use_sde: bool = False
-    sde_sample_freq: int = -1
-    target_kl: float | None = None
-    """stop an update's epochs once the approximate KL to the rollout's policy passes
-    1.5 x this (SB3's early stop; None: every epoch runs)."""
-    anneal_lr: bool = False
-    """the learning rate falls linearly from learning_rate to 0 over the run (cleanrl's
-    anneal_lr): the last updates move the policy less, so its last checkpoints differ less."""
-
-
-@dataclass
-class EvalArgs:
-    """The periodic evaluation: deterministic policy and analytic gait on the same seeds."""
-
-    every_steps: int = 250_000
-    episodes: int = 8
-    """the selection set's first seeds ([seeds] selection) the policy is judged on."""
-    select: str = "return"
-    """what makes best_model.zip: "return", or "success" (success rate, then return)."""
-    env: tyro.conf.Suppress[dict[str, Any]] = field(default_factory=dict)
-    """overrides on top of [env] for the evaluation only ([eval.env]): the episodes the
-    policy is judged on, when training draws from a wider range (a curriculum)."""
-
-
-#: Environment seeds between two training seeds' sets: training seed s steps environments
-#: ``seeds.training + s * TRAINING_SEED_STRIDE + i`` (i < num_envs), so no two training
-#: seeds share an environment (with ``seed + i`` seeds 0, 1 and 2 shared 62 of 64).
-TRAINING_SEED_STRIDE = 1_000
-#: Training seeds 0-99; each other set spans this many seeds from its first.
-TRAINING_SEEDS = 100
-SET_SPAN = 10_000
-
-
-@dataclass
-class SeedArgs:
-    """Disjoint sets of environment seeds, each named by its first: a set's episode k is
-    the first episode of an environment seeded with ``first + k``."""
-
-    training: int = 100_000
-    """training seed s steps environments training + 1000 s + i (seeds 0-99)."""
-    selection: int = 1_000_000
-    """the periodic evaluation that picks best_model.zip ([eval] episodes of them)."""
-    design: int = 50_000
-    """for choosing a change (a recipe's setting, a rule's variant): evaluate.py --seeds design."""
-    held_out: int = 10_000
-    """the final report only: evaluate.py's default (100 of them), never to choose a change."""
-
-    def spans(self) -> dict[str, range]:
-        """Each set's seeds."""
-        return {
-            "training": range(self.training, self.training + TRAINING_SEEDS * TRAINING_SEED_STRIDE),
-            "selection": range(self.selection, self.selection + SET_SPAN),
-            "design": range(self.design, self.design + SET_SPAN),
-            "held_out": range(self.held_out, self.held_out + SET_SPAN),
-        }
-
-    def check(self) -> None:
-        """Refuses sets that overlap, naming both and where."""
-        spans = sorted(self.spans().items(), key=lambda item: item[1].start)
-        for (a, first), (b, second) in itertools.pairwise(spans):
-            if first.stop > second.start:
-                raise SystemExit(
-                    f"[seeds] {a} ({first.start}-{first.stop - 1}) and {b} "
-                    f"({second.start}-{second.stop - 1}) overlap: the sets must be disjoint"
-                )
-
-    def training_env_seed(self, seed: int, num_envs: int) -> int:
-        """The first environment seed of training seed `seed`."""
-        if not 0 <= seed < TRAINING_SEEDS:
-            raise SystemExit(f"seed must be in [0, {TRAINING_SEEDS}), got {seed}")
-        if num_envs > TRAINING_SEED_STRIDE:
-            raise SystemExit(f"num_envs must be at most {TRAINING_SEED_STRIDE}, got {num_envs}")
-        return self.training + seed * TRAINING_SEED_STRIDE
-
-
-@dataclass
-class CheckpointArgs:
-    every_steps: int = 250_000
-
-
-@dataclass
-class Args:
-    """Residual PPO on a hexapod_gym task; defaults from ``configs/train/<task>.toml``."""
-
-    task: str = "straight"
-    """a shipped task's name (one of hexapod_gym.TASKS)."""
-    config: Path | None = None
-    """the TOML of defaults (default: configs/train/<task>.toml)."""
-    name: str | None = None
-    """the run's folder under --runs (default: the config file's name)."""
-    runs: Path = Path("runs")
-    total_timesteps: int = 1_500_000
-    seed: int = 0
-    num_envs: int = 16
-    num_threads: int = 2
-    """rayon threads stepping the environments."""
-    torch_threads: int = 1
-    """torch threads in the rollout (policy inference, beside rayon's threads)."""
-    update_threads: int | None = None
-    """torch threads in the gradient epochs, when rayon is idle (default: torch_threads)."""
-    env: tyro.conf.Suppress[dict[str, Any]] = field(default_factory=dict)
-    """the task's keyword arguments (knobs by name, other keys by full dotted path): the
-    file's [env] table only."""
-    ppo: PPOArgs = field(default_factory=PPOArgs)
-    eval: EvalArgs = field(default_factory=EvalArgs)
-    seeds: SeedArgs = field(default_factory=SeedArgs)
-    checkpoint: CheckpointArgs = field(default_factory=CheckpointArgs)
-    pretrain: PretrainArgs = field(default_factory=PretrainArgs)
-    resume: Path | None = None
-    """a checkpoint .zip to continue from (its ppo_vecnormalize_<steps>_steps.pkl beside it;
-    [pretrain] is then skipped: the checkpoint has it)."""
-    progress_bar: bool = True
-    tensorboard: bool = True
-
-
-def config_path(task: str, config: Path | None) -> Path:
-    return config if config is not None else CONFIGS / f"{task}.toml"
-
-
-def load_config(path: Path) -> dict[str, Any]:
-    """The TOML file as Args fields; a key that is not an option is an error."""
-    with path.open("rb") as f:
-        data = tomllib.load(f)
-    known = {f.name: f for f in dataclasses.fields(Args)}
-    sections = {
-        "ppo": PPOArgs,
-        "eval": EvalArgs,
-        "seeds": SeedArgs,
-        "checkpoint": CheckpointArgs,
-        "pretrain": PretrainArgs,
-    }
-    for key, value in data.items():
-        if key not in known:
-            raise SystemExit(f"{path}: unknown key {key!r}; options: {', '.join(known)}")
-        if key in sections:
-            names = {f.name for f in dataclasses.fields(sections[key])}
-            unknown = set(value) - names
-            if unknown:
-                raise SystemExit(f"{path}: unknown key(s) {sorted(unknown)} in [{key}]")
-            data[key] = sections[key](**value)
-    if isinstance(data.get("ppo"), PPOArgs):
-        data["ppo"].net_arch = tuple(data["ppo"].net_arch)
-    return data
-
-
-def task_defaults(task: str, config: Path | None) -> tuple[Args, Path | None]:
-    """The options of ``config``, else of configs/train/<task>.toml, else Args' own.
-
-    Only some tasks have a file (straight, stairs_hard); the others train with
-    this script's built-in defaults, which a note on stderr says.
-    """
-    path = config_path(task, config)
-    if path.exists():
-        return Args(**load_config(path)), path
-    if config is not None:
-        raise SystemExit(f"--config {path}: no such file")
-    print(
-        f"note: no {path}: {task!r} uses train_ppo.py's built-in defaults (see --help) "
-        "and the task's own episodes",
-        file=sys.stderr,
-    )
-    return Args(task=task), None
-
-
-def parse_args(argv: list[str]) -> Args:
-    """Args from the config file (chosen by --task / --config), then the command line."""
-    peek = argparse.ArgumentParser(add_help=False)
-    peek.add_argument("--task", default=Args.task)
-    peek.add_argument("--config", type=Path, default=None)
-    known, _ = peek.parse_known_args(argv)
-    defaults, path = task_defaults(known.task, known.config)
-    args = tyro.cli(Args, default=defaults, args=argv)
-    args.config = path
-    args.seeds.check()
-    if args.name is None:
-        args.name = config_path(known.task, known.config).stem
-    return args
 
 
 def make_venv(args: Args, num_envs: int, seed: int, evaluation: bool = False) -> HexapodVecEnv:
-    """The training episodes ([env]), or with `evaluation` the judged ones ([env] + [eval.env])."""
-    overrides = eval_overrides(args) if evaluation else args.env
+    """The training episodes ([env]), or with `evaluation` the judged ones (judged_env)."""
+    overrides = args.judged_env() if evaluation else args.training_env()
     return HexapodVecEnv(
         num_envs=num_envs, task=args.task, seed=seed, num_threads=args.num_threads, **overrides
     )
-
-
-#: What every evaluation is, whatever training used: the task's whole ranges (a
-#: training curriculum is off) and every episode from the plan's start (t = 0).
-EVALUATION_OVERRIDES = {"task.curriculum.enabled": False, "task.start.along_plan": False}
-
-
-def eval_overrides(args: Args) -> dict[str, Any]:
-    """The evaluation's task overrides: [env], [eval.env] on top, EVALUATION_OVERRIDES last."""
-    return {**args.env, **args.eval.env, **EVALUATION_OVERRIDES}
-
-
-def first_episodes(venv: Any, policy: PPO | None, seed: int) -> dict[str, float]:
-    """Mean return, success and distance of each environment's first episode from `seed`.
-
-    `policy` None is the analytic gait (zero residual). The return is the
-    task's reward, undiscounted and unnormalised.
-    """
-    base = venv.unwrapped if hasattr(venv, "unwrapped") else venv
-    base.seed(seed)
-    obs = venv.reset()
-    n = base.num_envs
-    returns, ended = np.zeros(n), np.zeros(n, dtype=bool)
-    success, distance = np.zeros(n), np.zeros(n)
-    zeros = np.zeros((n, *base.action_space.shape), dtype=np.float32)
-    while not ended.all():
-        action = zeros if policy is None else policy.predict(obs, deterministic=True)[0]
-        obs, reward, done, infos = venv.step(action)
-        raw = venv.get_original_reward() if isinstance(venv, VecNormalize) else reward
-        returns += np.where(ended, 0.0, raw)
-        for i in np.flatnonzero(done & ~ended):
-            success[i], distance[i] = infos[i]["success"], infos[i]["distance"]
-        ended |= done
-    return {
-        "return": float(returns.mean()),
-        "return_std": float(returns.std()),
-        "success_rate": float(success.mean()),
-        "distance_m": float(distance.mean()),
-    }
 
 
 class GaitComparison(BaseCallback):
@@ -330,9 +89,10 @@ class GaitComparison(BaseCallback):
         self.start = time.perf_counter()
         self.wall_before_s = 0.0  # time spent before learn(): the clone's (pretrain.py)
         self.history: list[dict[str, float]] = []
-        eval_base = make_venv(args, args.eval.episodes, args.seeds.selection, evaluation=True)
-        self.gait = first_episodes(eval_base, None, args.seeds.selection)
-        self.venv = VecNormalize(eval_base, training=False, norm_reward=False)
+        self.env = make_venv(args, args.eval.episodes, args.seeds.selection, evaluation=True)
+        self.gait = headline(first_episodes(self.env, None, args.seeds.selection))
+        # The policy's observation statistics: training's, copied in at each evaluation.
+        self.norm = VecNormalize(self.env, training=False, norm_reward=False)
 
     def _on_training_start(self) -> None:
         self.start = time.perf_counter()  # wall minutes of learn(), as train.json's wall_s
@@ -346,9 +106,10 @@ class GaitComparison(BaseCallback):
         return self.num_timesteps < self.args.total_timesteps
 
     def evaluate(self) -> dict[str, float]:
-        train_norm = self.model.get_vec_normalize_env()
+        model = cast(PPO, self.model)
+        train_norm = model.get_vec_normalize_env()
         assert train_norm is not None, "training runs under VecNormalize"
-        result = self.judge(self.model, train_norm, self.num_timesteps)
+        result = self.judge(model, train_norm, self.num_timesteps)
         result["wall_s"] += time.perf_counter() - self.start
         result["curriculum_level"] = float(np.mean(self.training_env.unwrapped.difficulty))  # type: ignore[attr-defined]
         for key in ("return", "success_rate", "distance_m"):
@@ -361,20 +122,21 @@ class GaitComparison(BaseCallback):
             f"{result['wall_s'] / 60:.1f} min",
             flush=True,
         )
-        self.keep_if_best(self.model, train_norm, result)
+        self.keep_if_best(model, train_norm, result)
         return result
 
     def judge(self, model: PPO, norm: VecNormalize, timesteps: int) -> dict[str, float]:
         """`model` on the evaluation seeds, under `norm`'s observation statistics."""
-        self.venv.obs_rms = norm.obs_rms.copy()
-        result = first_episodes(self.venv, model, self.args.seeds.selection)
+        self.norm.obs_rms = norm.obs_rms.copy()
+        episodes = first_episodes(self.env, model, self.args.seeds.selection, norm=self.norm)
+        result: dict[str, float] = headline(episodes)
         result["timesteps"] = timesteps
         result["wall_s"] = self.wall_before_s
         self.history.append(result)
         return result
 
     def keep_if_best(self, model: PPO, norm: VecNormalize, result: dict[str, float]) -> None:
-        score = (result["return"],)
+        score: tuple[float, ...] = (result["return"],)
         if self.args.eval.select == "success":
             score = (result["success_rate"], result["return"])
         if score > self.best:
@@ -467,19 +229,6 @@ class CurriculumLevel(BaseCallback):
         return True
 
 
-def vecnormalize_beside(checkpoint: Path) -> Path:
-    """The observation statistics saved with ``checkpoint``.
-
-    ``best_vecnormalize.pkl`` for ``best_model.zip``, ``vecnormalize.pkl`` for
-    ``model.zip`` (this script's), ``ppo_vecnormalize_<steps>_steps.pkl`` for
-    ``ppo_<steps>_steps.zip`` (CheckpointCallback's).
-    """
-    if checkpoint.stem in ("model", "best_model"):
-        return checkpoint.with_name(checkpoint.stem.replace("model", "vecnormalize") + ".pkl")
-    prefix, _, rest = checkpoint.stem.partition("_")
-    return checkpoint.with_name(f"{prefix}_vecnormalize_{rest}.pkl")
-
-
 def build_model(args: Args, venv: HexapodVecEnv, out: Path) -> tuple[PPO, VecNormalize]:
     """A new PPO on a fresh VecNormalize, or the checkpoint of --resume and its statistics."""
     monitored = VecMonitor(venv)
@@ -522,6 +271,7 @@ def new_model(
 
 def start_modulation_noise_at(model: PPO, log_std: float) -> None:
     """Sets the log std of the actions after the 18 joints', the gait modulation's."""
+    assert isinstance(model.action_space, spaces.Box), "continuous actions"
     dim = model.action_space.shape[0]
     if dim <= ACTION_DIM:
         raise SystemExit(
@@ -567,7 +317,7 @@ def train(args: Args) -> dict[str, Any]:
     norm.save(str(out / "vecnormalize.pkl"))
     final = comparison.evaluate()
     summary = {
-        "command": " ".join(["python", *sys.argv]),
+        "command": command_line(),
         "args": json.loads(json.dumps(dataclasses.asdict(args), default=str)),
         "timesteps": model.num_timesteps,
         "wall_s": wall_s,
@@ -582,7 +332,7 @@ def train(args: Args) -> dict[str, Any]:
     (out / "train.json").write_text(json.dumps(summary, indent=2))
     plot_curve({"residual PPO": comparison.history}, comparison.gait, out / "curve.png")
     venv.close()
-    comparison.venv.close()
+    comparison.env.close()
     print(f"done: {model.num_timesteps:,} steps in {wall_s / 60:.1f} min: {out / 'model.zip'}")
     return summary
 

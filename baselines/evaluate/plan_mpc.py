@@ -24,7 +24,7 @@ where the gait climbs none; its randomisation and reset noise) with gait
 modulation on. Its parameters were chosen on seeds 50000+ (``--seed 50000``);
 the report's figures are of the held-out seeds 10000-10009 (docs/RESULTS.md):
 
-    .venv/bin/python baselines/plan_mpc.py --seed 10000 --episodes 10 --out runs/plan_mpc
+    .venv/bin/python -m baselines.evaluate.plan_mpc --seed 10000 --episodes 10 --out runs/plan_mpc
 
 writes ``runs/plan_mpc/plan_mpc.json`` (each episode's success, return, steps
 and wall time, and the gait's on the same seeds).
@@ -32,21 +32,20 @@ and wall time, and the gait's on the same seeds).
 
 from __future__ import annotations
 
-import argparse
 import json
 import time
-import tomllib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import tyro
 
+from baselines.config import CONFIGS, load
 from hexapod_gym import HexapodEnv, HexapodVectorEnv
 
-ROOT = Path(__file__).resolve().parent.parent
 #: The hard stairs' environment keys (and their held-out seeds, 10000+).
-STAIRS_HARD = ROOT / "configs" / "train" / "stairs_hard.toml"
+STAIRS_HARD = CONFIGS / "stairs_hard.toml"
 #: The modulation's four factors follow the 18 joint (or foot) actions.
 MODULATION = slice(18, 22)
 
@@ -77,14 +76,13 @@ class Args:
     """also run the gait (a zero action) on the same seeds, for the comparison"""
     out: Path | None = None
     """folder for plan_mpc.json (None: print only)"""
-    overrides: dict[str, Any] = field(default_factory=dict)
+    overrides: tyro.conf.Suppress[dict[str, Any]] = field(default_factory=dict)
     """environment keys beyond stairs_hard.toml's [env] (tests: a shorter episode)"""
 
 
 def env_keys(overrides: dict[str, Any]) -> dict[str, Any]:
     """The hard stairs' environment keys with gait modulation on, then ``overrides``."""
-    with STAIRS_HARD.open("rb") as f:
-        keys = dict(tomllib.load(f)["env"])
+    keys = load(STAIRS_HARD).training_env()
     keys["task.action.modulation.enabled"] = True
     keys.update(overrides)
     return keys
@@ -102,7 +100,7 @@ class Planner:
             seed=0,
             **keys,
         )
-        self.dim = self.rollouts.single_action_space.shape[0]
+        self.dim = self.rollouts.config.action_dim
         self.mean = np.zeros(4)
         self.rng = np.random.default_rng(0)
 
@@ -154,7 +152,7 @@ def run_episode(env: HexapodEnv, seed: int, planner: Planner | None, replan: int
     env.reset(seed=seed)
     if planner is not None:
         planner.reset(seed)
-    action = np.zeros(env.action_space.shape, dtype=np.float32)
+    action = np.zeros(env.config.action_dim, dtype=np.float32)
     total, steps, start = 0.0, 0, time.perf_counter()
     plans: list[list[float]] = []
     while True:
@@ -172,7 +170,7 @@ def run_episode(env: HexapodEnv, seed: int, planner: Planner | None, replan: int
         "success": bool(info["is_success"]),
         "return": round(total, 3),
         "steps": steps,
-        "simulated_s": round(steps * env.unwrapped.dt, 2),
+        "simulated_s": round(steps * env.dt, 2),
         "wall_s": round(wall_s, 2),
         "height_gained_m": round(float(info["height_gained"]), 4),
         "distance_m": round(float(info["distance"]), 3),
@@ -212,22 +210,5 @@ def main(args: Args) -> dict[str, Any]:
     return report
 
 
-def parse_args() -> Args:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    for name, default in asdict(Args()).items():
-        if name == "overrides":
-            continue
-        if isinstance(default, bool):
-            parser.add_argument(
-                f"--{name.replace('_', '-')}",
-                action=argparse.BooleanOptionalAction,
-                default=default,
-            )
-        else:
-            kind = Path if name == "out" else type(default)
-            parser.add_argument(f"--{name.replace('_', '-')}", type=kind, default=default)
-    return Args(**vars(parser.parse_args()))
-
-
 if __name__ == "__main__":
-    main(parse_args())
+    main(tyro.cli(Args))
