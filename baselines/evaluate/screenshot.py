@@ -1,11 +1,13 @@
 """The README's screenshot of the viewer: an episode at one step, in headless chromium.
 
     python -m baselines.evaluate.screenshot --task stairs --step 700 --out docs/frames/viewer.png
+    python -m baselines.evaluate.screenshot --policy stairs_hard --seed 10000 --step 300
     python -m baselines.evaluate.screenshot --task stairs --policy runs/train/best_model.zip \\
         --vecnormalize runs/train/best_vecnormalize.pkl --seed 10000 --step 700
 
 Records the episode (the zero action, or --policy as `python -m hexapod_gym.view` takes
-it), serves the viewer on 127.0.0.1, seeks to --step in Debian's chromium (Playwright)
+it; a policy that ships runs on the environment it was trained for, whatever --task
+says), serves the viewer on 127.0.0.1, seeks to --step in Debian's chromium (Playwright)
 and saves the whole page.
 """
 
@@ -18,6 +20,7 @@ from pathlib import Path
 import tyro
 
 from hexapod_gym import HexapodEnv
+from hexapod_gym.policies import Policy
 from hexapod_gym.view import episode as episodes
 from hexapod_gym.view.__main__ import load_policy, serve
 
@@ -28,7 +31,8 @@ class Args:
 
     task: str = "stairs"
     policy: str | None = None
-    """an SB3 PPO .zip, as python -m hexapod_gym.view takes it (default: the zero action)."""
+    """an SB3 PPO .zip or a shipped policy's name, as python -m hexapod_gym.view takes it
+    (default: the zero action)."""
     vecnormalize: str | None = None
     """its VecNormalize statistics."""
     seed: int = 0
@@ -44,10 +48,11 @@ def main(args: Args) -> None:
         raise SystemExit("no chromium: apt-get install chromium")
     from playwright.sync_api import sync_playwright  # the test extra's; chromium drives it
 
-    env = HexapodEnv(args.task)
     policy = (
         None if args.policy is None else load_policy(args.policy, vecnormalize=args.vecnormalize)
     )
+    # A shipped policy's observation has its training's layout (policy.make_env()).
+    env = policy.make_env() if isinstance(policy, Policy) else HexapodEnv(args.task)
     description = "zero action (the paper's gait)" if policy is None else f"policy {args.policy}"
     recorded = episodes.record(env, policy, seed=args.seed, description=description)
     env.close()
@@ -72,7 +77,8 @@ def main(args: Args) -> None:
         page.screenshot(path=str(args.out), full_page=True)
         browser.close()
     server.stop()
-    print(f"{args.out}: {args.task} seed {args.seed} at step {step} of {recorded.steps}")
+    task = recorded.meta["task"]
+    print(f"{args.out}: {task} seed {args.seed} at step {step} of {recorded.steps}")
 
 
 if __name__ == "__main__":
