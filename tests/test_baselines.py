@@ -597,10 +597,13 @@ def test_the_course_rule_lowers_its_step_before_the_turn_and_enters_it_upright(m
         return ended
 
     # Two design seeds where the step x1.67, carried into the turn by the gait's
-    # 0.5 s lift lag, toppled the turn's first tripod at 24.6 s.
+    # 0.5 s lift lag, toppled the turn's first tripod at 24.6 s. The rule's settled
+    # step was its way round a simulator bug, since fixed (gait::PhaseStart: the turn
+    # held a tripod in the air while it lifted the other); now it enters the turn
+    # upright either way, and a return of that bug fails here.
     for seed in (50022, 50051):
         assert not ends_entering_the_turn(seed, settle_s), seed
-        assert ends_entering_the_turn(seed, 0.0), seed
+        assert not ends_entering_the_turn(seed, 0.0), seed
 
 
 def test_train_ppo_with_pretrain_judges_and_saves_the_clone_as_step_0(tmp_path):
