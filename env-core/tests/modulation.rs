@@ -29,33 +29,21 @@ impl Episode {
     }
 }
 
+/// An episode under one action throughout, of at most `max_steps` steps.
 fn run(config: EnvConfig, seed: u64, action: &[f32], max_steps: usize) -> Episode {
-    let mut env = Env::new(config, seed).unwrap();
-    let mut episode = Episode {
-        records: vec![],
-        outcomes: vec![],
-    };
-    for _ in 0..max_steps {
-        let mut record = StepRecord::new(env.obs_layout().dim());
-        let outcome = env.step(action, record.buffers()).unwrap();
-        episode.records.push(record);
-        episode.outcomes.push(outcome);
-        if outcome.terminated || outcome.truncated {
-            break;
-        }
-    }
-    episode
+    run_changing(config, seed, action, max_steps, action, max_steps)
 }
 
-/// [`run`] of seed 0 with action `first` for `switch_at` steps, then `then`.
+/// An episode of action `first` for `switch_at` steps, then `then`.
 fn run_changing(
     config: EnvConfig,
+    seed: u64,
     first: &[f32],
     switch_at: usize,
     then: &[f32],
     max_steps: usize,
 ) -> Episode {
-    let mut env = Env::new(config, 0).unwrap();
+    let mut env = Env::new(config, seed).unwrap();
     let mut episode = Episode {
         records: vec![],
         outcomes: vec![],
@@ -578,7 +566,7 @@ fn a_tripod_left_in_the_air_by_a_modulated_phase_lands_before_the_other_lifts() 
     for period in [1.0, 0.8, 0.5] {
         // The paper's gait to 21.6 s, then the clock slowed: 24 s falls mid-stride.
         let (paper, slowed) = (modulated([0.0; 4]), modulated([0.0, 1.0, period, 0.0]));
-        let episode = run_changing(config.clone(), &paper, 540, &slowed, 700);
+        let episode = run_changing(config.clone(), 0, &paper, 540, &slowed, 700);
         let lowest = |steps: std::ops::Range<usize>| {
             episode.records[steps]
                 .iter()
