@@ -34,3 +34,33 @@ def test_bang_bang_actions_keep_the_joints_within_1_1_x_the_no_load_speed() -> N
     # rounds it) and none past it.
     assert speeds.max() <= 1.1 * no_load + 1e-4, speeds.max()
     assert speeds.max() > no_load, speeds.max()
+
+
+def test_joint_torques_are_the_servos_within_their_stall_torque() -> None:
+    # The binding's joint_torques (what the viewer's torque-speed plot shows): the
+    # gait's walk bears the body on small torques; bang-bang actions drive the
+    # servos to their 2 N m stall torque and not past it (motor strength 1 here).
+    stall = Config("stairs").to_dict()["robot"]["servo"]["torque_limit_nm"]
+    drawn = {}
+    for label, overrides in (("gait", {}), ("bang-bang", {"task.action.mode": "joint_absolute"})):
+        venv = HexapodVectorEnv(num_envs=4, task="stairs", seed=5, **overrides)
+        venv.reset(seed=5)
+        core = venv._live_core()
+        rng = np.random.default_rng(0)
+        actions = np.zeros((4, 18), dtype=np.float32)
+        torques = []
+        for step in range(300):
+            if overrides and step % 3 == 0:
+                actions = rng.choice([-1.0, 1.0], size=(4, 18)).astype(np.float32)
+            venv.step(actions)
+            now = core.joint_torques()
+            assert now.shape == (4, 18) and now.dtype == np.float32
+            torques.append(np.abs(now))
+        venv.close()
+        drawn[label] = np.stack(torques)
+        assert np.isfinite(drawn[label]).all(), label
+        assert drawn[label].max() <= stall * (1 + 1e-6), (label, drawn[label].max())
+    gait, bang = drawn["gait"], drawn["bang-bang"]
+    # Measured: the gait's median 0.02 N m and max 0.39; bang-bang's p99 1.53 and max 1.88.
+    assert np.median(gait) > 0.005 and gait.max() < 0.25 * stall, (np.median(gait), gait.max())
+    assert np.percentile(bang, 99) > 0.5 * stall, np.percentile(bang, 99)

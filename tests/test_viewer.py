@@ -204,6 +204,16 @@ def test_a_shipped_policy_plays_on_the_environment_it_was_trained_for(tmp_path) 
         main(["turn", *argv])  # trained on the stairs, not on the turn
 
 
+def test_a_recorded_episode_has_the_servos_torques() -> None:
+    env = HexapodEnv("stairs")
+    recorded = episodes.record(env, None, seed=1, max_steps=20, description="gait")
+    env.close()
+    torques = recorded.series["joint_torques"]
+    assert recorded.has_torques and torques.shape == (recorded.steps + 1, 18)
+    # From the first step on (the reset's row has none yet): the servos bear the body.
+    assert np.isfinite(torques[1:]).all() and np.abs(torques[1:]).max() > 0.01
+
+
 def test_an_sb3_policy_file_drives_the_recorded_episode(tmp_path) -> None:
     sb3 = pytest.importorskip("stable_baselines3")
     env = HexapodEnv("straight", duration_s=0.4)

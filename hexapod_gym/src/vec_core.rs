@@ -225,6 +225,22 @@ impl PyVecCore {
         rows(py, &self.pose_now(), self.inner.num_envs())
     }
 
+    /// Every environment's servo torques over its last physics step, float32
+    /// [N, 18] in N m, leg by leg (legs 1-6, joints alpha, beta, gamma as the
+    /// joint observations): each servo's drive, and where contacts drove a joint
+    /// past the speed cap, the cap's braking (what the energy term charges).
+    fn joint_torques(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f32>>> {
+        let torques: Vec<f32> = self
+            .inner
+            .envs()
+            .iter()
+            .flat_map(|env| env.hexapod().joint_torques_nm())
+            .flatten()
+            .map(|torque| torque as f32)
+            .collect();
+        rows(py, &torques, self.inner.num_envs())
+    }
+
     /// Every environment's current metrics, float32 [N, len(METRICS)]. After
     /// an automatic reset these are the new episode's starting values.
     fn current_metrics(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f32>>> {

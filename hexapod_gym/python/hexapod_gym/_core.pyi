@@ -467,6 +467,13 @@ class VecCore:
         world) and roll, pitch, yaw (rad). After an automatic reset this is the
         new episode's start (the `Batch` of that step has the ended one's).
         """
+    def joint_torques(self) -> numpy.typing.NDArray[numpy.float32]:
+        r"""
+        Every environment's servo torques over its last physics step, float32
+        [N, 18] in N m, leg by leg (legs 1-6, joints alpha, beta, gamma as the
+        joint observations): each servo's drive, and where contacts drove a joint
+        past the speed cap, the cap's braking (what the energy term charges).
+        """
     def current_metrics(self) -> numpy.typing.NDArray[numpy.float32]:
         r"""
         Every environment's current metrics, float32 [N, len(METRICS)]. After
