@@ -35,8 +35,9 @@
 use std::time::Instant;
 
 use env_core::gait::{GaitKind, GaitSchedule};
-use env_core::physics::{BodyState, Hexapod, LegAngles, ServoGains, ServoMode, SlipFriction};
-use env_core::robot::kinematics::forward_kinematics;
+use env_core::physics::{
+    standing_height, BodyState, Hexapod, LegAngles, ServoGains, ServoMode, SlipFriction,
+};
 use env_core::robot::mount::NUM_LEGS;
 use env_core::terrain::{self, ROBOT_GROUP, TERRAIN_GROUP};
 use env_core::RobotConfig;
@@ -577,16 +578,6 @@ fn configure(world: &mut PhysicsWorld, config: &RobotConfig, settings: &Settings
     );
     params.contact_softness = softness;
     params.static_contact_softness = softness;
-}
-
-fn standing_height(config: &RobotConfig, initial: &LegAngles) -> f64 {
-    let lowest = (0..NUM_LEGS)
-        .map(|leg| {
-            let p = forward_kinematics(&config.leg, initial[leg]);
-            config.mounts[leg].leg_to_body(leg, p)[2]
-        })
-        .fold(f64::INFINITY, f64::min);
-    config.links.foot_radius_m - lowest
 }
 
 fn robot_groups() -> InteractionGroups {

@@ -29,7 +29,7 @@ pub(super) fn configure_integration(world: &mut PhysicsWorld, config: &RobotConf
 }
 
 /// Height of the body centre above the ground when the lowest foot touches it.
-pub(super) fn standing_height(config: &RobotConfig, initial: &LegAngles) -> f64 {
+pub fn standing_height(config: &RobotConfig, initial: &LegAngles) -> f64 {
     let lowest_foot = (0..NUM_LEGS)
         .map(|leg| {
             let p_leg = forward_kinematics(&config.leg, initial[leg]);
