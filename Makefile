@@ -117,7 +117,7 @@ test: test-rust test-python test-wheel
 # tests and the fast integration tests, then pytest without the `heavy` tests (subprocess
 # trainings, the Ray cluster) and without the wheels. `make test` is still the whole suite.
 RUST_FAST_TESTS := --lib --test module_graph --test curriculum --test credibility --test vec_env \
-	--test walking --test tasks
+	--test walking --test tasks --test physics_step
 test-fast: $(EXT_STAMP)
 	$(CARGO) test -p env-core $(RUST_FAST_TESTS)
 	$(VPY) -m pytest -m "not heavy"

@@ -43,10 +43,13 @@ ROOT = Path(__file__).resolve().parent.parent
 CONFIGS = ROOT / "configs" / "train"
 
 #: What every evaluation is, whatever training used: the task's whole ranges (a
-#: training curriculum is off) and every episode from the plan's start (t = 0).
+#: training curriculum is off), every episode from the plan's start (t = 0), and one
+#: physics step (the robot's, or ``baselines.evaluate.policy --physics-dt``'s), not a
+#: draw per episode.
 EVALUATION_OVERRIDES: dict[str, Any] = {
     "task.curriculum.enabled": False,
     "task.start.along_plan": False,
+    "task.randomization.physics_dt_s": [],
 }
 
 

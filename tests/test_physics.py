@@ -4,8 +4,9 @@ torque-speed envelope (Rust: env-core/tests/credibility.rs)."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
-from hexapod_gym import Config, HexapodVectorEnv
+from hexapod_gym import Config, ConfigError, HexapodVectorEnv
 
 
 def test_bang_bang_actions_keep_the_joints_within_1_1_x_the_no_load_speed() -> None:
@@ -64,3 +65,21 @@ def test_joint_torques_are_the_servos_within_their_stall_torque() -> None:
     # Measured: the gait's median 0.02 N m and max 0.39; bang-bang's p99 1.53 and max 1.88.
     assert np.median(gait) > 0.005 and gait.max() < 0.25 * stall, (np.median(gait), gait.max())
     assert np.percentile(bang, 99) > 0.5 * stall, np.percentile(bang, 99)
+
+
+def test_a_physics_step_drawn_per_episode_keeps_the_control_period() -> None:
+    # Worlds that drew the robot's 20 ms run as without the option, bit for bit;
+    # those that drew 5 ms take four physics steps per action and walk otherwise.
+    kwargs = {"task": "straight", "num_envs": 8}
+    drawn = HexapodVectorEnv(**kwargs, **{"task.randomization.physics_dt_s": [0.005, 0.02]})
+    fixed = HexapodVectorEnv(**kwargs)
+    assert drawn.dt == fixed.dt == pytest.approx(0.04)
+    assert drawn.max_episode_steps == fixed.max_episode_steps
+    obs = [env.reset(seed=7)[0] for env in (drawn, fixed)]
+    action = np.full((8, 18), 0.3, dtype=np.float32)
+    for _ in range(25):
+        obs = [env.step(action)[0] for env in (drawn, fixed)]
+    same = np.all(obs[0] == obs[1], axis=1)
+    assert same.any() and not same.all(), same
+    with pytest.raises(ConfigError, match=r"physics_dt_s: 0\.015 s does not divide"):
+        HexapodVectorEnv(**kwargs, **{"task.randomization.physics_dt_s": [0.015]})

@@ -2,7 +2,7 @@
 //! what follows from the pair (control period, episode length, observation
 //! layout).
 
-use crate::error::Result;
+use crate::error::{CoreError, Result};
 use crate::robot_config::RobotConfig;
 use crate::task::{ObsLayout, ObsOptions, TaskConfig, TaskKind};
 
@@ -49,15 +49,40 @@ impl EnvConfig {
         config
     }
 
-    /// Validates both parts.
+    /// Validates both parts, and what one asks of the other.
     pub fn validate(&self) -> Result<()> {
         self.robot.validate()?;
-        self.task.validate()
+        self.task.validate()?;
+        self.check_drawn_physics_steps()
+    }
+
+    /// Each physics step an episode may draw divides the control period.
+    fn check_drawn_physics_steps(&self) -> Result<()> {
+        let period_s = self.control_dt_s();
+        for &dt_s in &self.task.randomization.physics_dt_s {
+            let steps = self.physics_steps_per_action(dt_s) as f64;
+            if steps < 1.0 || (steps * dt_s - period_s).abs() > 1e-9 * period_s {
+                return Err(CoreError::config(
+                    "randomization.physics_dt_s",
+                    format!(
+                        "{dt_s} s does not divide the control period {period_s} s \
+                         (physics.dt_s x action_repeat)"
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// Control period in s: `action_repeat` physics steps.
     pub fn control_dt_s(&self) -> f64 {
         self.robot.physics.dt_s * self.task.action_repeat as f64
+    }
+
+    /// Physics steps of `dt_s` in one control period (`action_repeat` at the
+    /// robot's own step).
+    pub fn physics_steps_per_action(&self, dt_s: f64) -> usize {
+        (self.control_dt_s() / dt_s).round() as usize
     }
 
     /// Control steps per episode before truncation.

@@ -187,6 +187,12 @@ impl Env {
         self.steps
     }
 
+    /// This episode's physics step, s: the robot's `physics.dt_s`, or the draw
+    /// of `task.randomization.physics_dt_s`.
+    pub fn physics_dt_s(&self) -> f64 {
+        self.hexapod.dt_s()
+    }
+
     /// The plan time this episode started at, s (0 unless `start.along_plan`).
     pub fn start_time_s(&self) -> f64 {
         self.start_step as f64 * self.config.control_dt_s()
@@ -294,7 +300,7 @@ impl Env {
             phase: 0,
         };
         if self.start_step > 0 {
-            let physics_steps = (self.start_step * self.config.task.action_repeat) as u64;
+            let physics_steps = (self.start_step * self.physics_steps_per_action()) as u64;
             let t0_s = physics_steps as f64 * self.hexapod.dt_s();
             self.tracker.lay_out_episode(&episode);
             let planned = self.tracker.planned_pose(t0_s, &self.schedule);
@@ -309,6 +315,12 @@ impl Env {
         self.write_observation(&body, obs);
         self.last_obs.copy_from_slice(obs);
         self.remember_pose_and_forces(&body);
+    }
+
+    /// Physics steps per action this episode: `action_repeat`, or more or fewer
+    /// at a drawn physics step (`task.randomization.physics_dt_s`).
+    fn physics_steps_per_action(&self) -> usize {
+        self.config.physics_steps_per_action(self.hexapod.dt_s())
     }
 
     /// Keeps the pose and foot forces of a sound state for [`Env::fault`].
@@ -347,7 +359,8 @@ impl Env {
         Ok(())
     }
 
-    /// Advances one control step (`action_repeat` physics steps) with
+    /// Advances one control step (`action_repeat` physics steps, or the
+    /// episode's drawn step's count in the same period) with
     /// `action`, clipped to [-1, 1] (the outcome counts the clipped entries),
     /// and fills `out`. Errors (wrong length, non-finite entries) leave the
     /// environment untouched.
@@ -493,7 +506,7 @@ impl Env {
     ) -> (f64, bool) {
         let dt = self.hexapod.dt_s();
         let mut work_j = 0.0;
-        for _ in 0..self.config.task.action_repeat {
+        for _ in 0..self.physics_steps_per_action() {
             // Checked before each physics step too: a state broken between
             // steps must not reach rapier's solver.
             if !self.is_sound() {
@@ -608,6 +621,12 @@ impl Env {
         let layout = self
             .terrain
             .randomize_layout(self.hexapod.world_mut(), &mut self.rng, level);
+        // The physics step last of all: without choices nothing is drawn.
+        let steps = &self.config.task.randomization.physics_dt_s;
+        if !steps.is_empty() {
+            let dt_s = steps[self.rng.random_range(0..steps.len())];
+            self.hexapod.set_dt_s(dt_s);
+        }
         (layout, noise)
     }
 }

@@ -9,7 +9,8 @@
 //!   the broad phase (rapier's `serde-serialize`; the pipelines are caches and
 //!   start anew, as they do when a reset clones the template);
 //! - the servos: set-points, gains (the drawn motor strength), last modes,
-//!   laws and torques, and the slip-friction law (the drawn friction);
+//!   laws and torques, the slip-friction law (the drawn friction) and the
+//!   physics step (the drawn one);
 //! - the gait's clock and phase, the modulation's lag (the factors in use), the
 //!   phase's start (pose and clock), the last gait targets and the previous action;
 //! - the random generator (the next push, the next episode's draws), the
@@ -59,7 +60,7 @@ use crate::task::{TaskTracker, MODULATION_ACTIONS};
 use crate::terrain::Terrain;
 
 /// The version of the state's layout this build writes and reads.
-pub const STATE_FORMAT_VERSION: u16 = 2;
+pub const STATE_FORMAT_VERSION: u16 = 3;
 /// The first bytes of every state.
 const MAGIC: [u8; 8] = *b"HEXAPODS";
 /// The package that wrote a state: another one may step differently.

@@ -39,6 +39,7 @@ impl Clone for Hexapod {
             laws: self.laws,
             torques: self.torques,
             speeds_before_cap: self.speeds_before_cap,
+            dt_s: self.dt_s,
             steps: self.steps,
         }
     }

@@ -71,6 +71,8 @@ pub struct Hexapod {
     torques: [f64; NUM_JOINTS],
     /// Each joint's speed as the last step's solve left it, before the speed cap, rad/s.
     speeds_before_cap: [f64; NUM_JOINTS],
+    /// The physics step, s: the config's, or the episode's draw ([`Hexapod::set_dt_s`]).
+    dt_s: f64,
     steps: u64,
 }
 
@@ -128,6 +130,7 @@ impl Hexapod {
             laws: [(0.0, 0.0); NUM_JOINTS],
             torques: [0.0; NUM_JOINTS],
             speeds_before_cap: [0.0; NUM_JOINTS],
+            dt_s: config.physics.dt_s,
             steps: 0,
         };
         hexapod.set_dof_inertia_and_damping();
@@ -159,18 +162,29 @@ impl Hexapod {
     /// Scales the servos' gains and stall torque, and so the slope of their
     /// torque-speed line: the no-load speed stays (motor strength randomisation).
     pub fn set_motor_strength_scale(&mut self, scale: f64) {
-        self.gains = ServoGains::new(&self.config, scale);
+        self.gains =
+            ServoGains::new(&self.config, scale).at_step(self.dt_s, self.config.physics.substeps);
         self.set_dof_inertia_and_damping();
+    }
+
+    /// Sets the physics step to `dt_s` seconds (the episode's draw of
+    /// `task.randomization.physics_dt_s`): rapier's step and the servos'
+    /// per-step slew and spring substep. The environment keeps its control
+    /// period by stepping more or fewer times per action.
+    pub fn set_dt_s(&mut self, dt_s: f64) {
+        self.dt_s = dt_s;
+        self.world.integration_parameters.dt = dt_s as Real;
+        self.gains = self.gains.at_step(dt_s, self.config.physics.substeps);
     }
 
     /// Simulated time in s since construction or the last [`Self::set_pose`].
     pub fn time_s(&self) -> f64 {
-        self.steps as f64 * self.config.physics.dt_s
+        self.steps as f64 * self.dt_s
     }
 
     /// Physics step in s.
     pub fn dt_s(&self) -> f64 {
-        self.config.physics.dt_s
+        self.dt_s
     }
 
     /// Advances one physics step with the servos commanded to `command`.

@@ -61,6 +61,16 @@ impl ServoGains {
         }
     }
 
+    /// The same law at a physics step of `dt_s` with rapier's `substeps`: the
+    /// set-point's slew per step and the implicit spring's substep follow it.
+    pub(super) fn at_step(self, dt_s: f64, substeps: usize) -> Self {
+        ServoGains {
+            max_step_rad: self.max_speed * dt_s,
+            substep_s: dt_s / substeps as f64,
+            ..self
+        }
+    }
+
     /// What the servo does this step from angle `q` and speed `w`: the
     /// controller's drive (its voltage, as a torque) is the PD law plus the
     /// back-EMF it must overcome; within the stall torque it tracks, beyond

@@ -489,6 +489,13 @@ pub struct RandomizationConfig {
     /// (default `0`: level). The observed gravity is the tilted one.
     #[serde(default)]
     pub slope_rad: f64,
+    /// Physics steps to draw from per episode, s, each dividing the control
+    /// period (default `[]`: the robot's `physics.dt_s` in every episode).
+    /// The control period stays: an episode at 5 ms takes four physics steps
+    /// per action where one at 20 ms takes one. Training across steps keeps a
+    /// policy from leaning on one step's contact dynamics (sim-to-sim).
+    #[serde(default)]
+    pub physics_dt_s: Vec<f64>,
 }
 
 fn default_push_interval_s() -> f64 {

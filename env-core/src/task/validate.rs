@@ -276,6 +276,9 @@ impl TaskConfig {
             5.0,
         )?;
         require_in_range("randomization.slope_rad", r.slope_rad, 0.0, 0.35)?;
+        for &dt_s in &r.physics_dt_s {
+            require_in_range("randomization.physics_dt_s", dt_s, 1e-4, 0.02)?;
+        }
         require_in_range(
             "randomization.push_interval_s",
             r.push_interval_s,

@@ -445,8 +445,11 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     `randomization.*_scale` ranges draw friction, body-mass and servo-strength
     scales per episode, `randomization.slope_rad` a slope (gravity tilted by up
     to that angle away from a random uphill direction; the observed gravity is
-    the tilted one), and `randomization.push_*` pushes during the episode (all
-    off by default); `command.forward_speed_m_s` draws the speed command.
+    the tilted one), `randomization.push_*` pushes during the episode, and
+    `randomization.physics_dt_s` a physics step per episode from a list (for
+    example `[0.005, 0.01, 0.02]`, each dividing the 40 ms control period: the
+    control period, `dt` and the episode's length in steps stay; all off by
+    default); `command.forward_speed_m_s` draws the speed command.
     `reset(seed=...)` seeds the environment's random numbers (in Rust) for
     reproducible noise.
 
