@@ -141,3 +141,58 @@ fn a_level_outside_zero_to_one_is_refused_and_changes_nothing() {
     let levels: Vec<f64> = vec.envs().iter().map(|e| e.next_difficulty()).collect();
     assert_eq!(levels, [0.4, 0.6]);
 }
+
+#[test]
+fn a_fall_lowers_the_level_only_if_it_came_short_of_the_demotion_progress() {
+    // The rule: a fall lowers the level only short of `demote_below_progress`
+    // of the way to the goal (legged_gym's "fell early"); success raises it.
+    let rule = |demote| env_core::task::CurriculumConfig {
+        enabled: true,
+        start_level: 0.5,
+        step: 0.1,
+        demote_below_progress: demote,
+    };
+    let near_top = 0.8;
+    assert!((rule(0.5).next_level(0.5, false, true, near_top) - 0.5).abs() < 1e-12);
+    assert!((rule(0.5).next_level(0.5, false, true, 0.3) - 0.4).abs() < 1e-12);
+    assert!((rule(1.0).next_level(0.5, false, true, near_top) - 0.4).abs() < 1e-12);
+    assert!((rule(0.5).next_level(0.5, true, false, 1.0) - 0.6).abs() < 1e-12);
+    assert!((rule(0.5).next_level(0.5, false, false, 0.1) - 0.5).abs() < 1e-12);
+
+    // In an environment: a fall at the start is early at any threshold but 0.
+    for (demote, level) in [(0.5, 0.1), (0.0, 0.3)] {
+        let mut config = EnvConfig::from_task("stairs").unwrap();
+        config.task.curriculum = rule(demote);
+        config.task.curriculum.start_level = 0.3;
+        config.task.curriculum.step = 0.2;
+        config.task.termination.min_height_m = 0.5;
+        let mut vec = VecEnv::new(config, 1, 1, 0).unwrap();
+        vec.step(&vec![0.0; vec.action_dim()]).unwrap();
+        assert!(vec.buffers().terminated[0]);
+        let after = vec.envs()[0].difficulty();
+        assert!((after - level).abs() < 1e-12, "{demote}: {after}");
+    }
+}
+
+#[test]
+fn the_goal_progress_is_the_way_along_the_route_to_the_landing() {
+    // The gait climbs the paper's stairs: from about 0 at the start to about 1
+    // on the landing's middle when its success ends the episode.
+    let config = EnvConfig::paper_reproduction(env_core::task::TaskKind::Stairs);
+    let mut env = Env::new(config, 0).unwrap();
+    assert!(env.tracker().goal_progress().abs() < 0.02);
+    let mut record = StepRecord::new(env.obs_layout().dim());
+    let zeros = vec![0.0; env.action_dim()];
+    let mut last = 0.0;
+    for _ in 0..env.config().max_episode_steps() {
+        let outcome = env.step(&zeros, record.buffers()).unwrap();
+        let progress = env.tracker().goal_progress();
+        if outcome.terminated || outcome.truncated {
+            assert_eq!(record.metrics[SUCCESS_METRIC], 1.0);
+            assert!((0.8..1.2).contains(&progress), "on the top at {progress}");
+            return;
+        }
+        last = progress;
+    }
+    panic!("no end; last progress {last}");
+}

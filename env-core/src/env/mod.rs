@@ -433,11 +433,14 @@ impl Env {
     }
 
     /// With `task.curriculum.enabled`, moves the level for the next episodes
-    /// after one that ended as `succeeded` or `fell` ([`crate::task::CurriculumConfig::next_level`]).
+    /// after one that ended as `succeeded` or `fell`, as far along as it got
+    /// ([`crate::task::CurriculumConfig::next_level`]).
     fn move_curriculum(&mut self, succeeded: bool, fell: bool) {
         let curriculum = &self.config.task.curriculum;
         if curriculum.enabled {
-            self.next_difficulty = curriculum.next_level(self.difficulty, succeeded, fell);
+            let progress = self.tracker.goal_progress();
+            self.next_difficulty =
+                curriculum.next_level(self.difficulty, succeeded, fell, progress);
         }
     }
 

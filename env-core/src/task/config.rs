@@ -140,9 +140,10 @@ impl Default for StartConfig {
 
 /// A terrain curriculum, legged_gym's rule: each environment's level moves up
 /// by `step` after an episode that succeeded and down by `step` after one that
-/// fell, and the level draws the task's ranges from their easy end (0) to the
-/// whole range (1; `Env::set_difficulty` says what each range's easy end is).
-/// For training only: an evaluation runs with it off, on the whole ranges.
+/// fell early (short of `demote_below_progress` of the way to its goal), and
+/// the level draws the task's ranges from their easy end (0) to the whole range
+/// (1; `Env::set_difficulty` says what each range's easy end is). For training
+/// only: an evaluation runs with it off, on the whole ranges.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CurriculumConfig {
@@ -152,6 +153,11 @@ pub struct CurriculumConfig {
     pub start_level: f64,
     /// The level's move after an episode, in (0, 1] (default `0.1`).
     pub step: f64,
+    /// A fall lowers the level only if the episode got less than this fraction
+    /// of the way along the route to its goal (the stairs' landing, else the
+    /// route's end), in [0, 1] (default `1`: every fall short of the goal;
+    /// legged_gym's is half). A robot that falls near the top stays at its level.
+    pub demote_below_progress: f64,
 }
 
 impl Default for CurriculumConfig {
@@ -160,16 +166,18 @@ impl Default for CurriculumConfig {
             enabled: false,
             start_level: 0.0,
             step: 0.1,
+            demote_below_progress: 1.0,
         }
     }
 }
 
 impl CurriculumConfig {
-    /// The level after an episode at `level` that ended as `succeeded` or `fell`.
-    pub fn next_level(&self, level: f64, succeeded: bool, fell: bool) -> f64 {
+    /// The level after an episode at `level` that ended as `succeeded` or
+    /// `fell`, `progress` of the way to its goal.
+    pub fn next_level(&self, level: f64, succeeded: bool, fell: bool, progress: f64) -> f64 {
         if succeeded {
             (level + self.step).min(1.0)
-        } else if fell {
+        } else if fell && progress < self.demote_below_progress {
             (level - self.step).max(0.0)
         } else {
             level

@@ -102,6 +102,9 @@ pub struct TaskTracker {
     /// Whether an episode's drawn layout replaced the config's route.
     laid_out: bool,
     top_height_m: Option<f64>,
+    /// How far along the route this episode's goal is, m: the stairs' landing's
+    /// middle, else the route's end (the curriculum's progress).
+    goal_along_m: f64,
     /// The command of each phase, m/s (None: a phase without one).
     commands_m_s: Vec<Option<f64>>,
     /// The window of the tracked speed: the last steps of this phase.
@@ -141,6 +144,7 @@ impl TaskTracker {
             headings: config.phases.iter().map(|p| p.heading_rad).collect(),
             laid_out: false,
             top_height_m: None,
+            goal_along_m: 0.0,
             commands_m_s: vec![None; config.phases.len()],
             recent: VecDeque::new(),
             steps: 0,

@@ -30,6 +30,15 @@ impl TaskTracker {
             None => {}
         }
         self.top_height_m = episode.top_height_m;
+        self.goal_along_m = match episode.goal_m {
+            Some([x, y]) => self.route.locate(x, y).along_m,
+            None => self
+                .route
+                .vertex_arc_lengths_m()
+                .last()
+                .copied()
+                .unwrap_or(0.0),
+        };
         self.commands_m_s = if self.config.command.paced_by_route {
             self.paced_commands(episode.goal_m)
         } else {

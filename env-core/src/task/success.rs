@@ -28,6 +28,17 @@ impl TaskTracker {
         self.config.success.hold_s > 0.0 && self.success
     }
 
+    /// How far along the route to this episode's goal the last step was, as a
+    /// fraction (the curriculum's "fell early"); 0 on a route without length
+    /// (a turn in place), where every fall is early.
+    pub fn goal_progress(&self) -> f64 {
+        if self.goal_along_m > 0.0 {
+            self.last_along_m / self.goal_along_m
+        } else {
+            0.0
+        }
+    }
+
     /// A physics fault cut the episode short: no success.
     pub fn end_with_fault(&mut self, metrics: &mut [f32]) {
         self.success = false;

@@ -30,7 +30,13 @@ impl TaskConfig {
         self.validate_start()?;
         let c = &self.curriculum;
         require_in_range("curriculum.start_level", c.start_level, 0.0, 1.0)?;
-        require_in_range("curriculum.step", c.step, 1e-6, 1.0)
+        require_in_range("curriculum.step", c.step, 1e-6, 1.0)?;
+        require_in_range(
+            "curriculum.demote_below_progress",
+            c.demote_below_progress,
+            0.0,
+            1.0,
+        )
     }
 
     fn validate_route_and_phases(&self) -> Result<()> {
