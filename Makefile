@@ -111,7 +111,12 @@ build-dev: $(VENV_STAMP)
 
 # All tests: Rust (unit tests beside the equations, walking reproduction), pytest, then
 # the built wheel installed into a fresh venv per CPython (no Rust, no source tree).
-test: test-rust test-python test-wheel
+# test-rust and test-python run side by side once the module is built: pytest keeps about
+# one core busy (one Python process, its subprocess trainings one at a time), cargo's build
+# and libtest take what is left. Each one's output is printed whole when it ends.
+test: $(EXT_STAMP)
+	$(MAKE) --no-print-directory -j2 --output-sync=target test-rust test-python
+	$(MAKE) --no-print-directory test-wheel
 
 # What a contributor runs after a change, in a few minutes after the set-up: the Rust unit
 # tests and the fast integration tests, then pytest without the `heavy` tests (subprocess
