@@ -1,6 +1,10 @@
 //! Reward and success agree: under every shipped task's weights and every
 //! training config's, what fails the task earns less than the zero action (the
-//! paper's gait) on an episode that the gait succeeds in.
+//! paper's gait) on an episode that the gait succeeds in. Where the gait succeeds
+//! in none (the 28 mm stairs, whose first riser stops it), it is no reference for
+//! what fails: what fails must then earn less than the better of the gait and
+//! standing still, the two ways to fail without falling (at a 5 or 10 ms physics
+//! step the stopped gait spends work against the riser and earns less than 0).
 //!
 //! Two kinds of behaviour are measured:
 //! - played in the environment: falling at once (a fall threshold above the
@@ -237,6 +241,7 @@ fn what_fails_a_task_earns_less_than_the_gait_under_every_config() {
         let mut falls_at_once = config.clone();
         falls_at_once.task.termination.min_height_m = 0.5; // the body stands 84 mm up
         let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let standing = replay(&gait, &config, &stand_still(&gait));
         let behaviours = [
             (
                 "sprint x3 past the goal",
@@ -246,7 +251,7 @@ fn what_fails_a_task_earns_less_than_the_gait_under_every_config() {
                 "drift off the road",
                 replay(&gait, &config, &drift_off(&gait, 0.02)),
             ),
-            ("stand still", replay(&gait, &config, &stand_still(&gait))),
+            ("stand still", standing),
             ("fall at once", play(&falls_at_once, 0, |_| {})),
             (
                 "uniform random actions",
@@ -256,15 +261,24 @@ fn what_fails_a_task_earns_less_than_the_gait_under_every_config() {
             ),
         ];
         eprintln!("{name}: gait {:.2} (success {})", gait.ret, gait.success);
+        // A gait that fails too is no reference: then the better of it and standing
+        // still (charged nothing, an upper bound on holding a pose) is.
+        let (reference, against) = if gait.success || gait.ret >= standing.0 {
+            (gait.ret, "the gait")
+        } else {
+            (standing.0, "standing still (the gait fails too)")
+        };
         for (what, (ret, success)) in behaviours {
             eprintln!("  {what}: {ret:.2} (success {success})");
             if success {
                 continue; // what succeeds may earn more
             }
-            if ret >= gait.ret {
+            if what == "stand still" && !gait.success {
+                continue; // both fail: either may be the reference
+            }
+            if ret >= reference {
                 failures.push(format!(
-                    "{name}: {what} earns {ret:.2}, the gait {:.2}",
-                    gait.ret
+                    "{name}: {what} earns {ret:.2}, {against} {reference:.2}"
                 ));
             }
         }
