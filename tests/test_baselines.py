@@ -287,6 +287,7 @@ def test_a_curriculum_trains_on_its_range_and_is_judged_on_eval_env(tmp_path):
         "task.reward.lateral": 2.0,
         "task.curriculum.enabled": False,  # judged on the whole range, whatever [env] says
         "task.start.along_plan": False,  # and from t = 0
+        "task.randomization.physics_dt_s": [],  # and at one physics step
     }
     # A range of one rise is a valid config: the judged episodes all have 28 mm steps.
     stairs = Config("stairs", judged).to_dict()["task"]["terrain"]
