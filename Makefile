@@ -118,6 +118,19 @@ test: $(EXT_STAMP)
 	$(MAKE) --no-print-directory -j2 --output-sync=target test-rust test-python
 	$(MAKE) --no-print-directory test-wheel
 
+# pytest's servers (the viewer, render_mode="human", Ray's cluster) bind 127.0.0.1 alone, as
+# tests assert. Where the machine allows a private network namespace (util-linux's unshare,
+# as root or through a user namespace, and iproute2 to bring its loopback up), pytest runs
+# in one with loopback alone, so that nothing can leave the machine whatever the code does;
+# elsewhere it runs as it is (the first line of its output says which).
+NETNS_OK := $(shell unshare --net --map-root-user sh -c 'ip link set lo up' 2>/dev/null && echo yes)
+ifeq ($(NETNS_OK),yes)
+IN_NETNS := @echo "pytest in a private network namespace (loopback only)" && \
+	unshare --net --map-root-user sh -c 'ip link set lo up && exec "$$@"' sh
+else
+IN_NETNS := @echo "pytest on the machine's network (no private namespace here)" &&
+endif
+
 # What a contributor runs after a change, in a few minutes after the set-up: the Rust unit
 # tests and the fast integration tests, then pytest without the `heavy` tests (subprocess
 # trainings, the Ray cluster) and without the wheels. `make test` is still the whole suite.
@@ -125,7 +138,7 @@ RUST_FAST_TESTS := --lib --test module_graph --test curriculum --test credibilit
 	--test walking --test tasks --test physics_step
 test-fast: $(EXT_STAMP)
 	$(CARGO) test -p env-core $(RUST_FAST_TESTS)
-	$(VPY) -m pytest -m "not heavy"
+	$(IN_NETNS) $(VPY) -m pytest -m "not heavy"
 
 # Rust tests of the whole workspace. The binding is tested from Python (tests/): its lib
 # is an rlib too (for the stub generator), and a test harness of it would need
@@ -136,7 +149,7 @@ test-rust:
 # The Python package: Gymnasium/SB3 conformance, trajectories, bad input. The 25 slowest
 # tests are listed at the end: where CI's time goes.
 test-python: $(EXT_STAMP)
-	$(VPY) -m pytest --durations=25
+	$(IN_NETNS) $(VPY) -m pytest --durations=25
 
 # The abi3 wheel (one for CPython >= 3.11; maturin checks its manylinux tag and fails
 # rather than vendor a library) and the sdist, into dist/.
