@@ -45,10 +45,11 @@ pub struct ServoGains {
 }
 
 impl ServoGains {
-    /// The servo law of `config`, its torques scaled by `strength` (1: as configured).
+    /// The servo law of `config` at its physics step, its torques scaled by
+    /// `strength` (1: as configured).
     pub fn new(config: &RobotConfig, strength: f64) -> Self {
         let (servo, physics) = (&config.servo, &config.physics);
-        ServoGains {
+        let law = ServoGains {
             stiffness: servo.stiffness_nm_per_rad * strength,
             damping: servo.damping_nms_per_rad * strength,
             max_torque: servo.torque_limit_nm * strength,
@@ -56,9 +57,11 @@ impl ServoGains {
             max_speed: servo.speed_limit_rad_s,
             brake: servo.back_emf_nms_per_rad() * strength / servo.overspeed_margin,
             speed_cap: servo.speed_limit_rad_s * (1.0 + servo.overspeed_margin),
-            max_step_rad: servo.speed_limit_rad_s * physics.dt_s,
-            substep_s: physics.dt_s / physics.substeps as f64,
-        }
+            // What depends on the physics step is set by `at_step`, for any step.
+            max_step_rad: 0.0,
+            substep_s: 0.0,
+        };
+        law.at_step(physics.dt_s, physics.substeps)
     }
 
     /// The same law at a physics step of `dt_s` with rapier's `substeps`: the
