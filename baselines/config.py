@@ -163,7 +163,8 @@ class PretrainArgs:
     """``[pretrain]``: clone a scripted reference before PPO (off unless ``reference`` is set)."""
 
     reference: str | None = None
-    """"steering", "feed-forward" or "course" (baselines/references.py); None: PPO from scratch."""
+    """a scripted rule of baselines/references.py ("steering", "course", ...); None: PPO
+    from scratch."""
     rounds: int = 3
     """walks to record: the reference's, then the clone's (DAgger), each fitted after."""
     steps_per_round: int = 600

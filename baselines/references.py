@@ -117,6 +117,20 @@ def steering_action(obs: np.ndarray, slices: dict[str, slice]) -> np.ndarray:
     return np.clip(heading_error + bearing, -1.0, 1.0)
 
 
+def high_step(
+    obs: np.ndarray, slices: dict[str, slice], dim: int, gait: GaitModulation
+) -> np.ndarray:
+    """The paper's gait with its lift held at x1.67 (:data:`COURSE_LIFT`), nothing else.
+
+    The least a gait needs over a riser taller than its 25 mm lift: the bar, on the
+    stairs, for a policy that may modulate the gait (the 28 mm stairs stop the paper's
+    gait at the first riser; 42 mm clears them).
+    """
+    action = np.zeros((len(obs), dim), dtype=np.float32)
+    action[:, ACTION_DIM + 1] = COURSE_LIFT
+    return action
+
+
 def course(obs: np.ndarray, slices: dict[str, slice], dim: int, gait: GaitModulation) -> np.ndarray:
     """The whole course: :func:`steering` with a quicker clock, a higher step and a paced turn.
 
@@ -151,10 +165,11 @@ def course(obs: np.ndarray, slices: dict[str, slice], dim: int, gait: GaitModula
 
 
 #: The references' names (a type, so that command lines can offer them as choices).
-ReferenceName = Literal["feed-forward", "steering", "course"]
+ReferenceName = Literal["feed-forward", "steering", "high-step", "course"]
 REFERENCES: dict[str, Callable[..., np.ndarray]] = {
     "feed-forward": feed_forward,
     "steering": steering,
+    "high-step": high_step,
     "course": course,
 }
 assert tuple(REFERENCES) == get_args(ReferenceName)
@@ -162,6 +177,7 @@ assert tuple(REFERENCES) == get_args(ReferenceName)
 NEEDS: dict[str, list[str]] = {
     "feed-forward": ["command"],
     "steering": ["command", "route_offset"],
+    "high-step": [],
     "course": ["command", "route_offset", "phase_time_left"],
 }
 

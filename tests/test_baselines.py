@@ -558,6 +558,30 @@ def test_pretrain_names_what_its_reference_needs():
     blind.close()
 
 
+def test_the_high_step_rule_climbs_the_28_mm_risers_that_stop_the_paper_gait():
+    from baselines.references import reference_named
+
+    def height_gained_in_15_s(rule: str | None) -> np.ndarray:
+        env = HexapodVecEnv(
+            num_envs=4,
+            task="stairs",
+            seed=50_000,
+            **{"task.terrain.step_rise_m": 0.028, "task.action.modulation.enabled": True},
+        )
+        act = reference_named(rule, env) if rule else (lambda o: np.zeros((4, 22), np.float32))
+        obs = env.reset()
+        for _ in range(375):  # 15 s: the gait reaches the first riser (0.3 m) in about 5
+            obs, _, done, infos = env.step(act(obs))
+            assert not done.any()
+        env.close()
+        return np.array([info["height_gained"] for info in infos])
+
+    # The paper's gait lifts its feet 25 mm and stands at the first 28 mm riser; at
+    # x1.67 (42 mm) the same gait is two or more risers up by 15 s.
+    assert height_gained_in_15_s(None).max() < 0.01
+    assert height_gained_in_15_s("high-step").min() > 2 * 0.028 - 0.005
+
+
 def test_the_course_rule_paces_the_turn_by_the_time_left_where_steering_overshoots():
     from baselines.references import reference_named
 
