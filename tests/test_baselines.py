@@ -558,6 +558,26 @@ def test_pretrain_names_what_its_reference_needs():
     blind.close()
 
 
+def test_curves_average_a_recipes_seeds_and_keep_recipes_apart():
+    from baselines.train.curves import mean_over_seeds
+
+    def evaluation(steps: int, success: float, ret: float) -> dict[str, float]:
+        return {"timesteps": steps, "wall_s": steps / 100, "success_rate": success, "return": ret}
+
+    means = mean_over_seeds(
+        {
+            "mod_s0": [evaluation(10, 0.0, -4.0), evaluation(20, 1.0, 6.0)],
+            "mod_s1": [evaluation(10, 0.5, 0.0), evaluation(20, 0.5, 2.0)],
+            "mod_s2": [evaluation(10, 1.0, 1.0)],  # stopped early: the mean ends with it
+            "mod_start_s0": [evaluation(10, 0.25, 3.0)],
+        }
+    )
+    assert list(means) == ["mod (3 seeds)", "mod_start (1 seed)"]
+    assert [h["success_rate"] for h in means["mod (3 seeds)"]] == [0.5]
+    assert means["mod (3 seeds)"][0]["return"] == pytest.approx(-1.0)
+    assert means["mod_start (1 seed)"] == [evaluation(10, 0.25, 3.0)]
+
+
 def test_the_high_step_rule_climbs_the_28_mm_risers_that_stop_the_paper_gait():
     from baselines.references import reference_named
 
