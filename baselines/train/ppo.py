@@ -186,7 +186,7 @@ def plot_curve(
         right.plot(x, [h["return"] for h in history], "o-")
     left.axhline(100 * gait["success_rate"], color="grey", ls="--", label="analytic gait")
     left.set(xlabel=xlabel, ylabel="success / %", ylim=(-2, 102))
-    left.legend(loc="lower right", fontsize="small")
+    left.legend(loc="best", fontsize="small")
     right.axhline(gait["return"], color="grey", ls="--")
     right.set(xlabel=xlabel, ylabel="episode return")
     fig.tight_layout()
