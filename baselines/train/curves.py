@@ -47,7 +47,7 @@ class Args:
 
 def mean_over_seeds(histories: dict[str, list[dict[str, float]]]) -> dict[str, list[dict]]:
     """The recipes' mean histories: runs grouped by folder name less ``_s<seed>``, each
-    evaluation averaged over the runs that reached it."""
+    evaluation averaged over the recipe's runs, up to the last that all of them reached."""
     groups: dict[str, list[list[dict[str, float]]]] = defaultdict(list)
     for name, history in histories.items():
         groups[re.sub(r"_s\d+$", "", name)].append(history)
