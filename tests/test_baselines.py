@@ -588,9 +588,10 @@ def test_the_high_step_rule_climbs_the_28_mm_risers_that_stop_the_paper_gait():
             seed=50_000,
             **{"task.terrain.step_rise_m": 0.028, "task.action.modulation.enabled": True},
         )
-        act = reference_named(rule, env) if rule else (lambda o: np.zeros((4, 22), np.float32))
+        zero = np.zeros((env.num_envs, *env.action_space.shape), np.float32)
+        act = reference_named(rule, env) if rule else (lambda _: zero)
         obs = env.reset()
-        for _ in range(375):  # 15 s: the gait reaches the first riser (0.3 m) in about 5
+        for _ in range(375):  # 15 s: the gait's front feet meet the first riser in its first stride
             obs, _, done, infos = env.step(act(obs))
             assert not done.any()
         env.close()
