@@ -27,25 +27,27 @@ RUST_SOURCES := $(shell find env-core/src hexapod_gym/src configs -type f 2>/dev
 all: format lint test
 
 # The main job, about 15 minutes on 2 cores after the set-up: residual PPO on the hard
-# stairs (configs/train/stairs_hard.toml: 8 rises of 28 mm, where the paper's gait climbs
-# none; about 10 minutes of training), its best evaluated policy against the gait on 100
-# held-out seeds (runs/train/evaluate.md: success first, then return, joint speeds, feet
-# down, energy, and a video), then the gait on the paper's whole walking plan, Table 2 and
-# Figures 5, 7-10 redrawn (runs/eval_gait/report.md). SEED picks the training seed (its
-# environments are disjoint from every other seed's; the held-out seeds stay 10000-10099),
-# TRAIN_NAME the run's folder.
+# stairs (configs/train/stairs_hard_modulated.toml: 8 rises of 28 mm, where the paper's gait
+# climbs none; the gait's modulation in the actions, start states along the plan and a
+# terrain curriculum; 7-10 minutes of training), its best evaluated policy against the
+# gait on 100 held-out seeds (runs/train/evaluate.md: success first, then return, joint
+# speeds, feet down, energy, and a video), then the gait on the paper's whole walking plan,
+# Table 2 and Figures 5, 7-10 redrawn (runs/eval_gait/report.md). SEED picks the training
+# seed (its environments are disjoint from every other seed's; the held-out seeds stay
+# 10000-10099), TRAIN_NAME the run's folder, TRAIN_CONFIG the recipe.
 SEED ?= 0
 TRAIN_NAME ?= train
 TRAIN_RUN := runs/$(TRAIN_NAME)
+TRAIN_CONFIG ?= configs/train/stairs_hard_modulated.toml
 train: train-stairs
 	$(VPY) -m baselines.evaluate.gait --name eval_gait
 	@echo "reports: $(TRAIN_RUN)/evaluate.md (policy vs gait), $(TRAIN_RUN)/curve.png, runs/eval_gait/report.md (Table 2)"
 
 # The main job's training and evaluation alone: `make train-stairs SEED=1 TRAIN_NAME=train_s1`.
 train-stairs: $(TRAIN_STAMP)
-	$(VPY) -m baselines.train.ppo --config configs/train/stairs_hard.toml --name $(TRAIN_NAME) \
+	$(VPY) -m baselines.train.ppo --config $(TRAIN_CONFIG) --name $(TRAIN_NAME) \
 		--seed $(SEED) --no-progress-bar
-	$(VPY) -m baselines.evaluate.policy --config configs/train/stairs_hard.toml --name $(TRAIN_NAME) \
+	$(VPY) -m baselines.evaluate.policy --config $(TRAIN_CONFIG) --name $(TRAIN_NAME) \
 		--episodes 100 --video \
 		--model $(TRAIN_RUN)/best_model.zip
 
