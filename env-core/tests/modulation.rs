@@ -646,3 +646,78 @@ fn a_heading_lookahead_pays_a_walk_for_turning_back_to_the_road() {
     assert!(off_road > 0.05, "the walk left the road: {off_road} m");
     assert!(left_road < turned - 0.1, "{left_road} vs {turned}");
 }
+
+/// Energy in J over 6 s of the straight task under noise (std 0.37) on the
+/// stride, lift and turn actions, modulating per step or not.
+fn shape_noise_energy(per_step: bool) -> f64 {
+    let mut config = with_modulation(EnvConfig::paper_reproduction(TaskKind::Straight));
+    config.task.action.modulation.per_step = per_step;
+    let mut env = Env::new(config, 0).unwrap();
+    let mut record = StepRecord::new(env.obs_layout().dim());
+    let mut state = 12345u64;
+    for _ in 0..150 {
+        let mut action = vec![0.0f32; 22];
+        for k in [18, 19, 21] {
+            // A small LCG: uniform in [-0.64, 0.64], std 0.37.
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            action[k] = ((state >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 1.28;
+        }
+        env.step(&action, record.buffers()).unwrap();
+    }
+    record.metrics[metric("energy")] as f64
+}
+
+#[test]
+fn modulation_per_step_does_not_pay_for_a_restless_stride() {
+    let (live, per_step) = (shape_noise_energy(false), shape_noise_energy(true));
+    let config = with_modulation(EnvConfig::paper_reproduction(TaskKind::Straight));
+    let gait = run(config, 0, &[0.0; 22], 150).last().metrics[metric("energy")] as f64;
+    eprintln!(
+        "6 s of noise on stride, lift and turn: {live:.2} J live, {per_step:.2} J per step; \
+         the gait {gait:.2} J"
+    );
+    assert!(live > 2.0 * gait, "{live} vs the gait's {gait}");
+    assert!(per_step < 1.3 * gait, "{per_step} vs the gait's {gait}");
+}
+
+#[test]
+fn modulation_per_step_walks_a_held_stride_and_turn_as_far_a_step_later() {
+    let live = with_modulation(EnvConfig::paper_reproduction(TaskKind::Straight));
+    let mut per_step = live.clone();
+    per_step.task.action.modulation.per_step = true;
+    let walk = |config: &EnvConfig, m: [f32; 4]| {
+        let episode = run(config.clone(), 0, &modulated(m), 300);
+        assert_eq!(episode.records.len(), 300, "no fall under {m:?}");
+        episode
+    };
+    let (zero_live, zero_per_step) = (walk(&live, [0.0; 4]), walk(&per_step, [0.0; 4]));
+    for (k, (x, y)) in zero_live
+        .records
+        .iter()
+        .zip(&zero_per_step.records)
+        .enumerate()
+    {
+        assert_eq!(x.pose, y.pose, "step {k}: the zero action is the gait");
+        assert_eq!(x.metrics, y.metrics, "step {k}");
+    }
+    // 12 s, 6 steps of each tripod: the first step is the one lifted off with
+    // the factors at their lag's start, so per step walks about a step less.
+    let along = |config: &EnvConfig| walk(config, [1.0, 0.0, 0.0, 0.0]).last().pose[0];
+    let yaw = |config: &EnvConfig| walk(config, [0.0, 0.0, 0.0, 1.0]).last().pose[5];
+    let (x_live, x_step) = (along(&live), along(&per_step));
+    let (yaw_live, yaw_step) = (yaw(&live), yaw(&per_step));
+    eprintln!(
+        "12 s at stride x1.5: {x_live:.3} m live, {x_step:.3} m per step; \
+         turn +1: {yaw_live:.3} rad live, {yaw_step:.3} per step"
+    );
+    assert!(
+        (0.85..1.02).contains(&(x_step / x_live)),
+        "{x_step} vs {x_live}"
+    );
+    assert!(
+        (0.65..0.95).contains(&(yaw_step / yaw_live)),
+        "{yaw_step} vs {yaw_live}"
+    );
+}

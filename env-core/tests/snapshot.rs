@@ -112,6 +112,17 @@ fn a_start_along_the_plan_continues_bit_for_bit() {
     }
 }
 
+#[test]
+fn modulation_per_step_continues_bit_for_bit_across_a_lift_off() {
+    // Tripod B lifts off at 2 s (step 50): a state saved mid-step must carry
+    // the modulation each tripod walks and which of them is in the air.
+    let mut config = config("straight_random");
+    config.task.action.modulation.per_step = true;
+    for k in [30, 49, 50] {
+        assert_config_continues("straight_random", config.clone(), k, 40, 0.3);
+    }
+}
+
 /// The seeded env's first terminated step under actions of `scale`.
 fn first_termination(config: &EnvConfig, scale: f32) -> usize {
     let mut env = Env::new(config.clone(), 3).unwrap();

@@ -9,6 +9,7 @@ use super::{Env, NO_MODULATION};
 use crate::gait::{Modulation, PhaseStart};
 use crate::physics::LegAngles;
 use crate::robot::kinematics::{forward_kinematics, inverse_kinematics};
+use crate::robot::mount::NUM_LEGS;
 use crate::task::{ActionMode, JOINT_ACTIONS};
 use crate::terrain::at_level;
 
@@ -120,10 +121,8 @@ impl Env {
             self.gait_clock_offset_s = self.phase_start.map_or(0.0, |start| start.clock_s);
         }
         let a = |leg: usize, j: usize| action[3 * leg + j] as f64;
-        let robot = &self.config.robot;
-        let act = &self.config.task.action;
-        if act.mode == ActionMode::JointAbsolute {
-            let limits = &robot.joint_limits;
+        if self.config.task.action.mode == ActionMode::JointAbsolute {
+            let limits = &self.config.robot.joint_limits;
             let ranges = [limits.alpha_rad, limits.beta_rad, limits.gamma_rad];
             return std::array::from_fn(|leg| {
                 std::array::from_fn(|j| {
@@ -132,14 +131,9 @@ impl Env {
                 })
             });
         }
-        let offset = self.gait_clock_offset_s;
-        let gait = match &self.phase_start {
-            Some(from) => self
-                .schedule
-                .modulated_joint_targets_from(t, offset, modulation, from),
-            None => self.schedule.modulated_joint_targets(t, offset, modulation),
-        };
+        let gait = self.gait_targets(t, modulation);
         self.last_gait_targets = gait;
+        let (robot, act) = (&self.config.robot, &self.config.task.action);
         match act.mode {
             ActionMode::JointResidual => std::array::from_fn(|leg| {
                 std::array::from_fn(|j| gait[leg][j] + act.residual_scale_rad * a(leg, j))
@@ -152,6 +146,45 @@ impl Env {
             }),
             ActionMode::JointAbsolute => unreachable!("handled above"),
         }
+    }
+}
+
+impl Env {
+    /// The analytic gait's targets at time `t` in s, modulated by `modulation`;
+    /// under `per_step` each tripod walks the stride, lift and turn that were
+    /// in use when it last lifted off (the clock, the period's factor, stays live).
+    fn gait_targets(&mut self, t: f64, modulation: &Modulation) -> LegAngles {
+        let (schedule, phase_start) = (&self.schedule, &self.phase_start);
+        let offset = self.gait_clock_offset_s;
+        let targets_with = |m: &Modulation| match phase_start {
+            Some(from) => schedule.modulated_joint_targets_from(t, offset, m, from),
+            None => schedule.modulated_joint_targets(t, offset, m),
+        };
+        let mut targets = targets_with(modulation);
+        if !self.config.task.action.modulation.per_step {
+            return targets;
+        }
+        let phase = schedule.phase_at(t);
+        let (gait, tau) = (
+            schedule.gait(phase),
+            schedule.time_in_phase(phase, t) + offset,
+        );
+        // Tripod A is legs 1, 3, 5 (indices 0, 2, 4), B the others: leg `tripod` is in it.
+        for tripod in 0..2 {
+            let swinging = gait.in_swing(tripod, tau);
+            if swinging && !self.tripod_swinging[tripod] {
+                self.step_modulation[tripod] = *modulation;
+            }
+            self.tripod_swinging[tripod] = swinging;
+            let step = self.step_modulation[tripod];
+            if step != *modulation {
+                let with_step = targets_with(&step);
+                for leg in (tripod..NUM_LEGS).step_by(2) {
+                    targets[leg] = with_step[leg];
+                }
+            }
+        }
+        targets
     }
 }
 

@@ -97,6 +97,11 @@ pub struct Env {
     /// Gait modulation's factors in use, which follow the action's smoothly:
     /// stride, lift and period factors and the turn ([`NO_MODULATION`] at a reset).
     modulation_in_use: [f64; MODULATION_ACTIONS],
+    /// Under `per_step`: the modulation each tripod (A, B) lifted off with
+    /// last, which it walks until its next lift-off ([`Modulation::NONE`] at a
+    /// reset), and whether it was in the air at the last physics step.
+    step_modulation: [Modulation; 2],
+    tripod_swinging: [bool; 2],
     /// This episode's commanded forward speed, m/s (None without a command).
     command_m_s: Option<f64>,
     /// This episode's gravity, a unit vector in the world frame ([`DOWN`]
@@ -150,6 +155,8 @@ impl Env {
             last_gait_targets: initial,
             phase_start: None,
             modulation_in_use: NO_MODULATION,
+            step_modulation: [Modulation::NONE; 2],
+            tripod_swinging: [false; 2],
             command_m_s: None,
             gravity_direction: DOWN,
             last_obs: vec![0.0; layout.dim()],
@@ -289,6 +296,8 @@ impl Env {
         self.last_gait_targets = self.schedule.initial_pose();
         self.phase_start = None;
         self.modulation_in_use = NO_MODULATION;
+        self.step_modulation = [Modulation::NONE; 2];
+        self.tripod_swinging = [false; 2];
         let mut episode = crate::task::EpisodeStart {
             ground_m: 0.0,
             top_height_m: self.terrain.top_height_m(),

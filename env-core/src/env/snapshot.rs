@@ -53,14 +53,14 @@ use xxhash_rust::xxh3::xxh3_64;
 
 use super::{Env, EnvConfig, NUM_METRICS, POSE_DIM};
 use crate::error::{CoreError, Result, StateProblem};
-use crate::gait::PhaseStart;
+use crate::gait::{Modulation, PhaseStart};
 use crate::physics::{Hexapod, LegAngles};
 use crate::robot::mount::NUM_LEGS;
 use crate::task::{TaskTracker, MODULATION_ACTIONS};
 use crate::terrain::Terrain;
 
 /// The version of the state's layout this build writes and reads.
-pub const STATE_FORMAT_VERSION: u16 = 3;
+pub const STATE_FORMAT_VERSION: u16 = 4;
 /// The first bytes of every state.
 const MAGIC: [u8; 8] = *b"HEXAPODS";
 /// The package that wrote a state: another one may step differently.
@@ -92,6 +92,8 @@ struct EnvState<'a> {
     last_gait_targets: LegAngles,
     phase_start: Option<PhaseStart>,
     modulation_in_use: [f64; MODULATION_ACTIONS],
+    step_modulation: [Modulation; 2],
+    tripod_swinging: [bool; 2],
     command_m_s: Option<f64>,
     gravity_direction: [f64; 3],
     last_obs: Cow<'a, [f32]>,
@@ -161,6 +163,8 @@ impl Env {
             last_gait_targets,
             phase_start,
             modulation_in_use,
+            step_modulation,
+            tripod_swinging,
             command_m_s,
             gravity_direction,
             last_obs,
@@ -184,6 +188,8 @@ impl Env {
             last_gait_targets: *last_gait_targets,
             phase_start: *phase_start,
             modulation_in_use: *modulation_in_use,
+            step_modulation: *step_modulation,
+            tripod_swinging: *tripod_swinging,
             command_m_s: *command_m_s,
             gravity_direction: *gravity_direction,
             last_obs: Cow::Borrowed(last_obs),
@@ -265,6 +271,8 @@ impl Env {
             last_gait_targets,
             phase_start,
             modulation_in_use,
+            step_modulation,
+            tripod_swinging,
             command_m_s,
             gravity_direction,
             last_obs,
@@ -291,6 +299,8 @@ impl Env {
         self.last_gait_targets = last_gait_targets;
         self.phase_start = phase_start;
         self.modulation_in_use = modulation_in_use;
+        self.step_modulation = step_modulation;
+        self.tripod_swinging = tripod_swinging;
         self.command_m_s = command_m_s;
         self.gravity_direction = gravity_direction;
         self.last_obs = last_obs.into_owned();

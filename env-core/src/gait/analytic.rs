@@ -189,7 +189,7 @@ impl AnalyticGait {
 /// legs S (1 - k), so k > 0 steers left; turning gait: its root amplitude A
 /// becomes A (1 + k). The period is a clock's rate, not a parameter: see
 /// [`GaitSchedule::modulated_joint_targets`](crate::gait::GaitSchedule::modulated_joint_targets).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Modulation {
     /// Factor on S.
     pub stride_scale: f64,

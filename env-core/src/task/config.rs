@@ -240,6 +240,16 @@ pub struct ModulationConfig {
     /// to the change times the foot's place in its stride (docs/RESULTS.md:
     /// exploration noise on them alone cost 70 times the gait's energy).
     pub time_constant_s: f64,
+    /// Modulation per step: each tripod takes the stride, lift and turn in
+    /// use when it lifts off and walks them until its next lift-off, its
+    /// swing and the stance after it; the period's factor, the clock, stays
+    /// live (default `false`: every leg follows the factors in use at once).
+    /// The gait places a foot at the stride times its place in the stride, so
+    /// a stride or turn changed mid-stance drags the feet that carry the
+    /// robot, and one changed mid-swing jerks the swinging leg: noise on the
+    /// stride, lift and turn costs 3.3 times the gait's energy live and 1.05
+    /// times per step (env-core/tests/modulation.rs).
+    pub per_step: bool,
 }
 
 impl Default for ModulationConfig {
@@ -251,6 +261,7 @@ impl Default for ModulationConfig {
             period_scale: [0.5, 2.0],
             turn: 0.5,
             time_constant_s: 0.5,
+            per_step: false,
         }
     }
 }

@@ -199,7 +199,14 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     `time_constant_s` (0.5 s; 0: at once), and are observed
     (`gait_modulation`): a new stride each 40 ms would move every foot's
     target at once, and exploration noise on the four actions alone then
-    cost 70 times the gait's energy (docs/RESULTS.md).
+    cost 70 times the gait's energy (docs/RESULTS.md). With
+    `task.action.modulation.per_step` (off by default) the modulation is
+    chosen per step: each tripod takes the stride, lift and turn in use when
+    it lifts off and walks them until it next does (its swing and the stance
+    after it), the clock alone staying live. A stride changed mid-stance
+    drags the feet that carry the robot and one changed mid-swing jerks the
+    leg: noise on the stride, lift and turn costs 3.3 times the gait's
+    energy live and 1.05 times per step (env-core/tests/modulation.rs).
 
     The gait's clock restarts with each phase of the walking plan, whose
     phases still end on the episode's time. A phase that ends modulated can
