@@ -480,21 +480,7 @@ fn the_factors_in_use_lag_the_action_and_tame_its_noise() {
     let noisy_energy = |time_constant_s: f64| {
         let mut c = config.clone();
         c.task.action.modulation.time_constant_s = time_constant_s;
-        let mut env = Env::new(c, 0).unwrap();
-        let mut record = StepRecord::new(env.obs_layout().dim());
-        let mut state = 12345u64;
-        for _ in 0..150 {
-            let mut action = vec![0.0f32; 22];
-            for a in &mut action[18..] {
-                // A small LCG: uniform in [-0.64, 0.64], std 0.37.
-                state = state
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                *a = ((state >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 1.28;
-            }
-            env.step(&action, record.buffers()).unwrap();
-        }
-        record.metrics[metric("energy")] as f64
+        noise_energy(c, &[18, 19, 20, 21])
     };
     let (at_once, lagged) = (noisy_energy(0.0), noisy_energy(0.5));
     eprintln!(
@@ -647,18 +633,16 @@ fn a_heading_lookahead_pays_a_walk_for_turning_back_to_the_road() {
     assert!(left_road < turned - 0.1, "{left_road} vs {turned}");
 }
 
-/// Energy in J over 6 s of the straight task under noise (std 0.37) on the
-/// stride, lift and turn actions, modulating per step or not.
-fn shape_noise_energy(per_step: bool) -> f64 {
-    let mut config = with_modulation(EnvConfig::paper_reproduction(TaskKind::Straight));
-    config.task.action.modulation.per_step = per_step;
+/// Energy in J over 6 s (150 steps) of `config` from seed 0 under noise on
+/// the `noisy` actions: uniform in [-0.64, 0.64] (std 0.37), the others 0.
+fn noise_energy(config: EnvConfig, noisy: &[usize]) -> f64 {
     let mut env = Env::new(config, 0).unwrap();
     let mut record = StepRecord::new(env.obs_layout().dim());
     let mut state = 12345u64;
     for _ in 0..150 {
         let mut action = vec![0.0f32; 22];
-        for k in [18, 19, 21] {
-            // A small LCG: uniform in [-0.64, 0.64], std 0.37.
+        for &k in noisy {
+            // A small LCG: reproducible without a dependency.
             state = state
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
@@ -667,6 +651,13 @@ fn shape_noise_energy(per_step: bool) -> f64 {
         env.step(&action, record.buffers()).unwrap();
     }
     record.metrics[metric("energy")] as f64
+}
+
+/// [`noise_energy`] on the straight task's stride, lift and turn, per step or not.
+fn shape_noise_energy(per_step: bool) -> f64 {
+    let mut config = with_modulation(EnvConfig::paper_reproduction(TaskKind::Straight));
+    config.task.action.modulation.per_step = per_step;
+    noise_energy(config, &[18, 19, 21])
 }
 
 #[test]
