@@ -147,9 +147,7 @@ impl Env {
             ActionMode::JointAbsolute => unreachable!("handled above"),
         }
     }
-}
 
-impl Env {
     /// The analytic gait's targets at time `t` in s, modulated by `modulation`;
     /// under `per_step` each tripod walks the stride, lift and turn that were
     /// in use when it last lifted off (the clock, the period's factor, stays live).
