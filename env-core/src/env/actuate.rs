@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 use rand::Rng;
 
 use super::{Env, NO_MODULATION};
-use crate::gait::{Modulation, PhaseStart};
+use crate::gait::{is_tripod_a, Modulation, PhaseStart};
 use crate::physics::LegAngles;
 use crate::robot::kinematics::{forward_kinematics, inverse_kinematics};
 use crate::robot::mount::NUM_LEGS;
@@ -167,7 +167,8 @@ impl Env {
             schedule.gait(phase),
             schedule.time_in_phase(phase, t) + offset,
         );
-        // Tripod A is legs 1, 3, 5 (indices 0, 2, 4), B the others: leg `tripod` is in it.
+        // Index 0 is tripod A, 1 tripod B; leg 0 is in A and leg 1 in B, and a tripod's
+        // legs swing together.
         for tripod in 0..2 {
             let swinging = gait.in_swing(tripod, tau);
             if swinging && !self.tripod_swinging[tripod] {
@@ -177,7 +178,7 @@ impl Env {
             let step = self.step_modulation[tripod];
             if step != *modulation {
                 let with_step = targets_with(&step);
-                for leg in (tripod..NUM_LEGS).step_by(2) {
+                for leg in (0..NUM_LEGS).filter(|&leg| is_tripod_a(leg) == (tripod == 0)) {
                     targets[leg] = with_step[leg];
                 }
             }
