@@ -202,6 +202,55 @@ fn the_command_is_drawn_per_episode_observed_and_reported() {
     assert_eq!(plain.records[0].metrics[metric("command_speed")], 0.0);
 }
 
+/// Metres along +x after 24 s of the zero action at command `m_s`, the clock
+/// paced by it or not, and the speed error reported.
+fn paced_walk(m_s: f64, paced: bool) -> (f64, f32) {
+    let mut config = commanded([m_s, m_s]);
+    config.task.command.paces_gait = paced;
+    config.task.route_m = vec![[0.0, 0.0], [3.0, 0.0]]; // straight_random's: 2 x walks 2.28 m
+    let episode = run(config, 0, &[0.0; 18], 600);
+    assert_eq!(episode.records.len(), 600, "no fall at {m_s} m/s");
+    let last = episode.last();
+    (last.pose[0] as f64, last.metrics[metric("speed_error")])
+}
+
+#[test]
+fn a_clock_paced_by_the_command_walks_it_with_the_papers_stride() {
+    let (gait_m, _) = paced_walk(0.0475, false);
+    let (slow_m, slow_error) = paced_walk(0.5 * 0.0475, true);
+    let (fast_m, fast_error) = paced_walk(2.0 * 0.0475, true);
+    let (unpaced_fast_m, unpaced_error) = paced_walk(2.0 * 0.0475, false);
+    eprintln!(
+        "24 s, the zero action: gait {gait_m:.3} m; paced at 0.5 x {slow_m:.3} (error \
+         {slow_error:.3}), 2 x {fast_m:.3} ({fast_error:.3}); 2 x unpaced {unpaced_fast_m:.3} \
+         ({unpaced_error:.3})"
+    );
+    assert!(
+        (0.45..0.6).contains(&(slow_m / gait_m)),
+        "{slow_m} vs {gait_m}"
+    );
+    assert!(
+        (1.7..2.1).contains(&(fast_m / gait_m)),
+        "{fast_m} vs {gait_m}"
+    );
+    assert!(
+        slow_error < 0.1 && fast_error < 0.1,
+        "{slow_error}, {fast_error}"
+    );
+    assert!(
+        unpaced_error > 0.4,
+        "the paper's clock walks half of 2 x: {unpaced_error}"
+    );
+    // At the gait's own speed the paced clock is the paper's, bit for bit.
+    let mut at_gait = commanded([0.0475, 0.0475]);
+    let plain = run(at_gait.clone(), 3, &[0.0; 18], 200);
+    at_gait.task.command.paces_gait = true;
+    let paced = run(at_gait, 3, &[0.0; 18], 200);
+    for (k, (a, b)) in plain.records.iter().zip(&paced.records).enumerate() {
+        assert_eq!(a.obs, b.obs, "step {k}");
+    }
+}
+
 #[test]
 fn the_speed_reward_tracks_the_command_not_the_distance() {
     // The gait walks at about 47.5 mm/s: a command there pays nearly the most,
@@ -413,6 +462,10 @@ fn bad_modulation_and_command_settings_are_named() {
     let zero = commanded([0.0, 0.05]);
     let err = zero.validate().unwrap_err();
     assert_eq!(err.field(), Some("command.forward_speed_m_s"), "{err}");
+    let mut unpaced = EnvConfig::builtin(TaskKind::Straight);
+    unpaced.task.command.paces_gait = true;
+    let err = unpaced.validate().unwrap_err();
+    assert_eq!(err.field(), Some("command.paces_gait"), "{err}");
     let mut behind = EnvConfig::builtin(TaskKind::Straight);
     behind.task.reward.heading_lookahead_m = -0.3;
     let err = behind.validate().unwrap_err();

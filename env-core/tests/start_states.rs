@@ -9,6 +9,7 @@ use env_core::task::{EpisodeStart, StepEvidence, TaskTracker, METRICS, REWARD_TE
 
 const PHASE: usize = 5;
 const SUCCESS: usize = 6;
+const COMMAND_SPEED: usize = 7;
 const START_TIME: usize = 11;
 
 fn along_plan(task: &str, weights: &[f64]) -> EnvConfig {
@@ -149,6 +150,46 @@ fn the_gait_goes_on_from_a_start_along_the_plan_as_from_t_0() {
         assert!(a.tilt_rad() < b.tilt_rad() + 0.1, "seed {seed}: tilt");
     }
     assert!(fell <= 1, "{fell} of {} fell", seeds.end);
+}
+
+#[test]
+fn a_start_along_the_plan_sets_a_paced_clock_where_the_walk_from_t_0_has_it() {
+    // `command.paces_gait`: the clock runs at command / gait speed, so by plan
+    // time t0 it has run to pace x t0, and the started gait is in that phase.
+    let paced = |along: bool| {
+        let mut c = EnvConfig::from_task("straight_random").unwrap();
+        c.task.command.paces_gait = true;
+        c.task.start.along_plan = along;
+        c
+    };
+    let mut checked = 0;
+    for seed in 0..8 {
+        let mut started = Env::new(paced(true), 0).unwrap();
+        let mut obs = vec![0.0; started.obs_layout().dim()];
+        started.reset(Some(seed), &mut obs);
+        let k0 = (started.start_time_s() / started.config().control_dt_s()).round() as usize;
+        let pace = started.metrics()[COMMAND_SPEED] as f64 / 0.0475;
+        if k0 == 0 || (pace - 1.0).abs() < 0.2 {
+            continue;
+        }
+        let mut from_zero = Env::new(paced(false), seed).unwrap();
+        let mut record = StepRecord::new(from_zero.obs_layout().dim());
+        for _ in 0..k0 {
+            from_zero.step(&zero(&from_zero), record.buffers()).unwrap();
+        }
+        // The gait's cycle, observed as its sine and cosine.
+        let (a, b) = (&obs[..2], &record.obs[..2]);
+        assert!(
+            a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-3),
+            "seed {seed}, pace {pace:.2}, t0 {}: cycle {a:?} vs {b:?}",
+            started.start_time_s()
+        );
+        checked += 1;
+    }
+    assert!(
+        checked >= 3,
+        "only {checked} seeds with a start and a pace off 1"
+    );
 }
 
 #[test]

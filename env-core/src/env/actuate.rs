@@ -16,14 +16,15 @@ use crate::terrain::at_level;
 impl Env {
     /// Moves the gait's factors in use towards those `action`'s last 4 entries
     /// ask for ([`ModulationConfig::time_constant_s`]) and returns them as the
-    /// gait's modulation and the rate of its clock (1 / the period's factor);
-    /// no modulation, rate 1, without them.
+    /// gait's modulation and the rate of its clock (the command's pace over
+    /// the period's factor); no modulation, the pace alone, without them.
     ///
     /// [`ModulationConfig::time_constant_s`]: crate::task::ModulationConfig::time_constant_s
     pub(super) fn modulation(&mut self, action: &[f32]) -> (Modulation, f64) {
+        let pace = self.pace_in(self.schedule.phase_at(self.hexapod.time_s()));
         let m = &self.config.task.action.modulation;
         let Some(&[stride, height, period, turn]) = action.get(JOINT_ACTIONS..) else {
-            return (Modulation::NONE, 1.0);
+            return (Modulation::NONE, pace);
         };
         let asked = [
             scale_within(stride, m.stride_scale),
@@ -47,7 +48,23 @@ impl Env {
             step_height_scale,
             turn,
         };
-        (modulation, 1.0 / period_scale)
+        (modulation, pace / period_scale)
+    }
+
+    /// How fast the gait's clock runs in `phase` before the period's factor:
+    /// with `command.paces_gait` in a walking phase with a command, the
+    /// command over the gait's own speed, within what the period's factor
+    /// alone can reach (1 / `period_scale`); else 1.
+    pub(super) fn pace_in(&self, phase: usize) -> f64 {
+        let task = &self.config.task;
+        let gait_m_s = self.schedule.gait(phase).forward_speed_m_s();
+        match self.tracker.command_in(phase) {
+            Some(command_m_s) if task.command.paces_gait && gait_m_s > 0.0 => {
+                let [lo, hi] = task.action.modulation.period_scale;
+                (command_m_s / gait_m_s).clamp(1.0 / hi, 1.0 / lo)
+            }
+            _ => 1.0,
+        }
     }
 
     /// Time in s since the current phase began, on the gait's clock (what the

@@ -313,6 +313,9 @@ impl Env {
             let t0_s = physics_steps as f64 * self.hexapod.dt_s();
             self.tracker.lay_out_episode(&episode);
             let planned = self.tracker.planned_pose(t0_s, &self.schedule);
+            // A paced clock has run ahead (or behind) of the plan's by t0.
+            let tau_s = self.schedule.time_in_phase(planned.phase, t0_s);
+            self.gait_clock_offset_s = (self.pace_in(planned.phase) - 1.0) * tau_s;
             self.last_gait_targets = self.place_along_plan(physics_steps, &planned, &noise);
             self.gait_clock_phase = planned.phase;
             episode.start_s = t0_s;

@@ -14,6 +14,7 @@
 use rand::Rng;
 
 use super::Env;
+use crate::gait::Modulation;
 use crate::physics::LegAngles;
 use crate::task::PlannedPose;
 
@@ -87,7 +88,11 @@ impl Env {
         noise: &StartNoise,
     ) -> LegAngles {
         let t0_s = physics_steps as f64 * self.hexapod.dt_s();
-        let targets = self.schedule.joint_targets(t0_s);
+        let targets = self.schedule.modulated_joint_targets(
+            t0_s,
+            self.gait_clock_offset_s,
+            &Modulation::NONE,
+        );
         let (joint_noise, yaw_noise) = noise;
         let angles: LegAngles = std::array::from_fn(|leg| {
             std::array::from_fn(|j| targets[leg][j] + joint_noise[leg][j])

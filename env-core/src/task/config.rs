@@ -300,6 +300,14 @@ pub struct CommandConfig {
     /// where the phase before it was to end. A policy that tracks the command
     /// arrives where each phase ends, when it ends.
     pub paced_by_route: bool,
+    /// Pace the gait's clock by the command (default `false`): in a walking
+    /// phase with a command the clock runs at the command over the gait's own
+    /// speed, so the zero action walks the command on level ground, and the
+    /// period's factor of gait modulation scales that paced clock. Only the
+    /// period changes, not the stride: a new period changes when the feet
+    /// move, not where, and costs the servos the least of the gait's
+    /// parameters (docs/experiments/straight_random.md, "where the energy goes").
+    pub paces_gait: bool,
 }
 
 /// How the `speed` reward pays a relative speed error e = (speed - command) /
@@ -337,6 +345,7 @@ impl Default for CommandConfig {
             speed_kernel: SpeedKernel::Gaussian,
             speed_precision: 0.0,
             paced_by_route: false,
+            paces_gait: false,
         }
     }
 }

@@ -306,6 +306,13 @@ impl TaskConfig {
                 "paces the command by the route: it cannot be set with command.forward_speed_m_s",
             ));
         }
+        if c.paces_gait && c.forward_speed_m_s.is_none() && !c.paced_by_route {
+            return Err(CoreError::config(
+                "command.paces_gait",
+                "paces the gait's clock by the command: it needs command.forward_speed_m_s \
+                 or command.paced_by_route",
+            ));
+        }
         require_in_range("command.speed_window_s", c.speed_window_s, 0.04, 60.0)?;
         require_in_range("command.speed_tolerance", c.speed_tolerance, 0.01, 10.0)?;
         if c.speed_precision != 0.0 {

@@ -207,6 +207,12 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     drags the feet that carry the robot and one changed mid-swing jerks the
     leg: noise on the stride, lift and turn costs 3.3 times the gait's
     energy live and 1.05 times per step (env-core/tests/modulation.rs).
+    With `task.command.paces_gait` (off by default) the command paces the
+    clock: in a walking phase with a command it runs at the command over the
+    gait's own speed (within the period factor's reach), so the zero action
+    walks the command on level ground with the paper's stride, and the
+    period's factor scales that paced clock. A period changes when the feet
+    move, not where: of the gait's parameters it costs the servos least.
 
     The gait's clock restarts with each phase of the walking plan, whose
     phases still end on the episode's time. A phase that ends modulated can
