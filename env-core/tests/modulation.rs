@@ -252,6 +252,66 @@ fn a_clock_paced_by_the_command_walks_it_with_the_papers_stride() {
 }
 
 #[test]
+fn on_course_pays_each_second_within_the_bounds_that_success_judges() {
+    // straight_random's gait, paced by the command: it tracks the speed, and the
+    // pushes and the slope take some walks off the road or off heading.
+    let mut config = EnvConfig::from_task("straight_random").unwrap();
+    config.task.command.paces_gait = true;
+    config.task.reward.on_course = 2.0;
+    let (max_off_m, tolerance_rad) = (
+        config.task.success.max_deviation_m,
+        config.task.success.heading_tolerance_rad,
+    );
+    let dt_s = config.control_dt_s() as f32;
+    let (mut succeeded, mut failed) = (vec![], vec![]);
+    for seed in 0..10 {
+        let episode = run(config.clone(), seed, &[0.0; 22], 600);
+        let mut paid_s = 0.0;
+        for r in &episode.records {
+            let (off_m, yaw) = (r.metrics[metric("deviation")], r.metrics[metric("yaw")]);
+            let near_a_bound = (off_m - max_off_m as f32).abs() < 1e-4
+                || (yaw.abs() - tolerance_rad as f32).abs() < 1e-4;
+            let within = off_m <= max_off_m as f32 && yaw.abs() <= tolerance_rad as f32;
+            let paid = r.terms[term("on_course")];
+            if !near_a_bound {
+                let expected = if within { 2.0 * dt_s } else { 0.0 };
+                assert!(
+                    (paid - expected).abs() < 1e-6,
+                    "seed {seed}: {paid} at {off_m} m, {yaw} rad"
+                );
+            }
+            paid_s += paid as f64 / 2.0;
+        }
+        match episode.last().metrics[metric("success")] == 1.0 {
+            true => succeeded.push(paid_s),
+            false => failed.push(paid_s),
+        }
+    }
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    eprintln!("seconds on course of 24: successes {succeeded:.1?}, failures {failed:.1?}");
+    assert!(
+        !succeeded.is_empty() && !failed.is_empty(),
+        "{succeeded:?} {failed:?}"
+    );
+    // A walk that ends off the road or off heading has left the bounds for a while.
+    assert!(
+        mean(&failed) < mean(&succeeded) - 2.0,
+        "{failed:?} vs {succeeded:?}"
+    );
+    // Off by default: every other task's return is unchanged.
+    let plain = run(
+        EnvConfig::from_task("straight_random").unwrap(),
+        0,
+        &[0.0; 22],
+        50,
+    );
+    assert!(plain
+        .records
+        .iter()
+        .all(|r| r.terms[term("on_course")] == 0.0));
+}
+
+#[test]
 fn the_speed_reward_tracks_the_command_not_the_distance() {
     // The gait walks at about 47.5 mm/s: a command there pays nearly the most,
     // a command of twice that pays little; progress pays nothing.

@@ -432,6 +432,14 @@ pub struct RewardWeights {
     pub action: f64,
     /// Per s of mean squared action change (`reward_action_rate`, a penalty).
     pub action_rate: f64,
+    /// Per s on course (`reward_on_course`): within success's distance of the
+    /// route (`success.max_deviation_m`) and of the phase's heading
+    /// (`success.heading_tolerance_rad`). The `lateral` and `heading` terms
+    /// charge a drift in proportion, so that a walk ending just off the road
+    /// (a failure) costs little more than one just on it; this term pays the
+    /// bounds that success judges, each second they hold. Default `0`.
+    #[serde(default)]
+    pub on_course: f64,
     /// Per s alive (`reward_alive`).
     pub alive: f64,
     /// Per fall or body contact, on the step that ends the episode

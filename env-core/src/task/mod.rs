@@ -129,7 +129,7 @@ pub struct TaskTracker {
     energy_j: f64,
     difficulty: f64,
     /// The per-second terms' sum this episode (speed, lateral, attitude,
-    /// energy, action, action_rate, alive): its rate is what a fall stops.
+    /// energy, action, action_rate, on_course, alive): its rate is what a fall stops.
     rate_terms_sum: f64,
     held_s: f64,
     success: bool,

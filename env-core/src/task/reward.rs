@@ -4,7 +4,7 @@ use super::{in_heading_frame, RoutePosition, StepEvidence, TaskTracker, SUCCESS_
 use crate::physics::BodyState;
 
 /// Reward terms, in the order of the per-term buffers; `info["reward_<term>"]`.
-pub const REWARD_TERMS: [&str; 11] = [
+pub const REWARD_TERMS: [&str; 12] = [
     "progress",
     "speed",
     "lateral",
@@ -14,6 +14,7 @@ pub const REWARD_TERMS: [&str; 11] = [
     "energy",
     "action",
     "action_rate",
+    "on_course",
     "alive",
     "termination",
 ];
@@ -24,7 +25,7 @@ const TERMINATION: usize = REWARD_TERMS.len() - 1;
 /// Indices in [`REWARD_TERMS`] of the terms paid per second (or per J): the
 /// ones a fall stops, as against progress, heading and height, which pay for
 /// a change of state and sum to the same whenever it is reached.
-const RATE_TERMS: [usize; 7] = [1, 2, 5, 6, 7, 8, 9];
+const RATE_TERMS: [usize; 8] = [1, 2, 5, 6, 7, 8, 9, 10];
 
 impl TaskTracker {
     /// Pays this step's reward terms into `terms` (order of [`REWARD_TERMS`]),
@@ -43,6 +44,8 @@ impl TaskTracker {
         let body = step.body;
         let w = &self.config.reward;
         let [roll, pitch, _] = body.rpy_rad;
+        let on_course =
+            self.on_route(position) && self.heading_held(self.heading_error(step.phase));
         let values = [
             w.progress * (position.along_m - self.last_along_m),
             w.speed * tracking * step.dt_s,
@@ -60,6 +63,11 @@ impl TaskTracker {
                         .map(|(&a, &b)| (a - b) as f64),
                 )
                 * step.dt_s,
+            if on_course {
+                w.on_course * step.dt_s
+            } else {
+                0.0
+            },
             w.alive * step.dt_s,
             0.0, // termination: see `end_with_fall`
         ];

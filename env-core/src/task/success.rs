@@ -45,10 +45,20 @@ impl TaskTracker {
         metrics[SUCCESS_METRIC] = 0.0;
     }
 
+    /// Whether `position` is within success's distance of the route.
+    pub(super) fn on_route(&self, position: &RoutePosition) -> bool {
+        position.deviation_m <= self.config.success.max_deviation_m
+    }
+
+    /// Whether `heading_error` is within success's heading tolerance.
+    pub(super) fn heading_held(&self, heading_error: f64) -> bool {
+        heading_error.abs() <= self.config.success.heading_tolerance_rad
+    }
+
     fn is_achieved(&self, position: &RoutePosition, heading_error: f64, ground_m: f64) -> bool {
         let s = &self.config.success;
-        let on_route = position.deviation_m <= s.max_deviation_m;
-        let heading_held = heading_error.abs() <= s.heading_tolerance_rad;
+        let on_route = self.on_route(position);
+        let heading_held = self.heading_held(heading_error);
         let walked = if self.has_command() {
             // The speed tracked, over a full window at least.
             self.speed_error_steps > 0 && self.speed_error() <= s.max_speed_error

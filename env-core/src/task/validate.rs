@@ -173,6 +173,7 @@ impl TaskConfig {
             ("action", w.action),
             ("action_rate", w.action_rate),
             ("speed", w.speed),
+            ("on_course", w.on_course),
             ("alive", w.alive),
             ("termination", w.termination),
         ];

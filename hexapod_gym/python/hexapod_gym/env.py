@@ -380,7 +380,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
 
     ## Rewards
 
-    The reward of a step is the sum of eleven weighted terms; each is reported as
+    The reward of a step is the sum of twelve weighted terms; each is reported as
     `info["reward_<term>"]` (already weighted, with its sign). The weight w of term
     `<term>` is the config key `task.reward.<term>`, also set by the keyword
     `reward_weights` (`HexapodEnv(task="stairs", reward_weights={"energy": 0.01})`).
@@ -401,6 +401,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     | `energy` | -w x sum abs(torque speed) dt (J) | 0.005 | 0.005 | 0.005 | 0.005 | 0.005 | 0.005 |
     | `action` | -w x mean(a^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
     | `action_rate` | -w x mean((a - a')^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
+    | `on_course` | w x dt within success's bounds (6 cm of the route, 10 deg of the heading) | 0 | 0 | 0 | 0 | 1 | 0 |
     | `alive` | w x dt | 0 | 0 | 0 | 0 | 0 | 0 |
     | `termination` | -w on the step of a fall or body contact | 60 | 30 | 110 | 300 | 60 | 300 |
 
@@ -674,7 +675,8 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     * v2 (package 0.3.0): reward and success agree. `straight`'s road ends at its
       1.2 m goal (a sprint past it fails and earns less than the gait); a fall costs
       `reward_termination` plus the costs it stops; the observed body velocity is the
-      state the next step starts from; the speed cap's torque is charged as work. A
+      state the next step starts from; the speed cap's torque is charged as work;
+      `straight_random` pays each second on course (`on_course`, what success judges). A
       terrain curriculum (`[curriculum]`, `set_difficulty`, `info["difficulty"]`).
       Saved states (`get_state`, `set_state`, `reset(options={"state": ...})`);
       `pickle` and `copy.deepcopy` give an environment at the same state.
