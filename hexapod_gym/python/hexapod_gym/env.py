@@ -401,13 +401,20 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     | `energy` | -w x sum abs(torque speed) dt (J) | 0.005 | 0.005 | 0.005 | 0.005 | 0.005 | 0.005 |
     | `action` | -w x mean(a^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
     | `action_rate` | -w x mean((a - a')^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
-    | `on_course` | w x dt within success's bounds (6 cm of the route, 10 deg of the heading) | 0 | 0 | 0 | 0 | 1 | 0 |
+    | `on_course` | w x dt within 6 cm of the route, 10 deg of the heading | 0 | 0 | 0 | 0 | 1 | 0 |
     | `alive` | w x dt | 0 | 0 | 0 | 0 | 0 | 0 |
     | `termination` | -w on the step of a fall or body contact | 60 | 30 | 110 | 300 | 60 | 300 |
 
     The termination penalty is more than twice the worst rest of an episode
     measured under flailing actions that fall and go on (9, 10, 40 and 80;
     env-core/tests/credibility.rs), so that ending an episode early never pays.
+
+    `on_course` pays each second within the bounds that success judges at the
+    end (`task.success.max_deviation_m` of the route, `heading_tolerance_rad` of
+    the phase's heading). `lateral` and `heading` charge a drift in proportion,
+    so a walk ending 8 cm off the road (a failure) cost little more than one
+    5 cm off; on `straight_random` with the gait's clock paced by the command,
+    the gait out-earned a policy that succeeded twice as often until this term.
 
     With `task.reward.heading_lookahead_m` > 0 (0, off, in every built-in task), the
     `heading` term of a walking phase removes the heading error plus the bearing
