@@ -318,6 +318,10 @@ fn bad_start_options_are_errors_naming_the_key() {
             "[start]\nalong = true\n",
             "start.along: unknown field `along`",
         ),
+        (
+            "[start]\nalong_plan = true\n[command]\npaces_gait = true\n",
+            "start.along_plan: with command.paces_gait it needs a plan of one phase",
+        ),
     ];
     for (table, expected) in cases {
         let text = format!("extends = \"course_random\"\n{table}");

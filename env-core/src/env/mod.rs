@@ -277,7 +277,8 @@ impl Env {
     /// where the plan has it at t0, at the plan's heading, the joints at the
     /// gait's targets (the reset's noise on both, as at t = 0), lowered until
     /// its first collider touches the terrain and settled `start.settle_s`
-    /// with the joints held; the gait's clock at t0 and unmodulated (a zero
+    /// with the joints held; the gait's clock at t0 (the pace times t0 with
+    /// `command.paces_gait`, on a plan of one phase) and unmodulated (a zero
     /// action's state); the phases, the command, success and truncation at
     /// `duration_s` go on from t0. A draw of t0 = 0 starts as without the option.
     pub fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {

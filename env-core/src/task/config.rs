@@ -303,7 +303,9 @@ pub struct CommandConfig {
     /// Pace the gait's clock by the command (default `false`): in a walking
     /// phase with a command the clock runs at the command over the gait's own
     /// speed, so the zero action walks the command on level ground, and the
-    /// period's factor of gait modulation scales that paced clock. Only the
+    /// period's factor of gait modulation scales that paced clock. The pace is
+    /// held within what the period's factor alone reaches (1 / `period_scale`):
+    /// a command beyond it walks at the bound's speed. Only the
     /// period changes, not the stride: a new period changes when the feet
     /// move, not where, and costs the servos the least of the gait's
     /// parameters (docs/experiments/straight_random.md, "where the energy goes").

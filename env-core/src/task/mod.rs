@@ -62,7 +62,8 @@ pub struct StepEvidence<'a> {
     /// Control period in s.
     pub dt_s: f64,
     /// How fast the gait's clock ran during the step, relative to the
-    /// episode's (1 / the period's factor; 1 without gait modulation).
+    /// episode's (the command's pace over the period's factor; 1 without
+    /// gait modulation or `command.paces_gait`).
     pub clock_rate: f64,
 }
 

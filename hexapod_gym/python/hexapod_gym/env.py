@@ -401,7 +401,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     | `energy` | -w x sum abs(torque speed) dt (J) | 0.005 | 0.005 | 0.005 | 0.005 | 0.005 | 0.005 |
     | `action` | -w x mean(a^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
     | `action_rate` | -w x mean((a - a')^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
-    | `on_course` | w x dt within 6 cm of the route, 10 deg of the heading | 0 | 0 | 0 | 0 | 1 | 0 |
+    | `on_course` | w x dt within success's distance of the route and heading | 0 | 0 | 0 | 0 | 1 | 0 |
     | `alive` | w x dt | 0 | 0 | 0 | 0 | 0 | 0 |
     | `termination` | -w on the step of a fall or body contact | 60 | 30 | 110 | 300 | 60 | 300 |
 
@@ -409,9 +409,10 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     measured under flailing actions that fall and go on (9, 10, 40 and 80;
     env-core/tests/credibility.rs), so that ending an episode early never pays.
 
-    `on_course` pays each second within the bounds that success judges at the
-    end (`task.success.max_deviation_m` of the route, `heading_tolerance_rad` of
-    the phase's heading). `lateral` and `heading` charge a drift in proportion,
+    `on_course` pays each second within `task.success.max_deviation_m` of the
+    route and `heading_tolerance_rad` of the phase's heading: on straight_random
+    the bounds its success judges at the end (6 cm, 10 deg). A turn's heading
+    error is to its final heading, so a turning phase earns little of it. `lateral` and `heading` charge a drift in proportion,
     so a walk ending 8 cm off the road (a failure) cost little more than one
     5 cm off; on `straight_random` with the gait's clock paced by the command,
     the gait out-earned a policy that succeeded twice as often until this term.
@@ -482,7 +483,8 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     the heading linear in time), at the plan's heading, its joints at the gait's
     targets (both with the reset noise), lowered until a collider touches the
     terrain and settled for `start.settle_s` (0.3 s) with the joints held. The
-    gait's clock reads t0; the phases, the command, success and truncation at
+    gait's clock reads t0 (pace x t0 with `task.command.paces_gait`, which
+    needs a plan of one phase here); the phases, the command, success and truncation at
     `duration_s` run on from there (`info["start_time"]` is t0). Evaluation
     (baselines/evaluate/policy.py, baselines.train.ppo's periodic evaluation) always starts at
     t = 0.
