@@ -401,7 +401,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     | `energy` | -w x sum abs(torque speed) dt (J) | 0.005 | 0.005 | 0.005 | 0.005 | 0.005 | 0.005 |
     | `action` | -w x mean(a^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
     | `action_rate` | -w x mean((a - a')^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
-    | `on_course` | w x dt within success's distance of the route and heading | 0 | 0 | 0 | 0 | 1 | 0 |
+    | `on_course` | w x dt within success's bounds of route and heading | 0 | 0 | 0 | 0 | 1 | 0 |
     | `alive` | w x dt | 0 | 0 | 0 | 0 | 0 | 0 |
     | `termination` | -w on the step of a fall or body contact | 60 | 30 | 110 | 300 | 60 | 300 |
 
@@ -412,7 +412,8 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     `on_course` pays each second within `task.success.max_deviation_m` of the
     route and `heading_tolerance_rad` of the phase's heading: on straight_random
     the bounds its success judges at the end (6 cm, 10 deg). A turn's heading
-    error is to its final heading, so a turning phase earns little of it. `lateral` and `heading` charge a drift in proportion,
+    error is to its final heading, so a turning phase earns little of it.
+    `lateral` and `heading` charge a drift in proportion,
     so a walk ending 8 cm off the road (a failure) cost little more than one
     5 cm off; on `straight_random` with the gait's clock paced by the command,
     the gait out-earned a policy that succeeded twice as often until this term.
