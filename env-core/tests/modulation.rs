@@ -298,13 +298,8 @@ fn on_course_pays_each_second_within_the_bounds_that_success_judges() {
         mean(&failed) < mean(&succeeded) - 2.0,
         "{failed:?} vs {succeeded:?}"
     );
-    // Off by default: every other task's return is unchanged.
-    let plain = run(
-        EnvConfig::from_task("straight_random").unwrap(),
-        0,
-        &[0.0; 22],
-        50,
-    );
+    // Off by default (straight_random's task file pays 1 per s): other tasks' returns unchanged.
+    let plain = run(EnvConfig::from_task("straight").unwrap(), 0, &[0.0; 18], 50);
     assert!(plain
         .records
         .iter()
