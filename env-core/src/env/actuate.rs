@@ -57,9 +57,12 @@ impl Env {
     /// alone can reach (1 / `period_scale`); else 1.
     pub(super) fn pace_in(&self, phase: usize) -> f64 {
         let task = &self.config.task;
+        if !task.command.paces_gait {
+            return 1.0;
+        }
         let gait_m_s = self.schedule.gait(phase).forward_speed_m_s();
         match self.tracker.command_in(phase) {
-            Some(command_m_s) if task.command.paces_gait && gait_m_s > 0.0 => {
+            Some(command_m_s) if gait_m_s > 0.0 => {
                 let [lo, hi] = task.action.modulation.period_scale;
                 (command_m_s / gait_m_s).clamp(1.0 / hi, 1.0 / lo)
             }
