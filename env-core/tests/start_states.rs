@@ -193,6 +193,58 @@ fn a_start_along_the_plan_sets_a_paced_clock_where_the_walk_from_t_0_has_it() {
 }
 
 #[test]
+fn a_start_past_a_paced_phase_is_placed_as_the_walk_from_t_0_hands_it_over() {
+    // On the drawn course a paced straight ends mid-stride: the turn starts from
+    // that pose at the lifted tripod's first swing, and the climb from the
+    // turn's end. A start in the turn or the climb has the clock and the legs
+    // where the paced walk from t = 0 has them.
+    let paced = |weights: &[f64]| {
+        let mut c = along_plan("course_random", weights);
+        c.task.command.paces_gait = true;
+        c.task.start.along_plan = !weights.is_empty();
+        c
+    };
+    let mut checked = 0;
+    for (seed, weights) in (0..6).zip([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]].iter().cycle()) {
+        let mut started = Env::new(paced(weights), seed).unwrap();
+        let mut obs = vec![0.0; started.obs_layout().dim()];
+        started.reset(Some(seed), &mut obs);
+        let k0 = (started.start_time_s() / started.config().control_dt_s()).round() as usize;
+        let mut from_zero = Env::new(paced(&[]), seed).unwrap();
+        let mut record = StepRecord::new(from_zero.obs_layout().dim());
+        let mut fell = false;
+        for _ in 0..k0 {
+            let outcome = from_zero.step(&zero(&from_zero), record.buffers()).unwrap();
+            fell |= outcome.terminated || outcome.truncated;
+        }
+        if fell {
+            continue;
+        }
+        let t0 = started.start_time_s();
+        let (a, b) = (&obs[..2], &record.obs[..2]);
+        assert!(
+            a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-3),
+            "seed {seed}, t0 {t0}: cycle {a:?} vs {b:?}"
+        );
+        // The joints: the placed pose (reset noise and the settle on it) against
+        // the walk's (servo lag on it).
+        let (a, b) = (
+            started.hexapod().joint_angles(),
+            from_zero.hexapod().joint_angles(),
+        );
+        let worst = a
+            .iter()
+            .flatten()
+            .zip(b.iter().flatten())
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max);
+        assert!(worst < 0.1, "seed {seed}, t0 {t0}: a joint {worst} rad off");
+        checked += 1;
+    }
+    assert!(checked >= 4, "only {checked} walks from t = 0 did not fall");
+}
+
+#[test]
 fn on_the_drawn_course_the_gait_keeps_walking_from_most_starts() {
     let mut fell = 0;
     let seeds = 0..16;
@@ -317,10 +369,6 @@ fn bad_start_options_are_errors_naming_the_key() {
         (
             "[start]\nalong = true\n",
             "start.along: unknown field `along`",
-        ),
-        (
-            "[start]\nalong_plan = true\n[command]\npaces_gait = true\n",
-            "start.along_plan: with command.paces_gait it needs a plan of one phase",
         ),
     ];
     for (table, expected) in cases {

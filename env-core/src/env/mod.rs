@@ -277,8 +277,9 @@ impl Env {
     /// where the plan has it at t0, at the plan's heading, the joints at the
     /// gait's targets (the reset's noise on both, as at t = 0), lowered until
     /// its first collider touches the terrain and settled `start.settle_s`
-    /// with the joints held; the gait's clock at t0 (the pace times t0 with
-    /// `command.paces_gait`, on a plan of one phase) and unmodulated (a zero
+    /// with the joints held; the gait's clock at t0 (with `command.paces_gait`
+    /// where the paced walk from t = 0 has it, each phase's hand-over to the
+    /// next included: [`Env::zero_action_clock_at`]) and unmodulated (a zero
     /// action's state); the phases, the command, success and truncation at
     /// `duration_s` go on from t0. A draw of t0 = 0 starts as without the option.
     pub fn reset(&mut self, seed: Option<u64>, obs: &mut [f32]) {
@@ -315,8 +316,8 @@ impl Env {
             self.tracker.lay_out_episode(&episode);
             let planned = self.tracker.planned_pose(t0_s, &self.schedule);
             // A paced clock has run ahead (or behind) of the plan's by t0.
-            let tau_s = self.schedule.time_in_phase(planned.phase, t0_s);
-            self.gait_clock_offset_s = (self.pace_in(planned.phase) - 1.0) * tau_s;
+            (self.gait_clock_offset_s, self.phase_start) =
+                self.zero_action_clock_at(t0_s, planned.phase);
             self.last_gait_targets = self.place_along_plan(physics_steps, &planned, &noise);
             self.gait_clock_phase = planned.phase;
             episode.start_s = t0_s;

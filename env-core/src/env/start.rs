@@ -14,7 +14,7 @@
 use rand::Rng;
 
 use super::Env;
-use crate::gait::Modulation;
+use crate::gait::{Modulation, PhaseStart};
 use crate::physics::LegAngles;
 use crate::task::PlannedPose;
 
@@ -75,12 +75,67 @@ impl Env {
             .sum()
     }
 
+    /// The gait's clock at plan time `t0_s` in `phase`, as the zero action's
+    /// walk from t = 0 has it: its offset from the plan's time in the phase,
+    /// and how the phase started (`None`: on the plan's pose, clock at 0).
+    ///
+    /// Unpaced, the clock is the plan's (offset 0, every phase from its start
+    /// pose). Paced (`command.paces_gait`), each walking phase's clock runs at
+    /// its pace, so a phase can end mid-stride and the next starts from that
+    /// pose and at that tripod's first swing ([`PhaseStart`]); the hand-overs
+    /// before `phase` are replayed here, phase by phase, as
+    /// [`Env::joint_targets`] makes them at the first physics step of each.
+    pub(super) fn zero_action_clock_at(
+        &self,
+        t0_s: f64,
+        phase: usize,
+    ) -> (f64, Option<PhaseStart>) {
+        let dt_s = self.hexapod.dt_s();
+        let mut offset_s = 0.0;
+        let mut started: Option<PhaseStart> = None;
+        for previous in 0..phase {
+            let begin_s = self.phase_start_s(previous);
+            let end_s = self.phase_start_s(previous + 1);
+            let pace = self.pace_in(previous);
+            let offset_at = |t: f64| offset_s + (pace - 1.0) * (t - begin_s);
+            // The legs' targets at the phase's last physics step, where the
+            // next phase takes them over.
+            let last_s = end_s - dt_s;
+            let pose = match &started {
+                Some(from) => self.schedule.modulated_joint_targets_from(
+                    last_s,
+                    offset_at(last_s),
+                    &Modulation::NONE,
+                    from,
+                ),
+                None => self.schedule.modulated_joint_targets(
+                    last_s,
+                    offset_at(last_s),
+                    &Modulation::NONE,
+                ),
+            };
+            let clock_at_end_s = offset_at(end_s);
+            started = (clock_at_end_s != 0.0).then(|| {
+                PhaseStart::after(
+                    self.schedule.gait(previous),
+                    end_s - begin_s + clock_at_end_s,
+                    self.schedule.gait(previous + 1),
+                    pose,
+                )
+            });
+            offset_s = started.map_or(0.0, |start| start.clock_s);
+        }
+        let in_phase_s = t0_s - self.phase_start_s(phase);
+        (offset_s + (self.pace_in(phase) - 1.0) * in_phase_s, started)
+    }
+
     /// Places the robot as the plan has it at plan time `t0_s` (`pose`, from
     /// [`crate::task::TaskTracker::planned_pose`]), its legs at the schedule's
     /// targets then plus the reset's `noise`, lowered onto the terrain and
     /// settled for `start.settle_s` with its joints held; its clock then reads
-    /// `physics_steps` (t0 = physics_steps x dt). Returns the legs' targets at
-    /// t0 (without the noise).
+    /// `physics_steps` (t0 = physics_steps x dt). The gait's clock is the one
+    /// [`Env::zero_action_clock_at`] set. Returns the legs' targets at t0
+    /// (without the noise).
     pub(super) fn place_along_plan(
         &mut self,
         physics_steps: u64,
@@ -88,11 +143,13 @@ impl Env {
         noise: &StartNoise,
     ) -> LegAngles {
         let t0_s = physics_steps as f64 * self.hexapod.dt_s();
-        let targets = self.schedule.modulated_joint_targets(
-            t0_s,
-            self.gait_clock_offset_s,
-            &Modulation::NONE,
-        );
+        let (offset_s, none) = (self.gait_clock_offset_s, &Modulation::NONE);
+        let targets = match &self.phase_start {
+            Some(from) => self
+                .schedule
+                .modulated_joint_targets_from(t0_s, offset_s, none, from),
+            None => self.schedule.modulated_joint_targets(t0_s, offset_s, none),
+        };
         let (joint_noise, yaw_noise) = noise;
         let angles: LegAngles = std::array::from_fn(|leg| {
             std::array::from_fn(|j| targets[leg][j] + joint_noise[leg][j])

@@ -228,15 +228,6 @@ impl TaskConfig {
     fn validate_start(&self) -> Result<()> {
         let s = &self.start;
         require_in_range("start.settle_s", s.settle_s, 0.0, 10.0)?;
-        if s.along_plan && self.command.paces_gait && self.phases.len() > 1 {
-            // A paced phase ends mid-stride and hands over to the next one blended
-            // (`PhaseStart`); a start placed past the first phase does not build it.
-            return Err(CoreError::config(
-                "start.along_plan",
-                "with command.paces_gait it needs a plan of one phase (a paced phase's \
-                 hand-over to the next is not placed yet)",
-            ));
-        }
         let weights = &s.phase_weights;
         if weights.is_empty() {
             return Ok(());

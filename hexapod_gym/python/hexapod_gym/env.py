@@ -484,9 +484,9 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     the heading linear in time), at the plan's heading, its joints at the gait's
     targets (both with the reset noise), lowered until a collider touches the
     terrain and settled for `start.settle_s` (0.3 s) with the joints held. The
-    gait's clock reads t0 (pace x t0 with `task.command.paces_gait`, which
-    needs a plan of one phase here); the phases, the command, success and truncation at
-    `duration_s` run on from there (`info["start_time"]` is t0). Evaluation
+    gait's clock reads t0 (with `task.command.paces_gait`, where the paced walk
+    from t = 0 has it, each phase's hand-over to the next included); the phases,
+    the command, success and truncation at `duration_s` run on from there (`info["start_time"]` is t0). Evaluation
     (baselines/evaluate/policy.py, baselines.train.ppo's periodic evaluation) always starts at
     t = 0.
 
