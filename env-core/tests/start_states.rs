@@ -345,6 +345,43 @@ fn a_fall_is_charged_the_rate_costs_until_the_plans_end() {
         penalty_after(75.0).abs() < 1e-12,
         "past the plan's end: none left"
     );
+    // A gain paid beside the costs (4 per s on course, 80 x what the action
+    // costs) leaves the charge as it was: it stops when the walk leaves the
+    // road, long before a fall, and the fall forfeits it anyway.
+    let mut paid = config.clone();
+    paid.task.reward.on_course = 4.0;
+    let mut tracker = TaskTracker::new(&paid.task);
+    let mut terms = [0.0; REWARD_TERMS.len()];
+    let mut metrics = [0.0; METRICS.len()];
+    let episode = EpisodeStart {
+        ground_m: 0.0,
+        top_height_m: env.terrain().top_height_m(),
+        command_m_s: None,
+        goal_m: None,
+        layout: None,
+        difficulty: 1.0,
+        start_s: 0.0,
+        phase: 0,
+    };
+    tracker.start(&body, &episode, &mut metrics);
+    let action = vec![1.0f32; 18];
+    let step = StepEvidence {
+        body: &body,
+        ground_m: 0.0,
+        phase: 0,
+        work_j: 0.0,
+        action: &action,
+        previous_action: &action,
+        dt_s: dt,
+        clock_rate: 1.0,
+    };
+    for _ in 0..250 {
+        tracker.update(&step, &mut terms, &mut metrics);
+    }
+    let on_course = terms[REWARD_TERMS.iter().position(|t| *t == "on_course").unwrap()];
+    assert!(on_course > 0.0, "the body is on course: {on_course}");
+    let charged = tracker.termination_penalty(dt) - paid.task.reward.termination;
+    assert!((charged - 0.05 * 70.0).abs() < 1e-3, "charged {charged}");
 }
 
 #[test]

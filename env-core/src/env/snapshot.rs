@@ -59,8 +59,9 @@ use crate::robot::mount::NUM_LEGS;
 use crate::task::{TaskTracker, MODULATION_ACTIONS};
 use crate::terrain::Terrain;
 
-/// The version of the state's layout this build writes and reads.
-pub const STATE_FORMAT_VERSION: u16 = 4;
+/// The version of the state's layout this build writes and reads (5: the
+/// tracker's per-second sum holds the costs alone, which a fall's charge reads).
+pub const STATE_FORMAT_VERSION: u16 = 5;
 /// The first bytes of every state.
 const MAGIC: [u8; 8] = *b"HEXAPODS";
 /// The package that wrote a state: another one may step differently.

@@ -129,9 +129,10 @@ pub struct TaskTracker {
     last_raw_yaw: f64,
     energy_j: f64,
     difficulty: f64,
-    /// The per-second terms' sum this episode (speed, lateral, attitude,
-    /// energy, action, action_rate, on_course, alive): its rate is what a fall stops.
-    rate_terms_sum: f64,
+    /// The per-second terms' costs this episode (speed, lateral, attitude,
+    /// energy, action, action_rate, on_course, alive; each step's negative
+    /// ones): their rate is what a fall stops.
+    rate_costs_sum: f64,
     held_s: f64,
     success: bool,
 }
@@ -164,7 +165,7 @@ impl TaskTracker {
             last_raw_yaw: 0.0,
             energy_j: 0.0,
             difficulty: 1.0,
-            rate_terms_sum: 0.0,
+            rate_costs_sum: 0.0,
             held_s: 0.0,
             success: false,
         }
@@ -194,7 +195,7 @@ impl TaskTracker {
             self.steering_error(phase, self.heading_error(phase), body, position.nearest_m);
         self.energy_j = 0.0;
         self.difficulty = episode.difficulty;
-        self.rate_terms_sum = 0.0;
+        self.rate_costs_sum = 0.0;
         self.held_s = 0.0;
         self.success = false;
         self.write_metrics(&position, phase, ground_m, metrics);

@@ -74,7 +74,9 @@ impl TaskTracker {
         for (term, value) in terms.iter_mut().zip(values) {
             *term = value as f32;
         }
-        self.rate_terms_sum += RATE_TERMS.iter().map(|&t| values[t]).sum::<f64>();
+        // Costs only: a gain (the speed's, on course, alive) can stop well before a
+        // fall, as a walk leaves the road, and netted against the costs it hid them.
+        self.rate_costs_sum += RATE_TERMS.iter().map(|&t| values[t].min(0.0)).sum::<f64>();
     }
 
     /// The heading error the `heading` term pays to remove: `heading_error`,
@@ -112,8 +114,8 @@ impl TaskTracker {
     /// period.
     ///
     /// The penalty is `reward.termination` plus the costs the fall stops: the
-    /// per-second terms' net cost per s so far this episode (0 if they paid
-    /// on balance) times the time left. Under weights that make a flailing
+    /// per-second terms' costs per s so far this episode (their gains left
+    /// out, which the fall forfeits anyway) times the time left. Under weights that make a flailing
     /// second cost more than the fixed part (straight_random trains with 120 x
     /// the default energy weight), a fixed penalty alone would pay a policy to
     /// fall; this one charges the fall what the rest of the episode would have
@@ -134,7 +136,7 @@ impl TaskTracker {
         let elapsed_s = self.steps as f64 * dt_s;
         let left_s = (self.config.duration_s - self.start_s - elapsed_s).max(0.0);
         let cost_per_s = if elapsed_s > 0.0 {
-            (-self.rate_terms_sum / elapsed_s).max(0.0)
+            -self.rate_costs_sum / elapsed_s
         } else {
             0.0
         };

@@ -408,6 +408,9 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     The termination penalty is more than twice the worst rest of an episode
     measured under flailing actions that fall and go on (9, 10, 40 and 80;
     env-core/tests/credibility.rs), so that ending an episode early never pays.
+    A fall is also charged the costs it stops: the per-second terms' costs so far
+    per s (their gains left out) times the time left to `duration_s`, so that no
+    training config's weights make a fall pay (env-core/tests/economics.rs).
 
     `on_course` pays each second within `task.success.max_deviation_m` of the
     route and `heading_tolerance_rad` of the phase's heading: on straight_random
