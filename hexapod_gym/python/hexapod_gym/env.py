@@ -489,9 +489,9 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     terrain and settled for `start.settle_s` (0.3 s) with the joints held. The
     gait's clock reads t0 (with `task.command.paces_gait`, where the paced walk
     from t = 0 has it, each phase's hand-over to the next included); the phases,
-    the command, success and truncation at `duration_s` run on from there (`info["start_time"]` is t0). Evaluation
-    (baselines/evaluate/policy.py, baselines.train.ppo's periodic evaluation) always starts at
-    t = 0.
+    the command, success and truncation at `duration_s` run on from there
+    (`info["start_time"]` is t0). Evaluation (baselines/evaluate/policy.py,
+    baselines.train.ppo's periodic evaluation) always starts at t = 0.
 
     ## Episode End
 
