@@ -316,8 +316,7 @@ impl Env {
             self.tracker.lay_out_episode(&episode);
             let planned = self.tracker.planned_pose(t0_s, &self.schedule);
             // A paced clock has run ahead (or behind) of the plan's by t0.
-            (self.gait_clock_offset_s, self.phase_start) =
-                self.zero_action_clock_at(t0_s, planned.phase);
+            (self.gait_clock_offset_s, self.phase_start) = self.zero_action_clock_at(physics_steps);
             self.last_gait_targets = self.place_along_plan(physics_steps, &planned, &noise);
             self.gait_clock_phase = planned.phase;
             episode.start_s = t0_s;

@@ -75,58 +75,68 @@ impl Env {
             .sum()
     }
 
-    /// The gait's clock at plan time `t0_s` in `phase`, as the zero action's
+    /// The gait's clock at plan step `physics_steps` (t0), as the zero action's
     /// walk from t = 0 has it: its offset from the plan's time in the phase,
     /// and how the phase started (`None`: on the plan's pose, clock at 0).
     ///
     /// Unpaced, the clock is the plan's (offset 0, every phase from its start
     /// pose). Paced (`command.paces_gait`), each walking phase's clock runs at
     /// its pace, so a phase can end mid-stride and the next starts from that
-    /// pose and at that tripod's first swing ([`PhaseStart`]); the hand-overs
-    /// before `phase` are replayed here, phase by phase, as
-    /// [`Env::joint_targets`] makes them at the first physics step of each.
-    pub(super) fn zero_action_clock_at(
-        &self,
-        t0_s: f64,
-        phase: usize,
-    ) -> (f64, Option<PhaseStart>) {
-        let dt_s = self.hexapod.dt_s();
-        let mut offset_s = 0.0;
-        let mut started: Option<PhaseStart> = None;
-        for previous in 0..phase {
-            let begin_s = self.phase_start_s(previous);
-            let end_s = self.phase_start_s(previous + 1);
-            let pace = self.pace_in(previous);
-            let offset_at = |t: f64| offset_s + (pace - 1.0) * (t - begin_s);
-            // The legs' targets at the phase's last physics step, where the
-            // next phase takes them over.
-            let last_s = end_s - dt_s;
-            let pose = match &started {
-                Some(from) => self.schedule.modulated_joint_targets_from(
-                    last_s,
-                    offset_at(last_s),
-                    &Modulation::NONE,
-                    from,
-                ),
-                None => self.schedule.modulated_joint_targets(
-                    last_s,
-                    offset_at(last_s),
-                    &Modulation::NONE,
-                ),
-            };
-            let clock_at_end_s = offset_at(end_s);
-            started = (clock_at_end_s != 0.0).then(|| {
-                PhaseStart::after(
-                    self.schedule.gait(previous),
-                    end_s - begin_s + clock_at_end_s,
-                    self.schedule.gait(previous + 1),
-                    pose,
-                )
-            });
-            offset_s = started.map_or(0.0, |start| start.clock_s);
+    /// pose and at that tripod's first swing ([`PhaseStart`]). This replays the
+    /// step loop's own arithmetic up to t0 without the physics: the offset
+    /// summed per physics step at the pace of the control step's phase
+    /// ([`Env::simulate`]), each hand-over made at the first physics step of a
+    /// phase from the targets of the step before ([`Env::joint_targets`]), so
+    /// that a swing's edge falls on the same side of the clock as in the walk.
+    pub(super) fn zero_action_clock_at(&self, physics_steps: u64) -> (f64, Option<PhaseStart>) {
+        if !self.config.task.command.paces_gait {
+            return (0.0, None);
         }
-        let in_phase_s = t0_s - self.phase_start_s(phase);
-        (offset_s + (self.pace_in(phase) - 1.0) * in_phase_s, started)
+        let dt_s = self.hexapod.dt_s();
+        let per_action = self.physics_steps_per_action() as u64;
+        let none = &Modulation::NONE;
+        let (mut offset_s, mut last_offset_s) = (0.0, 0.0);
+        let mut started: Option<PhaseStart> = None;
+        let mut clock_phase = 0;
+        for k in 0..=physics_steps {
+            let t = k as f64 * dt_s;
+            let phase = self.schedule.phase_at(t);
+            if phase != clock_phase {
+                // The hand-over takes the targets of the step before, at its offset.
+                let t_before = (k - 1) as f64 * dt_s;
+                let pose = match &started {
+                    Some(from) => self.schedule.modulated_joint_targets_from(
+                        t_before,
+                        last_offset_s,
+                        none,
+                        from,
+                    ),
+                    None => self
+                        .schedule
+                        .modulated_joint_targets(t_before, last_offset_s, none),
+                };
+                let previous_s = self.schedule.time_in_phase(clock_phase, t) + offset_s;
+                started = (offset_s != 0.0).then(|| {
+                    PhaseStart::after(
+                        self.schedule.gait(clock_phase),
+                        previous_s,
+                        self.schedule.gait(phase),
+                        pose,
+                    )
+                });
+                offset_s = started.map_or(0.0, |start| start.clock_s);
+                clock_phase = phase;
+            }
+            if k == physics_steps {
+                break;
+            }
+            // The clock's rate is set once a control step, from the phase it starts in.
+            let control_start_s = (k / per_action * per_action) as f64 * dt_s;
+            let pace = self.pace_in(self.schedule.phase_at(control_start_s));
+            last_offset_s = offset_s;
+            offset_s += (pace - 1.0) * dt_s;
+        }
+        (offset_s, started)
     }
 
     /// Places the robot as the plan has it at plan time `t0_s` (`pose`, from

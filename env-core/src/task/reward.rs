@@ -29,8 +29,8 @@ const RATE_TERMS: [usize; 8] = [1, 2, 5, 6, 7, 8, 9, 10];
 
 impl TaskTracker {
     /// Pays this step's reward terms into `terms` (order of [`REWARD_TERMS`]),
-    /// each unweighted value times its weight, and adds the per-second ones to
-    /// the episode's sum. `position` is the body's place on the route after the
+    /// each unweighted value times its weight, and adds the per-second ones'
+    /// costs to the episode's sum. `position` is the body's place on the route after the
     /// step, `steering_error` the heading error the `heading` term pays to
     /// remove, `tracking` what the speed's kernel pays.
     pub(super) fn pay(
