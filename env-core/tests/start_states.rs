@@ -323,8 +323,10 @@ fn a_fall_is_charged_the_rate_costs_until_the_plans_end() {
         rotation_xyzw: [0.0, 0.0, 0.0, 1.0],
     };
     let dt = config.control_dt_s();
-    let penalty_after = |start_s: f64| {
-        let mut tracker = TaskTracker::new(&config.task);
+    // 10 s of a full action from plan time `start_s` in `phase`, under `task`'s
+    // weights: the charge beyond the fixed part, and the last step's terms.
+    let charge_after = |task: &env_core::task::TaskConfig, start_s: f64, phase: usize| {
+        let mut tracker = TaskTracker::new(task);
         let episode = EpisodeStart {
             ground_m: 0.0,
             top_height_m: env.terrain().top_height_m(),
@@ -333,28 +335,32 @@ fn a_fall_is_charged_the_rate_costs_until_the_plans_end() {
             layout: None,
             difficulty: 1.0,
             start_s,
-            phase: 2,
+            phase,
         };
         let mut terms = [0.0; REWARD_TERMS.len()];
         let mut metrics = [0.0; METRICS.len()];
         tracker.start(&body, &episode, &mut metrics);
-        // 10 s of a full action: the `action` term costs 0.05 per s.
+        // The `action` term costs 0.05 per s.
         let action = vec![1.0f32; 18];
+        let step = StepEvidence {
+            body: &body,
+            ground_m: 0.0,
+            phase,
+            work_j: 0.0,
+            action: &action,
+            previous_action: &action,
+            dt_s: dt,
+            clock_rate: 1.0,
+        };
         for _ in 0..250 {
-            let step = StepEvidence {
-                body: &body,
-                ground_m: 0.0,
-                phase: 2,
-                work_j: 0.0,
-                action: &action,
-                previous_action: &action,
-                dt_s: dt,
-                clock_rate: 1.0,
-            };
             tracker.update(&step, &mut terms, &mut metrics);
         }
-        tracker.termination_penalty(dt) - config.task.reward.termination
+        (
+            tracker.termination_penalty(dt) - task.reward.termination,
+            terms,
+        )
     };
+    let penalty_after = |start_s: f64| charge_after(&config.task, start_s, 2).0;
     // From t0 = 0: 70 s left at 0.05 per s; from t0 = 60 s: 10 s left.
     assert!((penalty_after(0.0) - 0.05 * 70.0).abs() < 1e-3);
     assert!((penalty_after(60.0) - 0.05 * 10.0).abs() < 1e-3);
@@ -365,39 +371,11 @@ fn a_fall_is_charged_the_rate_costs_until_the_plans_end() {
     // A gain paid beside the costs (4 per s on course, 80 x what the action
     // costs) leaves the charge as it was: it stops when the walk leaves the
     // road, long before a fall, and the fall forfeits it anyway.
-    let mut paid = config.clone();
-    paid.task.reward.on_course = 4.0;
-    let mut tracker = TaskTracker::new(&paid.task);
-    let mut terms = [0.0; REWARD_TERMS.len()];
-    let mut metrics = [0.0; METRICS.len()];
-    let episode = EpisodeStart {
-        ground_m: 0.0,
-        top_height_m: env.terrain().top_height_m(),
-        command_m_s: None,
-        goal_m: None,
-        layout: None,
-        difficulty: 1.0,
-        start_s: 0.0,
-        phase: 0,
-    };
-    tracker.start(&body, &episode, &mut metrics);
-    let action = vec![1.0f32; 18];
-    let step = StepEvidence {
-        body: &body,
-        ground_m: 0.0,
-        phase: 0,
-        work_j: 0.0,
-        action: &action,
-        previous_action: &action,
-        dt_s: dt,
-        clock_rate: 1.0,
-    };
-    for _ in 0..250 {
-        tracker.update(&step, &mut terms, &mut metrics);
-    }
+    let mut paid = config.task.clone();
+    paid.reward.on_course = 4.0;
+    let (charged, terms) = charge_after(&paid, 0.0, 0);
     let on_course = terms[REWARD_TERMS.iter().position(|t| *t == "on_course").unwrap()];
     assert!(on_course > 0.0, "the body is on course: {on_course}");
-    let charged = tracker.termination_penalty(dt) - paid.task.reward.termination;
     assert!((charged - 0.05 * 70.0).abs() < 1e-3, "charged {charged}");
 }
 
