@@ -198,36 +198,33 @@ fn a_start_past_a_paced_phase_is_placed_as_the_walk_from_t_0_hands_it_over() {
     // that pose at the lifted tripod's first swing, and the climb from the
     // turn's end. A start in the turn or the climb has the clock and the legs
     // where the paced walk from t = 0 has them.
-    let checked = starts_past_a_paced_phase_match_the_walk(|weights| {
-        let mut c = along_plan("course_random", weights);
-        c.task.command.paces_gait = true;
-        c.task.start.along_plan = !weights.is_empty();
-        c
-    });
+    let mut drawn = EnvConfig::from_task("course_random").unwrap();
+    drawn.task.command.paces_gait = true;
+    let checked = starts_past_a_paced_phase_match_the_walk(&drawn);
     assert!(checked >= 4, "only {checked} walks from t = 0 did not fall");
     // A fixed command (1.5 x the gait's speed) paces the straight and the climb
     // alike: its straight ends on a whole number of the gait's periods.
-    let checked = starts_past_a_paced_phase_match_the_walk(|weights| {
-        let mut c = along_plan("course", weights);
-        c.task.command.forward_speed_m_s = Some([0.07125, 0.07125]);
-        c.task.command.paces_gait = true;
-        c.task.start.along_plan = !weights.is_empty();
-        c
-    });
+    let mut fixed = EnvConfig::from_task("course").unwrap();
+    fixed.task.command.forward_speed_m_s = Some([0.07125, 0.07125]);
+    fixed.task.command.paces_gait = true;
+    let checked = starts_past_a_paced_phase_match_the_walk(&fixed);
     assert!(checked >= 4, "only {checked} walks from t = 0 did not fall");
 }
 
-/// Starts in the turn and the climb, seeds 0-5, each against the walk from t = 0
-/// to the same time: the cycle observed and the joints. Returns how many were
-/// compared (a walk from t = 0 that fell is not).
-fn starts_past_a_paced_phase_match_the_walk(paced: impl Fn(&[f64]) -> EnvConfig) -> usize {
+/// Starts of `config`'s episodes in the turn and the climb, seeds 0-5, each
+/// against the walk from t = 0 to the same time: the cycle observed and the
+/// joints. Returns how many were compared (a walk from t = 0 that fell is not).
+fn starts_past_a_paced_phase_match_the_walk(config: &EnvConfig) -> usize {
     let mut checked = 0;
     for (seed, weights) in (0..6).zip([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]].iter().cycle()) {
-        let mut started = Env::new(paced(weights), seed).unwrap();
+        let mut along = config.clone();
+        along.task.start.along_plan = true;
+        along.task.start.phase_weights = weights.to_vec();
+        let mut started = Env::new(along, seed).unwrap();
         let mut obs = vec![0.0; started.obs_layout().dim()];
         started.reset(Some(seed), &mut obs);
         let k0 = (started.start_time_s() / started.config().control_dt_s()).round() as usize;
-        let mut from_zero = Env::new(paced(&[]), seed).unwrap();
+        let mut from_zero = Env::new(config.clone(), seed).unwrap();
         let mut record = StepRecord::new(from_zero.obs_layout().dim());
         let mut fell = false;
         for _ in 0..k0 {

@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 use rand::Rng;
 
 use super::{Env, NO_MODULATION};
-use crate::gait::{is_tripod_a, Modulation, PhaseStart};
+use crate::gait::{is_tripod_a, Modulation};
 use crate::physics::LegAngles;
 use crate::robot::kinematics::{forward_kinematics, inverse_kinematics};
 use crate::robot::mount::NUM_LEGS;
@@ -127,13 +127,11 @@ impl Env {
             // tripod left in the air swings first (`PhaseStart`).
             let modulated =
                 self.gait_clock_offset_s != 0.0 || self.modulation_in_use != NO_MODULATION;
-            let previous = self.gait_clock_phase;
-            let previous_s = self.schedule.time_in_phase(previous, t) + self.gait_clock_offset_s;
             self.phase_start = modulated.then(|| {
-                PhaseStart::after(
-                    self.schedule.gait(previous),
-                    previous_s,
-                    self.schedule.gait(phase),
+                self.schedule.hand_over(
+                    self.gait_clock_phase,
+                    t,
+                    self.gait_clock_offset_s,
                     self.last_gait_targets,
                 )
             });
@@ -174,9 +172,8 @@ impl Env {
     fn gait_targets(&mut self, t: f64, modulation: &Modulation) -> LegAngles {
         let (schedule, phase_start) = (&self.schedule, &self.phase_start);
         let offset = self.gait_clock_offset_s;
-        let targets_with = |m: &Modulation| match phase_start {
-            Some(from) => schedule.modulated_joint_targets_from(t, offset, m, from),
-            None => schedule.modulated_joint_targets(t, offset, m),
+        let targets_with = |m: &Modulation| {
+            schedule.modulated_joint_targets_since(t, offset, m, phase_start.as_ref())
         };
         let mut targets = targets_with(modulation);
         if !self.config.task.action.modulation.per_step {

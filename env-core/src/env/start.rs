@@ -104,26 +104,14 @@ impl Env {
             if phase != clock_phase {
                 // The hand-over takes the targets of the step before, at its offset.
                 let t_before = (k - 1) as f64 * dt_s;
-                let pose = match &started {
-                    Some(from) => self.schedule.modulated_joint_targets_from(
-                        t_before,
-                        last_offset_s,
-                        none,
-                        from,
-                    ),
-                    None => self
-                        .schedule
-                        .modulated_joint_targets(t_before, last_offset_s, none),
-                };
-                let previous_s = self.schedule.time_in_phase(clock_phase, t) + offset_s;
-                started = (offset_s != 0.0).then(|| {
-                    PhaseStart::after(
-                        self.schedule.gait(clock_phase),
-                        previous_s,
-                        self.schedule.gait(phase),
-                        pose,
-                    )
-                });
+                let pose = self.schedule.modulated_joint_targets_since(
+                    t_before,
+                    last_offset_s,
+                    none,
+                    started.as_ref(),
+                );
+                started = (offset_s != 0.0)
+                    .then(|| self.schedule.hand_over(clock_phase, t, offset_s, pose));
                 offset_s = started.map_or(0.0, |start| start.clock_s);
                 clock_phase = phase;
             }
@@ -153,13 +141,12 @@ impl Env {
         noise: &StartNoise,
     ) -> LegAngles {
         let t0_s = physics_steps as f64 * self.hexapod.dt_s();
-        let (offset_s, none) = (self.gait_clock_offset_s, &Modulation::NONE);
-        let targets = match &self.phase_start {
-            Some(from) => self
-                .schedule
-                .modulated_joint_targets_from(t0_s, offset_s, none, from),
-            None => self.schedule.modulated_joint_targets(t0_s, offset_s, none),
-        };
+        let targets = self.schedule.modulated_joint_targets_since(
+            t0_s,
+            self.gait_clock_offset_s,
+            &Modulation::NONE,
+            self.phase_start.as_ref(),
+        );
         let (joint_noise, yaw_noise) = noise;
         let angles: LegAngles = std::array::from_fn(|leg| {
             std::array::from_fn(|j| targets[leg][j] + joint_noise[leg][j])

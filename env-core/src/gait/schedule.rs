@@ -148,6 +148,39 @@ impl GaitSchedule {
         self.modulated_joint_targets_from(t, clock_offset_s, m, &start)
     }
 
+    /// [`Self::modulated_joint_targets_from`] where the current phase started
+    /// off the plan's pose (`started`), else [`Self::modulated_joint_targets`].
+    pub fn modulated_joint_targets_since(
+        &self,
+        t: f64,
+        clock_offset_s: f64,
+        m: &Modulation,
+        started: Option<&PhaseStart>,
+    ) -> LegAngles {
+        match started {
+            Some(from) => self.modulated_joint_targets_from(t, clock_offset_s, m, from),
+            None => self.modulated_joint_targets(t, clock_offset_s, m),
+        }
+    }
+
+    /// How the phase at time `t` starts after phase `previous`, whose gait's
+    /// clock ran `clock_offset_s` ahead of the plan's and left the legs at
+    /// `pose` ([`PhaseStart::after`]).
+    pub fn hand_over(
+        &self,
+        previous: usize,
+        t: f64,
+        clock_offset_s: f64,
+        pose: LegAngles,
+    ) -> PhaseStart {
+        PhaseStart::after(
+            self.gait(previous),
+            self.time_in_phase(previous, t) + clock_offset_s,
+            self.gait(self.phase_at(t)),
+            pose,
+        )
+    }
+
     /// [`Self::modulated_joint_targets`], the current phase started as
     /// `started` says instead of as the plan has it: from where a modulated
     /// gait really left the legs, its clock `started.clock_s` in (which

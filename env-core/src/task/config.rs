@@ -447,8 +447,8 @@ pub struct RewardWeights {
     /// Per fall or body contact, on the step that ends the episode
     /// (`reward_termination`, a penalty), the fixed part: what a fall loses
     /// beside the costs it stops. To it the fall adds the per-second terms'
-    /// costs so far (their gains left out), per s, times the time left in the episode (see
-    /// `TaskTracker::end_with_fall`): a fall then saves no cost that the rest of
+    /// costs so far (their gains left out), per s, times the time left in the
+    /// episode (see `TaskTracker::end_with_fall`): a fall then saves no cost that the rest of
     /// the episode would have charged at the episode's pace, under any weights.
     pub termination: f64,
 }

@@ -30,9 +30,9 @@ const RATE_TERMS: [usize; 8] = [1, 2, 5, 6, 7, 8, 9, 10];
 impl TaskTracker {
     /// Pays this step's reward terms into `terms` (order of [`REWARD_TERMS`]),
     /// each unweighted value times its weight, and adds the per-second ones'
-    /// costs to the episode's sum. `position` is the body's place on the route after the
-    /// step, `steering_error` the heading error the `heading` term pays to
-    /// remove, `tracking` what the speed's kernel pays.
+    /// costs to the episode's sum. `position` is the body's place on the route
+    /// after the step, `steering_error` the heading error the `heading` term
+    /// pays to remove, `tracking` what the speed's kernel pays.
     pub(super) fn pay(
         &mut self,
         step: &StepEvidence,
@@ -115,11 +115,11 @@ impl TaskTracker {
     ///
     /// The penalty is `reward.termination` plus the costs the fall stops: the
     /// per-second terms' costs per s so far this episode (their gains left
-    /// out, which the fall forfeits anyway) times the time left. Under weights that make a flailing
-    /// second cost more than the fixed part (straight_random trains with 120 x
-    /// the default energy weight), a fixed penalty alone would pay a policy to
-    /// fall; this one charges the fall what the rest of the episode would have
-    /// cost at the pace it was going.
+    /// out, which the fall forfeits anyway) times the time left. Under weights
+    /// that make a flailing second cost more than the fixed part
+    /// (straight_random trains with 120 x the default energy weight), a fixed
+    /// penalty alone would pay a policy to fall; this one charges the fall what
+    /// the rest of the episode would have cost at the pace it was going.
     pub fn end_with_fall(&mut self, dt_s: f64, terms: &mut [f32], metrics: &mut [f32]) {
         terms[TERMINATION] = -self.termination_penalty(dt_s) as f32;
         self.success = false;
