@@ -151,13 +151,15 @@ fn a_fall_lowers_the_level_only_if_it_came_short_of_the_demotion_progress() {
         start_level: 0.5,
         step: 0.1,
         demote_below_progress: demote,
+        promote_min_gain: 0.0,
     };
     let near_top = 0.8;
-    assert!((rule(0.5).next_level(0.5, false, true, near_top) - 0.5).abs() < 1e-12);
-    assert!((rule(0.5).next_level(0.5, false, true, 0.3) - 0.4).abs() < 1e-12);
-    assert!((rule(1.0).next_level(0.5, false, true, near_top) - 0.4).abs() < 1e-12);
-    assert!((rule(0.5).next_level(0.5, true, false, 1.0) - 0.6).abs() < 1e-12);
-    assert!((rule(0.5).next_level(0.5, false, false, 0.1) - 0.5).abs() < 1e-12);
+    let gain = 0.3;
+    assert!((rule(0.5).next_level(0.5, false, true, near_top, gain) - 0.5).abs() < 1e-12);
+    assert!((rule(0.5).next_level(0.5, false, true, 0.3, gain) - 0.4).abs() < 1e-12);
+    assert!((rule(1.0).next_level(0.5, false, true, near_top, gain) - 0.4).abs() < 1e-12);
+    assert!((rule(0.5).next_level(0.5, true, false, 1.0, gain) - 0.6).abs() < 1e-12);
+    assert!((rule(0.5).next_level(0.5, false, false, 0.1, gain) - 0.5).abs() < 1e-12);
 
     // In an environment: a fall at the start is early at any threshold but 0.
     for (demote, level) in [(0.5, 0.1), (0.0, 0.3)] {
@@ -195,4 +197,51 @@ fn the_goal_progress_is_the_way_along_the_route_to_the_landing() {
         last = progress;
     }
     panic!("no end; last progress {last}");
+}
+
+#[test]
+fn a_success_raises_the_level_only_for_the_way_the_episode_covered_itself() {
+    // A success from a start near the goal reaches it without the climb: with
+    // `promote_min_gain` it keeps its level, one that covered the way rises.
+    let rule = env_core::task::CurriculumConfig {
+        enabled: true,
+        start_level: 0.5,
+        step: 0.1,
+        demote_below_progress: 0.5,
+        promote_min_gain: 0.5,
+    };
+    assert!((rule.next_level(0.5, true, false, 1.0, 0.2) - 0.5).abs() < 1e-12);
+    assert!((rule.next_level(0.5, true, false, 1.0, 0.6) - 0.6).abs() < 1e-12);
+    // The default promotes every success, as legged_gym's rule.
+    let default = env_core::task::CurriculumConfig::default();
+    assert!((default.next_level(0.5, true, false, 1.0, 0.0) - 0.6).abs() < 1e-12);
+
+    // In an environment: the gain is the way covered since the start along
+    // the plan, the progress less the start's.
+    let mut config = EnvConfig::paper_reproduction(env_core::task::TaskKind::Stairs);
+    config.task.start.along_plan = true;
+    let mut saw_late_start = false;
+    for seed in 0..6 {
+        let mut env = Env::new(config.clone(), seed).unwrap();
+        let mut obs = vec![0.0; env.obs_layout().dim()];
+        env.reset(Some(seed), &mut obs);
+        let start = env.tracker().goal_progress();
+        assert!(env.tracker().goal_gain().abs() < 1e-12, "seed {seed}");
+        let mut record = StepRecord::new(env.obs_layout().dim());
+        let zeros = vec![0.0; env.action_dim()];
+        for _ in 0..200 {
+            let outcome = env.step(&zeros, record.buffers()).unwrap();
+            if outcome.terminated || outcome.truncated {
+                break;
+            }
+        }
+        let (progress, gain) = (env.tracker().goal_progress(), env.tracker().goal_gain());
+        assert!((gain - (progress - start)).abs() < 1e-9, "seed {seed}");
+        assert!(gain > 0.0, "seed {seed}: the gait walks on from {start}");
+        saw_late_start |= start > 0.2;
+    }
+    assert!(
+        saw_late_start,
+        "no start past a fifth of the way in 6 seeds"
+    );
 }

@@ -447,13 +447,13 @@ impl Env {
 
     /// With `task.curriculum.enabled`, moves the level for the next episodes
     /// after one that ended as `succeeded` or `fell`, as far along as it got
-    /// ([`crate::task::CurriculumConfig::next_level`]).
+    /// and as far as it came ([`crate::task::CurriculumConfig::next_level`]).
     fn move_curriculum(&mut self, succeeded: bool, fell: bool) {
         let curriculum = &self.config.task.curriculum;
         if curriculum.enabled {
-            let progress = self.tracker.goal_progress();
+            let (progress, gain) = (self.tracker.goal_progress(), self.tracker.goal_gain());
             self.next_difficulty =
-                curriculum.next_level(self.difficulty, succeeded, fell, progress);
+                curriculum.next_level(self.difficulty, succeeded, fell, progress, gain);
         }
     }
 

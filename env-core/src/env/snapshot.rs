@@ -59,9 +59,10 @@ use crate::robot::mount::NUM_LEGS;
 use crate::task::{TaskTracker, MODULATION_ACTIONS};
 use crate::terrain::Terrain;
 
-/// The version of the state's layout this build writes and reads (5: the
-/// tracker's per-second sum holds the costs alone, which a fall's charge reads).
-pub const STATE_FORMAT_VERSION: u16 = 5;
+/// The version of the state's layout this build writes and reads (6: the
+/// tracker holds where along the route its episode started, which the
+/// curriculum's promotion reads).
+pub const STATE_FORMAT_VERSION: u16 = 6;
 /// The first bytes of every state.
 const MAGIC: [u8; 8] = *b"HEXAPODS";
 /// The package that wrote a state: another one may step differently.

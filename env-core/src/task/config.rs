@@ -139,8 +139,9 @@ impl Default for StartConfig {
 }
 
 /// A terrain curriculum, legged_gym's rule: each environment's level moves up
-/// by `step` after an episode that succeeded and down by `step` after one that
-/// fell early (short of `demote_below_progress` of the way to its goal), and
+/// by `step` after an episode that succeeded (having covered at least
+/// `promote_min_gain` of the way to its goal itself) and down by `step` after
+/// one that fell early (short of `demote_below_progress` of the way), and
 /// the level draws the task's ranges from their easy end (0) to the whole range
 /// (1; `Env::set_difficulty` says what each range's easy end is). For training
 /// only: an evaluation runs with it off, on the whole ranges.
@@ -158,6 +159,13 @@ pub struct CurriculumConfig {
     /// route's end), in [0, 1] (default `1`: every fall short of the goal;
     /// legged_gym's is half). A robot that falls near the top stays at its level.
     pub demote_below_progress: f64,
+    /// A success raises the level only if the episode itself covered at least
+    /// this fraction of the way to its goal (its progress at the end less its
+    /// progress at the start), in [0, 1] (default `0`: every success). With
+    /// start states along the plan, an episode started on the last steps
+    /// reaches the landing without a climb; legged_gym, whose episodes all
+    /// start at the bottom, promotes for a walk of half the terrain.
+    pub promote_min_gain: f64,
 }
 
 impl Default for CurriculumConfig {
@@ -167,16 +175,29 @@ impl Default for CurriculumConfig {
             start_level: 0.0,
             step: 0.1,
             demote_below_progress: 1.0,
+            promote_min_gain: 0.0,
         }
     }
 }
 
 impl CurriculumConfig {
     /// The level after an episode at `level` that ended as `succeeded` or
-    /// `fell`, `progress` of the way to its goal.
-    pub fn next_level(&self, level: f64, succeeded: bool, fell: bool, progress: f64) -> f64 {
+    /// `fell`, `progress` of the way to its goal, `gain` of it covered since
+    /// its start.
+    pub fn next_level(
+        &self,
+        level: f64,
+        succeeded: bool,
+        fell: bool,
+        progress: f64,
+        gain: f64,
+    ) -> f64 {
         if succeeded {
-            (level + self.step).min(1.0)
+            if gain >= self.promote_min_gain {
+                (level + self.step).min(1.0)
+            } else {
+                level
+            }
         } else if fell && progress < self.demote_below_progress {
             (level - self.step).max(0.0)
         } else {

@@ -120,6 +120,8 @@ pub struct TaskTracker {
     speed_error_sq_sum: f64,
     speed_error_steps: usize,
     start_ground_m: f64,
+    /// Where along the route the episode started, m (the curriculum's gain).
+    start_along_m: f64,
     last_along_m: f64,
     last_nearest_m: [f64; 2],
     /// The heading error the `heading` term removes ([`Self::steering_error`]).
@@ -157,6 +159,7 @@ impl TaskTracker {
             speed_error_sq_sum: 0.0,
             speed_error_steps: 0,
             start_ground_m: 0.0,
+            start_along_m: 0.0,
             last_along_m: 0.0,
             last_nearest_m: [0.0; 2],
             last_steering_error: 0.0,
@@ -189,6 +192,7 @@ impl TaskTracker {
         self.last_raw_yaw = self.yaw;
         self.start_ground_m = ground_m;
         self.last_ground_m = ground_m;
+        self.start_along_m = position.along_m;
         self.last_along_m = position.along_m;
         self.last_nearest_m = position.nearest_m;
         self.last_steering_error =

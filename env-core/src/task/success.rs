@@ -39,6 +39,17 @@ impl TaskTracker {
         }
     }
 
+    /// The fraction of the way to the goal this episode covered since its
+    /// start (0 when the goal is at the route's start): what a start along the
+    /// plan did not already give it.
+    pub fn goal_gain(&self) -> f64 {
+        if self.goal_along_m > 0.0 {
+            (self.last_along_m - self.start_along_m) / self.goal_along_m
+        } else {
+            0.0
+        }
+    }
+
     /// A physics fault cut the episode short: no success.
     pub fn end_with_fault(&mut self, metrics: &mut [f32]) {
         self.success = false;

@@ -36,7 +36,8 @@ impl TaskConfig {
             c.demote_below_progress,
             0.0,
             1.0,
-        )
+        )?;
+        require_in_range("curriculum.promote_min_gain", c.promote_min_gain, 0.0, 1.0)
     }
 
     fn validate_route_and_phases(&self) -> Result<()> {
