@@ -212,15 +212,19 @@ fn a_success_raises_the_level_only_for_the_way_the_episode_covered_itself() {
     };
     assert!((rule.next_level(0.5, true, false, 1.0, 0.2) - 0.5).abs() < 1e-12);
     assert!((rule.next_level(0.5, true, false, 1.0, 0.6) - 0.6).abs() < 1e-12);
-    // The default promotes every success, as legged_gym's rule.
+    // The default promotes every success, as legged_gym's rule, even one that
+    // started on the top and drifted back during its hold.
     let default = env_core::task::CurriculumConfig::default();
     assert!((default.next_level(0.5, true, false, 1.0, 0.0) - 0.6).abs() < 1e-12);
+    assert!((default.next_level(0.5, true, false, 1.0, -0.01) - 0.6).abs() < 1e-12);
 
     // In an environment: the gain is the way covered since the start along
-    // the plan, the progress less the start's.
+    // the plan (the progress less the start's), and the level after each
+    // episode is the rule's for that gain.
     let mut config = EnvConfig::paper_reproduction(env_core::task::TaskKind::Stairs);
     config.task.start.along_plan = true;
-    let mut saw_late_start = false;
+    config.task.curriculum = rule.clone();
+    let (mut kept, mut raised) = (0, 0);
     for seed in 0..6 {
         let mut env = Env::new(config.clone(), seed).unwrap();
         let mut obs = vec![0.0; env.obs_layout().dim()];
@@ -229,19 +233,35 @@ fn a_success_raises_the_level_only_for_the_way_the_episode_covered_itself() {
         assert!(env.tracker().goal_gain().abs() < 1e-12, "seed {seed}");
         let mut record = StepRecord::new(env.obs_layout().dim());
         let zeros = vec![0.0; env.action_dim()];
-        for _ in 0..200 {
-            let outcome = env.step(&zeros, record.buffers()).unwrap();
-            if outcome.terminated || outcome.truncated {
-                break;
-            }
+        let mut outcome = env.step(&zeros, record.buffers()).unwrap();
+        // A saved state keeps the start: restored into an environment that
+        // started elsewhere, the gain is the saved episode's.
+        let saved = env.snapshot();
+        let mut other = Env::new(config.clone(), seed + 100).unwrap();
+        other.reset(Some(seed + 100), &mut obs);
+        other.restore(&saved).unwrap();
+        assert_eq!(
+            other.tracker().goal_gain(),
+            env.tracker().goal_gain(),
+            "seed {seed}"
+        );
+        while !(outcome.terminated || outcome.truncated) {
+            outcome = env.step(&zeros, record.buffers()).unwrap();
         }
         let (progress, gain) = (env.tracker().goal_progress(), env.tracker().goal_gain());
         assert!((gain - (progress - start)).abs() < 1e-9, "seed {seed}");
-        assert!(gain > 0.0, "seed {seed}: the gait walks on from {start}");
-        saw_late_start |= start > 0.2;
+        let succeeded = record.metrics[SUCCESS_METRIC] == 1.0;
+        let fell = outcome.terminated && !succeeded;
+        let expected = rule.next_level(0.5, succeeded, fell, progress, gain);
+        assert!(
+            (env.next_difficulty() - expected).abs() < 1e-12,
+            "seed {seed}: start {start}, progress {progress}, success {succeeded}"
+        );
+        if succeeded && gain < rule.promote_min_gain {
+            kept += 1;
+        } else if succeeded {
+            raised += 1;
+        }
     }
-    assert!(
-        saw_late_start,
-        "no start past a fifth of the way in 6 seeds"
-    );
+    assert!(kept > 0 && raised > 0, "kept {kept}, raised {raised} of 6");
 }

@@ -446,8 +446,9 @@ impl Env {
     }
 
     /// With `task.curriculum.enabled`, moves the level for the next episodes
-    /// after one that ended as `succeeded` or `fell`, as far along as it got
-    /// and as far as it came ([`crate::task::CurriculumConfig::next_level`]).
+    /// after one that ended as `succeeded` or `fell`, from its progress to the
+    /// goal and its gain since its start
+    /// ([`crate::task::CurriculumConfig::next_level`]).
     fn move_curriculum(&mut self, succeeded: bool, fell: bool) {
         let curriculum = &self.config.task.curriculum;
         if curriculum.enabled {

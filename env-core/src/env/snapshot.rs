@@ -16,8 +16,9 @@
 //! - the random generator (the next push, the next episode's draws), the
 //!   episode's step count and time, its command and gravity (slope), the
 //!   curriculum's level (this episode's and the next's);
-//! - the task tracker: route and headings as laid out, the speed window,
-//!   metrics, energy, the success hold;
+//! - the task tracker: route and headings as laid out, where along the
+//!   route the episode started, the speed window, metrics, energy, the
+//!   success hold;
 //! - the last observation, metrics, pose and foot forces (what a fault reports);
 //! - [`Bookkeeping`]: what the stepping vector env keeps for the environment
 //!   (a pending NextStep reset, the running return).

@@ -160,11 +160,14 @@ pub struct CurriculumConfig {
     /// legged_gym's is half). A robot that falls near the top stays at its level.
     pub demote_below_progress: f64,
     /// A success raises the level only if the episode itself covered at least
-    /// this fraction of the way to its goal (its progress at the end less its
-    /// progress at the start), in [0, 1] (default `0`: every success). With
-    /// start states along the plan, an episode started on the last steps
-    /// reaches the landing without a climb; legged_gym, whose episodes all
-    /// start at the bottom, promotes for a walk of half the terrain.
+    /// this fraction of the route's way to its goal (its progress at the end
+    /// less its progress at the start, both from the route's start), in [0, 1]
+    /// (default `0`: every success). With start states along the plan, an
+    /// episode started on the last steps reaches the landing without a climb;
+    /// legged_gym, whose episodes start at a terrain's origin, promotes for a
+    /// walk of half the terrain. An episode started past `1 - promote_min_gain`
+    /// of the way cannot promote; on a route without length (a turn in place)
+    /// the gain is 0, so any value above 0 stops every promotion.
     pub promote_min_gain: f64,
 }
 
@@ -193,7 +196,8 @@ impl CurriculumConfig {
         gain: f64,
     ) -> f64 {
         if succeeded {
-            if gain >= self.promote_min_gain {
+            // At 0 every success counts, even one that drifted back from a start on the goal.
+            if self.promote_min_gain <= 0.0 || gain >= self.promote_min_gain {
                 (level + self.step).min(1.0)
             } else {
                 level
