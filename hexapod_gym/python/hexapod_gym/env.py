@@ -658,11 +658,12 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     (friction, mass, motor strength, slope, command), the servos' set-points and
     modes, the gait's clock and phase and the modulation's lag, the previous
     action, the random generator (so the next push and the next episode's draws),
-    the task's tracker (route, the episode's start along it, speed window, metrics, energy, success hold), the
-    episode's time and step count, and whether a restart is pending. It does not
-    hold the configuration (its hash is checked instead), the renderer's camera,
-    the fault counters (`physics_error_count`, `panic_count`), or any wrapper's
-    state (`TimeLimit`, `RecordEpisodeStatistics`...). A state is about 70 KB
+    the task's tracker (route, the episode's start along it, speed window, metrics,
+    energy, success hold), the episode's time and step count, and whether a restart
+    is pending. It does not hold the configuration (its hash is checked instead),
+    the renderer's camera, the fault counters (`physics_error_count`,
+    `panic_count`), or any wrapper's state (`TimeLimit`,
+    `RecordEpisodeStatistics`...). A state is about 70 KB
     and stays valid for the package version that wrote it.
 
     A state from another configuration, another state format or package
