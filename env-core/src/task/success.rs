@@ -32,19 +32,20 @@ impl TaskTracker {
     /// fraction (the curriculum's "fell early"); 0 on a route without length
     /// (a turn in place), where every fall is early.
     pub fn goal_progress(&self) -> f64 {
-        if self.goal_along_m > 0.0 {
-            self.last_along_m / self.goal_along_m
-        } else {
-            0.0
-        }
+        self.share_of_goal(self.last_along_m)
     }
 
     /// The fraction of the way to the goal this episode covered since its
     /// start (0 when the goal is at the route's start): what a start along the
     /// plan did not already give it.
     pub fn goal_gain(&self) -> f64 {
+        self.share_of_goal(self.last_along_m - self.start_along_m)
+    }
+
+    /// `along_m` of the route as a share of the way to the goal (0 without one).
+    fn share_of_goal(&self, along_m: f64) -> f64 {
         if self.goal_along_m > 0.0 {
-            (self.last_along_m - self.start_along_m) / self.goal_along_m
+            along_m / self.goal_along_m
         } else {
             0.0
         }
