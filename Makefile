@@ -29,7 +29,7 @@ all: format lint test
 # The main job, about 15 minutes on 2 cores after the set-up: residual PPO on the hard
 # stairs (configs/train/stairs_hard_modulated.toml: 8 rises of 28 mm, where the paper's gait
 # climbs none; the gait's modulation in the actions, start states along the plan and a
-# terrain curriculum; 7-10 minutes of training), its best evaluated policy against the
+# terrain curriculum; 1.25 M steps, 5-8 minutes of training), its best evaluated policy against the
 # gait on 100 held-out seeds (runs/train/evaluate.md: success first, then return, joint
 # speeds, feet down, energy, and a video), then the gait on the paper's whole walking plan,
 # Table 2 and Figures 5, 7-10 redrawn (runs/eval_gait/report.md). SEED picks the training
