@@ -26,7 +26,7 @@ RUST_SOURCES := $(shell find env-core/src hexapod_gym/src configs -type f 2>/dev
 
 all: format lint test
 
-# The main job, about 15 minutes on 2 cores after the set-up: residual PPO on the hard
+# The main job, about 10-15 minutes on 2 cores after the set-up: residual PPO on the hard
 # stairs (configs/train/stairs_hard_modulated.toml: 8 rises of 28 mm, where the paper's gait
 # climbs none; the gait's modulation in the actions, start states along the plan and a
 # terrain curriculum; 1.25 M steps, 5-8 minutes of training), its best evaluated policy against the
