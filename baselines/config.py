@@ -3,14 +3,16 @@
 One schema for every job. A recipe's top-level keys are :class:`TrainArgs`' fields,
 its tables are their sections (``[ppo]`` :class:`PPOArgs`, ``[eval]``
 :class:`EvalArgs`, ``[seeds]`` :class:`SeedArgs`, ``[checkpoint]``
-:class:`CheckpointArgs`, ``[pretrain]`` :class:`PretrainArgs`), and ``[env]`` holds
+:class:`CheckpointArgs`, ``[pretrain]`` :class:`PretrainArgs`, ``[finish]``
+:class:`FinishArgs`), and ``[env]`` holds
 the task's keyword arguments. A key that is none of these is an error. The same
 dataclasses are ``baselines.train.ppo``'s command line (``--ppo.n-steps`` is
 ``[ppo] n_steps``): the command line wins over the file.
 
 Which episodes a recipe means, in one place:
 
-- :meth:`TrainArgs.training_env`: training's, the ``[env]`` table;
+- :meth:`TrainArgs.training_env`: training's, the ``[env]`` table (from
+  ``[finish] from_steps`` on, ``[finish.env]`` on top);
 - :meth:`TrainArgs.judged_env`: the judged ones (the periodic evaluation,
   ``baselines.evaluate.policy``, ``baselines.train.rllib``'s final report):
   ``[env]``, then ``[eval.env]`` on top, then what the caller adds, then
@@ -178,6 +180,19 @@ class PretrainArgs:
 
 
 @dataclass
+class FinishArgs:
+    """``[finish]``: the last steps of training on other episodes (off unless ``from_steps``)."""
+
+    from_steps: int | None = None
+    """from this many env steps on (a whole number of rollouts), training's environments
+    are rebuilt with [finish.env] on top of [env]; their curriculum levels and the
+    observation statistics carry over."""
+    env: tyro.conf.Suppress[dict[str, Any]] = field(default_factory=dict)
+    """overrides on top of [env] for those last steps (a physics step drawn per episode,
+    say, which costs more per step than the first steps can afford)."""
+
+
+@dataclass
 class TrainArgs:
     """Residual PPO on a hexapod_gym task; defaults from its recipe in ``configs/train/``."""
 
@@ -206,15 +221,16 @@ class TrainArgs:
     seeds: SeedArgs = field(default_factory=SeedArgs)
     checkpoint: CheckpointArgs = field(default_factory=CheckpointArgs)
     pretrain: PretrainArgs = field(default_factory=PretrainArgs)
+    finish: FinishArgs = field(default_factory=FinishArgs)
     resume: Path | None = None
     """a checkpoint .zip to continue from (its ppo_vecnormalize_<steps>_steps.pkl beside it;
     [pretrain] is then skipped: the checkpoint has it)."""
     progress_bar: bool = True
     tensorboard: bool = True
 
-    def training_env(self) -> dict[str, Any]:
-        """The training episodes' task keywords: [env]."""
-        return dict(self.env)
+    def training_env(self, finishing: bool = False) -> dict[str, Any]:
+        """The training episodes' task keywords: [env], with `finishing` [finish.env] on top."""
+        return {**self.env, **(self.finish.env if finishing else {})}
 
     def judged_env(self, extra: dict[str, Any] | None = None) -> dict[str, Any]:
         """The judged episodes' task keywords: [env], [eval.env] on top, then `extra`,
@@ -229,6 +245,7 @@ SECTIONS: dict[str, type] = {
     "seeds": SeedArgs,
     "checkpoint": CheckpointArgs,
     "pretrain": PretrainArgs,
+    "finish": FinishArgs,
 }
 
 

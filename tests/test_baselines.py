@@ -295,6 +295,55 @@ def test_a_curriculum_trains_on_its_range_and_is_judged_on_eval_env(tmp_path):
     train_ppo.make_venv(args, 1, 0, evaluation=True).close()
 
 
+def test_finish_trains_its_last_steps_on_finish_env_and_carries_levels_and_statistics(
+    tmp_path, monkeypatch
+):
+    from baselines.train import ppo as train_ppo
+
+    config = tmp_path / "finish.toml"
+    config.write_text(
+        'task = "stairs"\nnum_envs = 4\ntotal_timesteps = 256\n'
+        '[env]\n"task.curriculum.enabled" = true\n"task.curriculum.start_level" = 0.3\n'
+        '"task.terrain.rise_range_m" = [0.01, 0.03]\n'
+        "[ppo]\nn_steps = 16\nbatch_size = 64\nn_epochs = 1\n"
+        "[eval]\nevery_steps = 128\nepisodes = 1\n[checkpoint]\nevery_steps = 128\n"
+        '[finish]\nfrom_steps = 128\nenv = { "task.randomization.physics_dt_s" = [0.01, 0.02] }\n'
+    )
+    args = train_ppo.parse_args(
+        ["--config", str(config), "--runs", str(tmp_path), "--no-progress-bar", "--no-tensorboard"]
+    )
+    assert train_ppo.learning_stages(args, 0) == [(128, False), (256, True)]
+    assert train_ppo.learning_stages(args, 128) == [(256, True)]  # resumed past the switch
+    switches = []
+    finish_on = train_ppo.finish_on
+
+    def recording(args, model, norm, venv):
+        venv.set_difficulty([0.1, 0.2, 0.5, 0.9])  # as if the environments had moved apart
+        statistics, at = norm.obs_rms, model.num_timesteps
+        finishing, carried = finish_on(args, model, norm, venv)
+        task = finishing.config.to_dict()["task"]
+        counts = (statistics.count, carried.obs_rms.count)
+        switches.append((at, finishing.difficulty.copy(), task, counts, carried))
+        return finishing, carried
+
+    monkeypatch.setattr(train_ppo, "finish_on", recording)
+    summary = train_ppo.train(args)
+    assert summary["timesteps"] == 256
+    [(at, carried_levels, task, counts, carried)] = switches
+    assert at == 128
+    assert task["randomization"]["physics_dt_s"] == [0.01, 0.02]
+    assert task["curriculum"]["enabled"]  # [env] still holds under [finish.env]
+    np.testing.assert_array_equal(carried_levels, [0.1, 0.2, 0.5, 0.9])  # not 0.3 again
+    assert counts[0] == counts[1] > 0  # the statistics carried over
+    assert carried.obs_rms.count > counts[1] and carried.training  # and went on learning
+    # The judged episodes stay at one physics step.
+    assert args.judged_env()["task.randomization.physics_dt_s"] == []
+    bad = config.read_text().replace("from_steps = 128", "from_steps = 100")
+    config.write_text(bad)
+    with pytest.raises(SystemExit, match="not a whole number of rollouts"):
+        train_ppo.train(train_ppo.parse_args(["--config", str(config), "--runs", str(tmp_path)]))
+
+
 def test_training_seeds_have_disjoint_environments_and_the_seed_sets_do_not_overlap():
     from baselines import config
 

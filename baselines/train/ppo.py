@@ -32,6 +32,13 @@ scripted rule (baselines/train/pretrain.py: DAgger, the value function fitted to
 judged on the evaluation seeds and saved as ``checkpoints/ppo_0_steps.zip``
 before PPO's first step; ``train.json``'s ``pretrain`` has what it measured.
 
+With ``[finish] from_steps = N``, the last steps train on other episodes: at N env
+steps the training environments are rebuilt with ``[finish.env]`` on top of ``[env]``
+(the same seeds; each environment's curriculum level and the observation statistics
+carry over) and PPO goes on. ``stairs_hard_modulated.toml`` finishes on a physics step
+drawn per episode, which costs 2.3 x a 20 ms step on average: the climb is learnt at
+20 ms, then made to hold at 10 and 5 ms.
+
 Rayon steps the worlds on ``num_threads`` threads and torch runs the MLP on
 ``torch_threads`` in the rollout: on two cores, one torch thread and two rayon
 threads keep both cores busy without the two pools fighting. The rollout and
@@ -43,6 +50,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import pickle
 import sys
 import time
 from pathlib import Path
@@ -63,9 +71,12 @@ from hexapod_gym import ACTION_DIM
 from hexapod_gym.sb3 import HexapodVecEnv
 
 
-def make_venv(args: Args, num_envs: int, seed: int, evaluation: bool = False) -> HexapodVecEnv:
-    """The training episodes ([env]), or with `evaluation` the judged ones (judged_env)."""
-    overrides = args.judged_env() if evaluation else args.training_env()
+def make_venv(
+    args: Args, num_envs: int, seed: int, evaluation: bool = False, finishing: bool = False
+) -> HexapodVecEnv:
+    """The training episodes ([env], with `finishing` [finish.env] on top), or with
+    `evaluation` the judged ones (judged_env)."""
+    overrides = args.judged_env() if evaluation else args.training_env(finishing)
     return HexapodVecEnv(
         num_envs=num_envs, task=args.task, seed=seed, num_threads=args.num_threads, **overrides
     )
@@ -86,7 +97,7 @@ class GaitComparison(BaseCallback):
         if args.eval.select not in ("return", "success"):
             raise SystemExit(f'eval.select must be "return" or "success", got {args.eval.select!r}')
         self.best: tuple[float, ...] = (-np.inf,)
-        self.start = time.perf_counter()
+        self.start: float | None = None
         self.wall_before_s = 0.0  # time spent before learn(): the clone's (pretrain.py)
         self.history: list[dict[str, float]] = []
         self.env = make_venv(args, args.eval.episodes, args.seeds.selection, evaluation=True)
@@ -95,7 +106,10 @@ class GaitComparison(BaseCallback):
         self.norm = VecNormalize(self.env, training=False, norm_reward=False)
 
     def _on_training_start(self) -> None:
-        self.start = time.perf_counter()  # wall minutes of learn(), as train.json's wall_s
+        # Wall minutes from the first learn() on, as train.json's wall_s ([finish] calls
+        # learn() twice).
+        if self.start is None:
+            self.start = time.perf_counter()
 
     def _on_step(self) -> bool:
         if self.n_calls % self.every == 0:
@@ -110,6 +124,7 @@ class GaitComparison(BaseCallback):
         train_norm = model.get_vec_normalize_env()
         assert train_norm is not None, "training runs under VecNormalize"
         result = self.judge(model, train_norm, self.num_timesteps)
+        assert self.start is not None, "evaluations run inside learn()"
         result["wall_s"] += time.perf_counter() - self.start
         result["curriculum_level"] = float(np.mean(self.training_env.unwrapped.difficulty))  # type: ignore[attr-defined]
         for key in ("return", "success_rate", "distance_m"):
@@ -229,6 +244,42 @@ class CurriculumLevel(BaseCallback):
         return True
 
 
+def learning_stages(args: Args, done: int) -> list[tuple[int, bool]]:
+    """From `done` steps on: each learn() call's end in env steps, and whether it trains
+    on [finish.env] (one call, or two with a [finish] switch still ahead)."""
+    switch = args.finish.from_steps
+    if switch is None or switch >= args.total_timesteps:
+        return [(args.total_timesteps, False)]
+    rollout = args.ppo.n_steps * args.num_envs
+    if switch % rollout:
+        raise SystemExit(
+            f"[finish] from_steps = {switch:,} is not a whole number of rollouts "
+            f"({args.ppo.n_steps} x {args.num_envs} = {rollout:,} env steps)"
+        )
+    if done >= switch:
+        return [(args.total_timesteps, True)]
+    return [(switch, False), (args.total_timesteps, True)]
+
+
+def finish_on(
+    args: Args, model: PPO, norm: VecNormalize, venv: HexapodVecEnv
+) -> tuple[HexapodVecEnv, VecNormalize]:
+    """Training's environments rebuilt with [finish.env], the same seeds: each one's
+    curriculum level and the observation and return statistics carry over."""
+    finishing = make_venv(
+        args,
+        args.num_envs,
+        args.seeds.training_env_seed(args.seed, args.num_envs),
+        finishing=True,
+    )
+    finishing.set_difficulty(venv.difficulty.tolist())
+    carried = pickle.loads(pickle.dumps(norm))  # VecNormalize pickles without its venv
+    carried.set_venv(VecMonitor(finishing))
+    model.set_env(carried)
+    venv.close()
+    return finishing, carried
+
+
 def build_model(args: Args, venv: HexapodVecEnv, out: Path) -> tuple[PPO, VecNormalize]:
     """A new PPO on a fresh VecNormalize, or the checkpoint of --resume and its statistics."""
     monitored = VecMonitor(venv)
@@ -284,6 +335,7 @@ def start_modulation_noise_at(model: PPO, log_std: float) -> None:
 
 
 def train(args: Args) -> dict[str, Any]:
+    learning_stages(args, 0)  # a [finish] switch inside a rollout is refused before anything runs
     torch.set_num_threads(args.torch_threads)
     out = args.runs / str(args.name)
     out.mkdir(parents=True, exist_ok=True)
@@ -302,16 +354,21 @@ def train(args: Args) -> dict[str, Any]:
         save_vecnormalize=True,
     )
     threads = UpdateThreads(args.torch_threads, args.update_threads or args.torch_threads)
+    callbacks = CallbackList([checkpoints, comparison, threads, CurriculumLevel()])
     remaining = args.total_timesteps - model.num_timesteps
     print(f"run {out}: {args.task}, {remaining:,} steps to go, gait return {comparison.gait}")
     start = time.perf_counter()
-    model.learn(
-        remaining,
-        callback=CallbackList([checkpoints, comparison, threads, CurriculumLevel()]),
-        progress_bar=args.progress_bar,
-        reset_num_timesteps=args.resume is None,
-        tb_log_name="ppo",
-    )
+    for i, (until, finishing) in enumerate(learning_stages(args, model.num_timesteps)):
+        if finishing:
+            venv, norm = finish_on(args, model, norm, venv)
+            print(f"from {model.num_timesteps:,} steps on: [finish.env] {args.finish.env}")
+        model.learn(
+            until - model.num_timesteps,
+            callback=callbacks,
+            progress_bar=args.progress_bar,
+            reset_num_timesteps=i == 0 and args.resume is None,
+            tb_log_name="ppo",
+        )
     wall_s = time.perf_counter() - start
     model.save(out / "model.zip")
     norm.save(str(out / "vecnormalize.pkl"))

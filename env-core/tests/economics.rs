@@ -49,17 +49,28 @@ struct GaitEpisode {
     success: bool,
 }
 
+/// A task (`straight`), a training config's episodes (`train/<file stem>`: its
+/// `[env]`), or those of its last steps (`train/<file stem>+finish`: `[finish.env]`
+/// on top).
 fn config_named(name: &str) -> EnvConfig {
-    if let Some(task) = name.strip_prefix("train/") {
-        let path = repo().join(format!("configs/train/{task}.toml"));
-        let text = std::fs::read_to_string(&path).unwrap();
-        let table: toml::Table = text.parse().unwrap();
+    if let Some(recipe) = name.strip_prefix("train/") {
+        let (stem, finishing) = match recipe.strip_suffix("+finish") {
+            Some(stem) => (stem, true),
+            None => (recipe, false),
+        };
+        let path = repo().join(format!("configs/train/{stem}.toml"));
+        let table = train_table(&path);
         let task = table["task"].as_str().unwrap();
-        let overrides: Vec<(String, toml::Value)> = table
-            .get("env")
-            .and_then(|e| e.as_table())
-            .map(|e| e.iter().map(|(k, v)| (k.clone(), v.clone())).collect())
-            .unwrap_or_default();
+        let mut tables = vec![table.get("env")];
+        if finishing {
+            tables.push(table.get("finish").and_then(|f| f.get("env")));
+        }
+        let overrides: Vec<(String, toml::Value)> = tables
+            .into_iter()
+            .flatten()
+            .filter_map(|e| e.as_table())
+            .flat_map(|e| e.iter().map(|(k, v)| (k.clone(), v.clone())))
+            .collect();
         EnvConfig::from_task(task)
             .unwrap()
             .with_overrides(&overrides)
@@ -69,18 +80,28 @@ fn config_named(name: &str) -> EnvConfig {
     }
 }
 
+fn train_table(path: &std::path::Path) -> toml::Table {
+    std::fs::read_to_string(path).unwrap().parse().unwrap()
+}
+
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
 }
 
-/// Every shipped task and every training config (`train/<file stem>`).
+/// Every shipped task, every training config (`train/<file stem>`) and every
+/// `[finish]` of one (`train/<file stem>+finish`).
 fn every_config() -> Vec<String> {
     let mut names: Vec<String> = task_names().iter().map(|s| s.to_string()).collect();
     let mut train: Vec<String> = std::fs::read_dir(repo().join("configs/train"))
         .unwrap()
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .map(|p| format!("train/{}", p.file_stem().unwrap().to_string_lossy()))
+        .flat_map(|p| {
+            let name = format!("train/{}", p.file_stem().unwrap().to_string_lossy());
+            let finishes = train_table(&p).get("finish").is_some();
+            let finish = finishes.then(|| format!("{name}+finish"));
+            std::iter::once(name).chain(finish)
+        })
         .collect();
     train.sort();
     names.extend(train);

@@ -113,6 +113,14 @@ fn a_start_along_the_plan_continues_bit_for_bit() {
 }
 
 #[test]
+fn a_drawn_servo_latency_continues_bit_for_bit() {
+    // The other env's seed draws another latency: the state must carry it.
+    let mut config = config("stairs");
+    config.task.randomization.action_latency_s = [0.0, 0.04];
+    assert_config_continues("stairs", config, 20, 30, 0.3);
+}
+
+#[test]
 fn modulation_per_step_continues_bit_for_bit_across_a_lift_off() {
     // Tripod B lifts off at 2 s (step 50): a state saved mid-step must carry
     // the modulation each tripod walks and which of them is in the air.

@@ -53,7 +53,21 @@ impl EnvConfig {
     pub fn validate(&self) -> Result<()> {
         self.robot.validate()?;
         self.task.validate()?;
-        self.check_drawn_physics_steps()
+        self.check_drawn_physics_steps()?;
+        self.check_action_latency()
+    }
+
+    /// The servos' latency ends within the control step it delays.
+    fn check_action_latency(&self) -> Result<()> {
+        let period_s = self.control_dt_s();
+        let [_, hi] = self.task.randomization.action_latency_s;
+        if hi > period_s {
+            return Err(CoreError::config(
+                "randomization.action_latency_s",
+                format!("{hi} s is longer than the control period {period_s} s"),
+            ));
+        }
+        Ok(())
     }
 
     /// Each physics step an episode may draw divides the control period.

@@ -104,6 +104,10 @@ pub struct Env {
     tripod_swinging: [bool; 2],
     /// This episode's commanded forward speed, m/s (None without a command).
     command_m_s: Option<f64>,
+    /// This episode's servo latency in physics steps
+    /// (`task.randomization.action_latency_s`): the first this many physics
+    /// steps of each control step drive the previous action's joint residual.
+    latency_steps: usize,
     /// This episode's gravity, a unit vector in the world frame ([`DOWN`]
     /// but on a randomised slope).
     gravity_direction: [f64; 3],
@@ -158,6 +162,7 @@ impl Env {
             step_modulation: [Modulation::NONE; 2],
             tripod_swinging: [false; 2],
             command_m_s: None,
+            latency_steps: 0,
             gravity_direction: DOWN,
             last_obs: vec![0.0; layout.dim()],
             last_metrics: [0.0; METRICS.len()],
@@ -523,13 +528,21 @@ impl Env {
     ) -> (f64, bool) {
         let dt = self.hexapod.dt_s();
         let mut work_j = 0.0;
-        for _ in 0..self.physics_steps_per_action() {
+        for step in 0..self.physics_steps_per_action() {
             // Checked before each physics step too: a state broken between
             // steps must not reach rapier's solver.
             if !self.is_sound() {
                 return (work_j, false);
             }
-            let targets = self.joint_targets(action, modulation);
+            let targets = if step < self.latency_steps {
+                // The servos have not heard of this action yet.
+                let previous = std::mem::take(&mut self.previous_action);
+                let targets = self.joint_targets(&previous, modulation);
+                self.previous_action = previous;
+                targets
+            } else {
+                self.joint_targets(action, modulation)
+            };
             let hexapod = &mut self.hexapod;
             let stepped =
                 std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| hexapod.step(&targets)));
@@ -644,6 +657,18 @@ impl Env {
             let dt_s = steps[self.rng.random_range(0..steps.len())];
             self.hexapod.set_dt_s(dt_s);
         }
+        // The latency after the step it is counted in; nothing drawn without one.
+        let [lo, hi] = self.config.task.randomization.action_latency_s;
+        self.latency_steps = if hi > 0.0 {
+            let latency_s = if lo < hi {
+                self.rng.random_range(lo..=hi)
+            } else {
+                lo
+            };
+            (latency_s / self.hexapod.dt_s()).round() as usize
+        } else {
+            0
+        };
         (layout, noise)
     }
 }

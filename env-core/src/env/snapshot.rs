@@ -14,7 +14,7 @@
 //! - the gait's clock and phase, the modulation's lag (the factors in use), the
 //!   phase's start (pose and clock), the last gait targets and the previous action;
 //! - the random generator (the next push, the next episode's draws), the
-//!   episode's step count and time, its command and gravity (slope), the
+//!   episode's step count and time, its command, gravity (slope) and servo latency, the
 //!   curriculum's level (this episode's and the next's);
 //! - the task tracker: route and headings as laid out, where along the
 //!   route the episode started, the speed window, metrics, energy, the
@@ -60,10 +60,9 @@ use crate::robot::mount::NUM_LEGS;
 use crate::task::{TaskTracker, MODULATION_ACTIONS};
 use crate::terrain::Terrain;
 
-/// The version of the state's layout this build writes and reads (6: the
-/// tracker holds where along the route its episode started, which the
-/// curriculum's promotion reads).
-pub const STATE_FORMAT_VERSION: u16 = 6;
+/// The version of the state's layout this build writes and reads (7: the
+/// episode's servo latency, `randomization.action_latency_s`).
+pub const STATE_FORMAT_VERSION: u16 = 7;
 /// The first bytes of every state.
 const MAGIC: [u8; 8] = *b"HEXAPODS";
 /// The package that wrote a state: another one may step differently.
@@ -98,6 +97,7 @@ struct EnvState<'a> {
     step_modulation: [Modulation; 2],
     tripod_swinging: [bool; 2],
     command_m_s: Option<f64>,
+    latency_steps: usize,
     gravity_direction: [f64; 3],
     last_obs: Cow<'a, [f32]>,
     last_metrics: [f32; NUM_METRICS],
@@ -169,6 +169,7 @@ impl Env {
             step_modulation,
             tripod_swinging,
             command_m_s,
+            latency_steps,
             gravity_direction,
             last_obs,
             last_metrics,
@@ -194,6 +195,7 @@ impl Env {
             step_modulation: *step_modulation,
             tripod_swinging: *tripod_swinging,
             command_m_s: *command_m_s,
+            latency_steps: *latency_steps,
             gravity_direction: *gravity_direction,
             last_obs: Cow::Borrowed(last_obs),
             last_metrics: *last_metrics,
@@ -277,6 +279,7 @@ impl Env {
             step_modulation,
             tripod_swinging,
             command_m_s,
+            latency_steps,
             gravity_direction,
             last_obs,
             last_metrics,
@@ -305,6 +308,7 @@ impl Env {
         self.step_modulation = step_modulation;
         self.tripod_swinging = tripod_swinging;
         self.command_m_s = command_m_s;
+        self.latency_steps = latency_steps;
         self.gravity_direction = gravity_direction;
         self.last_obs = last_obs.into_owned();
         self.last_metrics = last_metrics;

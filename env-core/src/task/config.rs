@@ -559,6 +559,14 @@ pub struct RandomizationConfig {
     /// policy from leaning on one step's contact dynamics (sim-to-sim).
     #[serde(default)]
     pub physics_dt_s: Vec<f64>,
+    /// The servos' latency, s: per episode a delay drawn from this range, rounded
+    /// to whole physics steps, before each action reaches the servos (the gait's
+    /// targets under it move on; the previous action holds meanwhile), within the
+    /// control period (default `[0, 0]`: none). A policy trained across latencies
+    /// cannot lean on how quickly one physics step's servos answer: at 20 ms the
+    /// integrator answers a set-point about 10 ms sooner than at 5 ms.
+    #[serde(default)]
+    pub action_latency_s: [f64; 2],
 }
 
 fn default_push_interval_s() -> f64 {

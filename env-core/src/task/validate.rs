@@ -287,6 +287,9 @@ impl TaskConfig {
         for &dt_s in &r.physics_dt_s {
             require_in_range("randomization.physics_dt_s", dt_s, 1e-4, 0.02)?;
         }
+        let [lo, hi] = r.action_latency_s;
+        require_in_range("randomization.action_latency_s", lo, 0.0, 1.0)?;
+        require_in_range("randomization.action_latency_s", hi, lo, 1.0)?;
         require_in_range(
             "randomization.push_interval_s",
             r.push_interval_s,

@@ -474,8 +474,12 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     the tilted one), `randomization.push_*` pushes during the episode, and
     `randomization.physics_dt_s` a physics step per episode from a list (for
     example `[0.005, 0.01, 0.02]`, each dividing the 40 ms control period: the
-    control period, `dt` and the episode's length in steps stay; all off by
-    default); `command.forward_speed_m_s` draws the speed command.
+    control period, `dt` and the episode's length in steps stay), and
+    `randomization.action_latency_s` a servo latency per episode from a range
+    (for example `[0.0, 0.02]`, rounded to whole physics steps, at most the
+    control period: for that long each action's joint residual waits and the
+    previous one drives the servos; all off by default);
+    `command.forward_speed_m_s` draws the speed command.
     `reset(seed=...)` seeds the environment's random numbers (in Rust) for
     reproducible noise.
 
