@@ -35,9 +35,9 @@ before PPO's first step; ``train.json``'s ``pretrain`` has what it measured.
 With ``[finish] from_steps = N``, the last steps train on other episodes: at N env
 steps the training environments are rebuilt with ``[finish.env]`` on top of ``[env]``
 (the same seeds; each environment's curriculum level and the observation statistics
-carry over) and PPO goes on. ``stairs_hard_modulated.toml`` finishes on a physics step
-drawn per episode, which costs 2.3 x a 20 ms step on average: the climb is learnt at
-20 ms, then made to hold at 10 and 5 ms.
+carry over) and PPO goes on: for example a physics step drawn per episode
+(``task.randomization.physics_dt_s``), 2.3 x a 20 ms step's cost on average, for the
+last steps only (docs/experiments/stairs.md, 2026-12-25).
 
 Rayon steps the worlds on ``num_threads`` threads and torch runs the MLP on
 ``torch_threads`` in the rollout: on two cores, one torch thread and two rayon
