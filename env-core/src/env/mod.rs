@@ -24,7 +24,7 @@ use crate::task::{
     ObsLayout, StepEvidence, TaskTracker, JOINT_ACTIONS, METRICS, MODULATION_ACTIONS, REWARD_TERMS,
     SUCCESS_METRIC,
 };
-use crate::terrain::{at_level, Terrain};
+use crate::terrain::{at_level, uniform, Terrain};
 
 /// Number of actions of the default modes: one per joint. Gait modulation
 /// adds [`MODULATION_ACTIONS`]; [`EnvConfig::action_dim`] is a config's count.
@@ -601,13 +601,9 @@ impl Env {
         let r = &task.randomization;
         if r.is_active() {
             let [friction, mass, motor] =
-                [r.friction_scale, r.body_mass_scale, r.motor_strength_scale].map(|[lo, hi]| {
-                    let drawn = if lo < hi {
-                        self.rng.random_range(lo..=hi)
-                    } else {
-                        lo
-                    };
-                    at_level(drawn, 1.0_f64.clamp(lo, hi), level)
+                [r.friction_scale, r.body_mass_scale, r.motor_strength_scale].map(|range| {
+                    let drawn = uniform(&mut self.rng, range);
+                    at_level(drawn, 1.0_f64.clamp(range[0], range[1]), level)
                 });
             self.hexapod.set_friction_scale(friction);
             self.hexapod.set_body_mass_scale(mass);
@@ -640,13 +636,10 @@ impl Env {
             self.hexapod.set_pose(&angles, noise.1, ground);
         }
         // Drawn last, and only with a command: the other tasks' episodes stay as they were.
-        self.command_m_s = task.command.forward_speed_m_s.map(|[lo, hi]| {
-            if lo < hi {
-                self.rng.random_range(lo..=hi)
-            } else {
-                lo
-            }
-        });
+        self.command_m_s = task
+            .command
+            .forward_speed_m_s
+            .map(|range| uniform(&mut self.rng, range));
         // The layout (corner, step count, tread) after everything else, for the same reason.
         let layout = self
             .terrain
@@ -658,14 +651,9 @@ impl Env {
             self.hexapod.set_dt_s(dt_s);
         }
         // The latency after the step it is counted in; nothing drawn without one.
-        let [lo, hi] = self.config.task.randomization.action_latency_s;
-        self.latency_steps = if hi > 0.0 {
-            let latency_s = if lo < hi {
-                self.rng.random_range(lo..=hi)
-            } else {
-                lo
-            };
-            (latency_s / self.hexapod.dt_s()).round() as usize
+        let latency = self.config.task.randomization.action_latency_s;
+        self.latency_steps = if latency[1] > 0.0 {
+            (uniform(&mut self.rng, latency) / self.hexapod.dt_s()).round() as usize
         } else {
             0
         };

@@ -116,7 +116,7 @@ pub fn at_level(drawn: f64, easy: f64, level: f64) -> f64 {
 }
 
 /// A uniform draw from `[lo, hi]`; lo, without a draw, if lo >= hi.
-pub(super) fn uniform(rng: &mut impl Rng, [lo, hi]: [f64; 2]) -> f64 {
+pub(crate) fn uniform(rng: &mut impl Rng, [lo, hi]: [f64; 2]) -> f64 {
     if lo < hi {
         rng.random_range(lo..=hi)
     } else {

@@ -29,10 +29,11 @@ use rapier3d::prelude::*;
 
 pub use config::TerrainConfig;
 pub use course::CourseConfig;
+pub(crate) use layout::uniform;
 pub use layout::{at_level, LayoutChange};
 pub use stairs::{StairsConfig, MAX_STEP_COUNT, MAX_STEP_RISE_M};
 
-use layout::{uniform, LayoutRanges};
+use layout::LayoutRanges;
 use stairs::StairsGeometry;
 
 /// Collision group of every robot collider (body and feet).
