@@ -185,8 +185,12 @@ class FinishArgs:
 
     from_steps: int | None = None
     """from this many env steps on (a whole number of rollouts), training's environments
-    are rebuilt with [finish.env] on top of [env]; their curriculum levels and the
-    observation statistics carry over."""
+    are rebuilt with [finish.env] on top of [env]; the observation statistics carry over,
+    and so do their curriculum levels unless ``restart_curriculum``."""
+    restart_curriculum: bool = False
+    """every training environment starts the finish at the curriculum's start level and
+    climbs again, so the new episodes come first on the easiest terrain (off: each keeps
+    the level it had reached)."""
     env: tyro.conf.Suppress[dict[str, Any]] = field(default_factory=dict)
     """overrides on top of [env] for those last steps (a physics step drawn per episode,
     say, which costs more per step than the first steps can afford)."""

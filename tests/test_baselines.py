@@ -338,6 +338,19 @@ def test_finish_trains_its_last_steps_on_finish_env_and_carries_levels_and_stati
     assert carried.obs_rms.count > counts[1] and carried.training  # and went on learning
     # The judged episodes stay at one physics step.
     assert args.judged_env()["task.randomization.physics_dt_s"] == []
+    # With restart_curriculum every environment climbs again from the start level.
+    restarting = config.read_text().replace(
+        "from_steps = 128", "from_steps = 128\nrestart_curriculum = true"
+    )
+    config.write_text(restarting)
+    switches.clear()
+    args = train_ppo.parse_args(
+        ["--config", str(config), "--runs", str(tmp_path), "--no-progress-bar", "--no-tensorboard"]
+    )
+    assert train_ppo.train(args)["timesteps"] == 256
+    [(at, restarted_levels, _, counts, _)] = switches
+    np.testing.assert_array_equal(restarted_levels, [0.3] * 4)
+    assert counts[0] == counts[1] > 0  # the statistics carry over all the same
     bad = config.read_text().replace("from_steps = 128", "from_steps = 100")
     config.write_text(bad)
     with pytest.raises(SystemExit, match="not a whole number of rollouts"):

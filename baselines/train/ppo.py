@@ -34,8 +34,9 @@ before PPO's first step; ``train.json``'s ``pretrain`` has what it measured.
 
 With ``[finish] from_steps = N``, the last steps train on other episodes: at N env
 steps the training environments are rebuilt with ``[finish.env]`` on top of ``[env]``
-(the same seeds; each environment's curriculum level and the observation statistics
-carry over) and PPO goes on: for example a physics step drawn per episode
+(the same seeds; the observation statistics carry over, and each environment's
+curriculum level, or with ``restart_curriculum = true`` every level goes back to the
+start) and PPO goes on: for example a physics step drawn per episode
 (``task.randomization.physics_dt_s``), 2.3 x a 20 ms step's cost on average, for the
 last steps only (docs/experiments/stairs.md, 2026-12-25).
 
@@ -264,15 +265,17 @@ def learning_stages(args: Args, done: int) -> list[tuple[int, bool]]:
 def finish_on(
     args: Args, model: PPO, norm: VecNormalize, venv: HexapodVecEnv
 ) -> tuple[HexapodVecEnv, VecNormalize]:
-    """Training's environments rebuilt with [finish.env], the same seeds: each one's
-    curriculum level and the observation and return statistics carry over."""
+    """Training's environments rebuilt with [finish.env], the same seeds: the observation
+    and return statistics carry over, and each one's curriculum level unless
+    [finish] restart_curriculum (then the new environments' start level)."""
     finishing = make_venv(
         args,
         args.num_envs,
         args.seeds.training_env_seed(args.seed, args.num_envs),
         finishing=True,
     )
-    finishing.set_difficulty(venv.difficulty.tolist())
+    if not args.finish.restart_curriculum:
+        finishing.set_difficulty(venv.difficulty.tolist())
     carried = pickle.loads(pickle.dumps(norm))  # VecNormalize pickles without its venv
     carried.set_venv(VecMonitor(finishing))
     model.set_env(carried)
