@@ -186,7 +186,8 @@ class FinishArgs:
     from_steps: int | None = None
     """from this many env steps on (a whole number of rollouts), training's environments
     are rebuilt with [finish.env] on top of [env]; the observation statistics carry over,
-    and so do their curriculum levels unless ``restart_curriculum``."""
+    and so do their curriculum levels unless ``restart_curriculum``. best_model.zip is
+    chosen among the evaluations from then on."""
     restart_curriculum: bool = False
     """every training environment starts the finish at the curriculum's start level and
     climbs again, so the new episodes come first on the easiest terrain (off: each keeps

@@ -327,8 +327,19 @@ def test_finish_trains_its_last_steps_on_finish_env_and_carries_levels_and_stati
         return finishing, carried
 
     monkeypatch.setattr(train_ppo, "finish_on", recording)
+    judge = train_ppo.GaitComparison.judge
+
+    def worse_after_the_switch(self, model, norm, timesteps):
+        result = judge(self, model, norm, timesteps)
+        if timesteps > 128:
+            result["success_rate"], result["return"] = -1.0, -1e9
+        return result
+
+    monkeypatch.setattr(train_ppo.GaitComparison, "judge", worse_after_the_switch)
     summary = train_ppo.train(args)
     assert summary["timesteps"] == 256
+    # best_model.zip is the finished policy's, however much better the one before scored.
+    assert PPO.load(tmp_path / "finish" / "best_model.zip").num_timesteps == 256
     [(at, carried_levels, task, counts, carried)] = switches
     assert at == 128
     assert task["randomization"]["physics_dt_s"] == [0.01, 0.02]

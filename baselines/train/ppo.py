@@ -36,7 +36,8 @@ With ``[finish] from_steps = N``, the last steps train on other episodes: at N e
 steps the training environments are rebuilt with ``[finish.env]`` on top of ``[env]``
 (the same seeds; the observation statistics carry over, and each environment's
 curriculum level, or with ``restart_curriculum = true`` every level goes back to the
-start) and PPO goes on: for example a physics step drawn per episode
+start) and PPO goes on; ``best_model.zip`` is then chosen among the evaluations from the
+switch on: for example a physics step drawn per episode
 (``task.randomization.physics_dt_s``), 2.3 x a 20 ms step's cost on average, for the
 last steps only (docs/experiments/stairs.md, 2026-12-25).
 
@@ -275,6 +276,8 @@ def finish_on(
         finishing=True,
     )
     if not args.finish.restart_curriculum:
+        # The construction's episodes are drawn at the start level; from each
+        # environment's second episode on, the level it had reached.
         finishing.set_difficulty(venv.difficulty.tolist())
     carried = pickle.loads(pickle.dumps(norm))  # VecNormalize pickles without its venv
     carried.set_venv(VecMonitor(finishing))
@@ -364,6 +367,9 @@ def train(args: Args) -> dict[str, Any]:
     for i, (until, finishing) in enumerate(learning_stages(args, model.num_timesteps)):
         if finishing:
             venv, norm = finish_on(args, model, norm, venv)
+            # best_model.zip is a finished policy: the evaluations before the switch
+            # judged one never trained on [finish.env].
+            comparison.best = (-np.inf,)
             print(f"from {model.num_timesteps:,} steps on: [finish.env] {args.finish.env}")
         model.learn(
             until - model.num_timesteps,

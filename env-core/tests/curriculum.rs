@@ -128,6 +128,38 @@ fn the_rule_raises_a_succeeding_environment_and_lowers_a_falling_one() {
 }
 
 #[test]
+fn a_level_set_during_an_episode_is_the_next_ones_whatever_the_rule_says() {
+    // A training that rebuilds its environments hands each its level while the
+    // construction's episode runs: that episode's end must not move it back.
+    let mut config = EnvConfig::from_task("stairs").unwrap();
+    config.task.curriculum.enabled = true;
+    config.task.curriculum.start_level = 0.3;
+    config.task.curriculum.step = 0.2;
+    let mut vec = VecEnv::new(config, 1, 1, 0).unwrap();
+    vec.set_difficulty(&[0.7]).unwrap();
+    assert_eq!(vec.envs()[0].difficulty(), 0.3); // the episode in flight keeps its own
+    let zeros = vec![0.0; vec.action_dim()];
+    let mut levels = vec![];
+    while levels.len() < 2 {
+        vec.step(&zeros).unwrap();
+        let b = vec.buffers();
+        if b.terminated[0] || b.truncated[0] {
+            let succeeded = b.metrics[SUCCESS_METRIC] == 1.0;
+            levels.push((vec.envs()[0].difficulty(), succeeded));
+        }
+    }
+    // The first end (the gait climbs the paper's stairs: a success) leaves 0.7,
+    // not 0.3 + 0.2; the second is the rule's again, from 0.7.
+    assert_eq!(levels[0].0, 0.7, "{levels:?}");
+    let expected = if levels[1].1 { 0.9 } else { 0.7 };
+    assert!((levels[1].0 - expected).abs() < 1e-12, "{levels:?}");
+    assert!(
+        levels[0].1 && levels[1].1,
+        "the gait failed the paper's stairs: {levels:?}"
+    );
+}
+
+#[test]
 fn a_level_outside_zero_to_one_is_refused_and_changes_nothing() {
     let mut vec = VecEnv::new(EnvConfig::from_task("stairs").unwrap(), 2, 1, 0).unwrap();
     vec.set_difficulty(&[0.4, 0.6]).unwrap();

@@ -263,6 +263,33 @@ fn a_vector_env_continues_across_an_autoreset_in_either_mode() {
 }
 
 #[test]
+fn a_curriculum_level_set_mid_episode_survives_a_restore_into_another_env() {
+    // The state carries that the next level was set by hand: restored elsewhere,
+    // the episode's end leaves it as set instead of moving it by the rule.
+    let mut config = short_episodes("straight_random");
+    config.task.curriculum.enabled = true;
+    config.task.curriculum.start_level = 0.3;
+    let mut venv = VecEnv::new(config.clone(), 1, 1, 21).unwrap();
+    let dim = venv.action_dim();
+    for k in 0..10 {
+        venv.step(&batch(1, dim, k)).unwrap();
+    }
+    venv.set_difficulty(&[0.8]).unwrap();
+    let state = venv.snapshot(&[0]).unwrap();
+    let mut other = VecEnv::new(config, 1, 1, 5).unwrap();
+    other.restore(&[0], &[state[0].as_slice()]).unwrap();
+    for k in 10.. {
+        other.step(&batch(1, dim, k)).unwrap();
+        let b = other.buffers();
+        if b.terminated[0] || b.truncated[0] {
+            // SameStep: the next episode has started, at the level set.
+            assert_eq!(other.envs()[0].difficulty(), 0.8, "after {k} steps");
+            break;
+        }
+    }
+}
+
+#[test]
 fn a_state_saved_just_before_a_nextstep_restart_keeps_it_pending() {
     let mut venv = VecEnv::new(short_episodes("straight"), 1, 1, 4).unwrap();
     venv.set_autoreset_mode(AutoresetMode::NextStep);

@@ -122,6 +122,9 @@ pub struct Env {
     next_difficulty: f64,
     /// The level this episode was drawn at (its pushes too).
     difficulty: f64,
+    /// `next_difficulty` was set by [`Env::set_difficulty`] since this episode's
+    /// reset: the next episode is drawn at it, the curriculum's rule leaves it.
+    difficulty_set: bool,
     /// Test hook: the next step panics (see [`Env::panic_at_next_step_for_testing`]).
     panic_at_next_step: bool,
 }
@@ -174,6 +177,7 @@ impl Env {
                 1.0
             },
             difficulty: 1.0,
+            difficulty_set: false,
             panic_at_next_step: false,
             config_hash: config_hash(&config),
             layout,
@@ -258,9 +262,14 @@ impl Env {
     /// friction, body mass and motor strength scales toward 1, the slope and
     /// the pushes toward none. The command is drawn from its whole range at
     /// every level. Errors on a level outside [0, 1] and leave the level as it was.
+    ///
+    /// With `task.curriculum.enabled` the level set wins over the rule for the
+    /// episode in flight: the next episode is drawn at `level` however this one
+    /// ends, and the rule moves the level from there on.
     pub fn set_difficulty(&mut self, level: f64) -> Result<()> {
         check_difficulty("difficulty", level)?;
         self.next_difficulty = level;
+        self.difficulty_set = true;
         Ok(())
     }
 
@@ -294,6 +303,7 @@ impl Env {
         self.hexapod = self.template.clone();
         self.terrain = self.template_terrain.clone();
         self.difficulty = self.next_difficulty;
+        self.difficulty_set = false;
         let (layout, noise) = self.randomize_episode();
         self.steps = 0;
         self.start_step = self.draw_start_step();
@@ -453,10 +463,11 @@ impl Env {
     /// With `task.curriculum.enabled`, moves the level for the next episodes
     /// after one that ended as `succeeded` or `fell`, from its progress to the
     /// goal and its gain since its start
-    /// ([`crate::task::CurriculumConfig::next_level`]).
+    /// ([`crate::task::CurriculumConfig::next_level`]); a level set during
+    /// the episode ([`Env::set_difficulty`]) stays as set.
     fn move_curriculum(&mut self, succeeded: bool, fell: bool) {
         let curriculum = &self.config.task.curriculum;
-        if curriculum.enabled {
+        if curriculum.enabled && !self.difficulty_set {
             let (progress, gain) = (self.tracker.goal_progress(), self.tracker.goal_gain());
             self.next_difficulty =
                 curriculum.next_level(self.difficulty, succeeded, fell, progress, gain);

@@ -60,9 +60,10 @@ use crate::robot::mount::NUM_LEGS;
 use crate::task::{TaskTracker, MODULATION_ACTIONS};
 use crate::terrain::Terrain;
 
-/// The version of the state's layout this build writes and reads (7: the
-/// episode's servo latency, `randomization.action_latency_s`).
-pub const STATE_FORMAT_VERSION: u16 = 7;
+/// The version of the state's layout this build writes and reads (8: whether
+/// the next curriculum level was set by the caller, after 7's servo latency,
+/// `randomization.action_latency_s`).
+pub const STATE_FORMAT_VERSION: u16 = 8;
 /// The first bytes of every state.
 const MAGIC: [u8; 8] = *b"HEXAPODS";
 /// The package that wrote a state: another one may step differently.
@@ -105,6 +106,7 @@ struct EnvState<'a> {
     last_foot_forces: [f32; NUM_LEGS],
     next_difficulty: f64,
     difficulty: f64,
+    difficulty_set: bool,
     bookkeeping: Bookkeeping,
 }
 
@@ -177,6 +179,7 @@ impl Env {
             last_foot_forces,
             next_difficulty,
             difficulty,
+            difficulty_set,
             panic_at_next_step: _,
         } = self;
         let state = EnvState {
@@ -203,6 +206,7 @@ impl Env {
             last_foot_forces: *last_foot_forces,
             next_difficulty: *next_difficulty,
             difficulty: *difficulty,
+            difficulty_set: *difficulty_set,
             bookkeeping,
         };
         let mut bytes = Vec::with_capacity(96 * 1024);
@@ -287,6 +291,7 @@ impl Env {
             last_foot_forces,
             next_difficulty,
             difficulty,
+            difficulty_set,
             bookkeeping,
         } = state.0;
         let mut hexapod = hexapod.into_owned();
@@ -316,6 +321,7 @@ impl Env {
         self.last_foot_forces = last_foot_forces;
         self.next_difficulty = next_difficulty;
         self.difficulty = difficulty;
+        self.difficulty_set = difficulty_set;
         bookkeeping
     }
 

@@ -228,8 +228,10 @@ class CoreFace:
         motor strength, no slope, no pushes), 1 (the default) the whole range. The
         draws themselves are made at every level, so level 1 gives the episodes a run
         without a curriculum gives. ``info["difficulty"]`` is the level an episode was
-        drawn at. A level outside [0, 1] or a list of the wrong length raises
-        ``ValueError`` and changes no level.
+        drawn at. With ``task.curriculum.enabled`` a level set here wins over the
+        curriculum's rule for the episode in flight: the next episode is drawn at it
+        however this one ends, and the rule moves it from there on. A level outside
+        [0, 1] or a list of the wrong length raises ``ValueError`` and changes no level.
         """
         core = self._live_core()
         values = np.asarray(levels, dtype=np.float64)
