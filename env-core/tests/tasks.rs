@@ -142,6 +142,39 @@ fn randomised_rises_are_judged_against_that_episodes_top() {
 }
 
 #[test]
+fn a_success_is_paid_once_on_the_step_that_ends_it_and_a_fall_never() {
+    // The stairs end at the hold on the top; straight is judged at its last step.
+    let rewards = |task: TaskKind, success: f64, min_height_m: f64| {
+        let mut config = EnvConfig::paper_reproduction(task);
+        config.task.reward.success = success;
+        config.task.termination.min_height_m = min_height_m;
+        let r = run_zero_action(config);
+        let succeeded = r.metrics.last().unwrap()[metric("success")] == 1.0;
+        let rewards: Vec<f32> = r.outcomes.iter().map(|o| o.reward).collect();
+        (rewards, succeeded)
+    };
+    for task in [TaskKind::Stairs, TaskKind::Straight] {
+        let (without, succeeded) = rewards(task, 0.0, 0.04);
+        let (with, _) = rewards(task, 7.0, 0.04);
+        assert!(succeeded, "{task:?}: the gait succeeds");
+        let n = without.len();
+        assert_eq!(with.len(), n, "{task:?}");
+        assert_eq!(
+            with[..n - 1],
+            without[..n - 1],
+            "{task:?}: paid before the end"
+        );
+        assert!(
+            (with[n - 1] - without[n - 1] - 7.0).abs() < 1e-4,
+            "{task:?}"
+        );
+        // A fall (the body above 0.5 m is a fall at once) is paid no success.
+        let (fell_without, _) = rewards(task, 0.0, 0.5);
+        assert_eq!(rewards(task, 7.0, 0.5).0, fell_without, "{task:?}");
+    }
+}
+
+#[test]
 fn straight_task_reproduces_the_walk() {
     let r = run_zero_action(EnvConfig::paper_reproduction(TaskKind::Straight));
     let m = r.metrics.last().unwrap();

@@ -426,9 +426,13 @@ impl Env {
         self.previous_action.copy_from_slice(action);
         self.write_observation(&body, out.obs);
         let fallen = self.has_fallen(&body, ground);
+        // At the plan's end, wherever along it the episode started.
+        let truncated = self.start_step + self.steps >= self.config.max_episode_steps();
         if fallen {
             let dt_s = self.config.control_dt_s();
             self.tracker.end_with_fall(dt_s, out.terms, out.metrics);
+        } else if (self.tracker.goal_held() || truncated) && out.metrics[SUCCESS_METRIC] == 1.0 {
+            self.tracker.end_with_success(out.terms);
         }
         let reward: f32 = out.terms.iter().sum();
         let mut outputs = out
@@ -446,8 +450,6 @@ impl Env {
         self.last_obs.copy_from_slice(out.obs);
         self.last_metrics.copy_from_slice(out.metrics);
         let terminated = fallen || self.tracker.goal_held();
-        // At the plan's end, wherever along it the episode started.
-        let truncated = self.start_step + self.steps >= self.config.max_episode_steps();
         if terminated || truncated {
             self.move_curriculum(out.metrics[SUCCESS_METRIC] == 1.0, fallen);
         }

@@ -469,6 +469,13 @@ pub struct RewardWeights {
     pub on_course: f64,
     /// Per s alive (`reward_alive`).
     pub alive: f64,
+    /// Once, on the step an episode ends as a success (`reward_success`): the
+    /// stairs' hold on the top, the others' last step. Progress and height
+    /// pay a near miss almost all a success earns, so without it a walk that
+    /// times out one tread short and on the road's centre can out-earn a
+    /// climb that wanders within success's bounds. Default `0`.
+    #[serde(default)]
+    pub success: f64,
     /// Per fall or body contact, on the step that ends the episode
     /// (`reward_termination`, a penalty), the fixed part: what a fall loses
     /// beside the costs it stops. To it the fall adds the per-second terms'

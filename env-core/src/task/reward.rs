@@ -4,7 +4,7 @@ use super::{in_heading_frame, RoutePosition, StepEvidence, TaskTracker, SUCCESS_
 use crate::physics::BodyState;
 
 /// Reward terms, in the order of the per-term buffers; `info["reward_<term>"]`.
-pub const REWARD_TERMS: [&str; 12] = [
+pub const REWARD_TERMS: [&str; 13] = [
     "progress",
     "speed",
     "lateral",
@@ -16,9 +16,12 @@ pub const REWARD_TERMS: [&str; 12] = [
     "action_rate",
     "on_course",
     "alive",
+    "success",
     "termination",
 ];
 
+/// Index of the success's payment in [`REWARD_TERMS`].
+const SUCCESS: usize = REWARD_TERMS.len() - 2;
 /// Index of the termination penalty in [`REWARD_TERMS`].
 const TERMINATION: usize = REWARD_TERMS.len() - 1;
 
@@ -69,6 +72,7 @@ impl TaskTracker {
                 0.0
             },
             w.alive * step.dt_s,
+            0.0, // success: see `end_with_success`
             0.0, // termination: see `end_with_fall`
         ];
         for (term, value) in terms.iter_mut().zip(values) {
@@ -124,6 +128,12 @@ impl TaskTracker {
         terms[TERMINATION] = -self.termination_penalty(dt_s) as f32;
         self.success = false;
         metrics[SUCCESS_METRIC] = 0.0;
+    }
+
+    /// The step ended the episode as a success: `reward.success` goes into
+    /// `terms`, once.
+    pub fn end_with_success(&self, terms: &mut [f32]) {
+        terms[SUCCESS] = self.config.reward.success as f32;
     }
 
     /// What a fall at this step costs: see [`Self::end_with_fall`].

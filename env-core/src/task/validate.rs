@@ -176,6 +176,7 @@ impl TaskConfig {
             ("speed", w.speed),
             ("on_course", w.on_course),
             ("alive", w.alive),
+            ("success", w.success),
             ("termination", w.termination),
         ];
         for (name, weight) in weights {

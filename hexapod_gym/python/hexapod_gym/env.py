@@ -403,6 +403,7 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     | `action_rate` | -w x mean((a - a')^2) x dt | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 | 0.05 |
     | `on_course` | w x dt within success's bounds of route and heading | 0 | 0 | 0 | 0 | 1 | 0 |
     | `alive` | w x dt | 0 | 0 | 0 | 0 | 0 | 0 |
+    | `success` | w once, on the step an episode ends as a success | 0 | 0 | 0 | 0 | 0 | 0 |
     | `termination` | -w on the step of a fall or body contact | 60 | 30 | 110 | 300 | 60 | 300 |
 
     The termination penalty is more than twice the worst rest of an episode
@@ -411,6 +412,12 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     A fall is also charged the costs it stops: the per-second terms' costs so far
     per s (their gains left out) times the time left to `duration_s`, so that no
     training config's weights make a fall pay (env-core/tests/economics.rs).
+
+    `success` pays once, on the step an episode ends as a success (the stairs'
+    second on the top; the other tasks' last step). Progress and height pay a near
+    miss almost all that a climb earns, so without it a walk that times out a tread
+    short on the road's centre can out-earn a climb that wanders within success's
+    bounds (`configs/train/stairs_hard_modulated.toml` sets it).
 
     `on_course` pays each second within `task.success.max_deviation_m` of the
     route and `heading_tolerance_rad` of the phase's heading: on straight_random
