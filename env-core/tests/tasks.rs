@@ -175,6 +175,24 @@ fn a_success_is_paid_once_on_the_step_that_ends_it_and_a_fall_never() {
 }
 
 #[test]
+fn a_fall_pace_floor_charges_the_time_left_at_the_roads_weight_times_it() {
+    // A fall at the first step: the pace has seen one step of costs, the floor
+    // charges the 43.96 s left at lateral 5 x 0.5 m = 2.5 per s at least.
+    let first_reward = |floor_m: f64| {
+        let mut config = EnvConfig::paper_reproduction(TaskKind::Stairs);
+        config.task.reward.lateral = 5.0;
+        config.task.reward.fall_pace_floor_m = floor_m;
+        config.task.termination.min_height_m = 0.5;
+        let r = run_zero_action(config);
+        assert!(r.outcomes.len() == 1 && r.outcomes[0].terminated);
+        r.outcomes[0].reward
+    };
+    // The floor replaces the pace (one step's small costs per s), not adds to it.
+    let extra = first_reward(0.0) - first_reward(0.5);
+    assert!(extra < 2.5 * 43.96 && extra > 2.4 * 43.96, "{extra}");
+}
+
+#[test]
 fn straight_task_reproduces_the_walk() {
     let r = run_zero_action(EnvConfig::paper_reproduction(TaskKind::Straight));
     let m = r.metrics.last().unwrap();

@@ -483,6 +483,12 @@ pub struct RewardWeights {
     /// episode (see `TaskTracker::end_with_fall`): a fall then saves no cost that the rest of
     /// the episode would have charged at the episode's pace, under any weights.
     pub termination: f64,
+    /// m, not a weight: > 0 charges a fall the time left at no less than
+    /// `lateral` x this per s, what a walk this far off the road pays. The
+    /// pace alone has seen nothing of an episode that falls at its start, and
+    /// a flailing walk's cost on the road grows with its drift. Default `0`, off.
+    #[serde(default)]
+    pub fall_pace_floor_m: f64,
 }
 
 /// Early termination: a fall.

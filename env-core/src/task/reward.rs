@@ -139,18 +139,21 @@ impl TaskTracker {
     /// What a fall at this step costs: see [`Self::end_with_fall`].
     ///
     /// Both times count this episode: the pace is this episode's costs over
-    /// its own elapsed time, and the time left runs to the time limit, the
-    /// plan's `duration_s` (an episode started along the plan at t0 has
-    /// `duration_s - t0` in all, and that is what a fall cuts short).
+    /// its own elapsed time (at least `lateral` x `reward.fall_pace_floor_m`),
+    /// and the time left runs to the time limit, the plan's `duration_s` (an
+    /// episode started along the plan at t0 has `duration_s - t0` in all, and
+    /// that is what a fall cuts short).
     pub fn termination_penalty(&self, dt_s: f64) -> f64 {
         let elapsed_s = self.steps as f64 * dt_s;
         let left_s = (self.config.duration_s - self.start_s - elapsed_s).max(0.0);
-        let cost_per_s = if elapsed_s > 0.0 {
+        let pace_per_s = if elapsed_s > 0.0 {
             -self.rate_costs_sum / elapsed_s
         } else {
             0.0
         };
-        self.config.reward.termination + cost_per_s * left_s
+        let w = &self.config.reward;
+        let cost_per_s = pace_per_s.max(w.lateral * w.fall_pace_floor_m);
+        w.termination + cost_per_s * left_s
     }
 }
 

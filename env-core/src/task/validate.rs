@@ -183,6 +183,7 @@ impl TaskConfig {
             require_non_negative(&format!("reward.{name}"), weight, "")?;
         }
         require_non_negative("reward.heading_lookahead_m", w.heading_lookahead_m, "m")?;
+        require_non_negative("reward.fall_pace_floor_m", w.fall_pace_floor_m, "m")?;
         require_in_range(
             "reward.energy_reference_speed_m_s",
             w.energy_reference_speed_m_s,

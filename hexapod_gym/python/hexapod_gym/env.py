@@ -411,7 +411,10 @@ class HexapodEnv(CoreFace, gym.Env, EzPickle):
     env-core/tests/credibility.rs), so that ending an episode early never pays.
     A fall is also charged the costs it stops: the per-second terms' costs so far
     per s (their gains left out) times the time left to `duration_s`, so that no
-    training config's weights make a fall pay (env-core/tests/economics.rs).
+    training config's weights make a fall pay (env-core/tests/economics.rs). With
+    `task.reward.fall_pace_floor_m` > 0 (0, off, everywhere) that pace is at least
+    `lateral` x this per s: a fall at an episode's start, whose pace has seen nothing,
+    then costs what a walk that far off the road would pay for the time left.
 
     `success` pays once, on the step an episode ends as a success (the stairs'
     second on the top; the other tasks' last step). Progress and height pay a near
