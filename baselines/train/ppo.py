@@ -32,14 +32,13 @@ scripted rule (baselines/train/pretrain.py: DAgger, the value function fitted to
 judged on the evaluation seeds and saved as ``checkpoints/ppo_0_steps.zip``
 before PPO's first step; ``train.json``'s ``pretrain`` has what it measured.
 
-With ``[finish] from_steps = N``, the last steps train on other episodes: at N env
-steps the training environments are rebuilt with ``[finish.env]`` on top of ``[env]``
-(the same seeds; the observation statistics carry over, and each environment's
-curriculum level, or with ``restart_curriculum = true`` every level goes back to the
-start) and PPO goes on; ``best_model.zip`` is then chosen among the evaluations from the
-switch on: for example a physics step drawn per episode
-(``task.randomization.physics_dt_s``), 2.3 x a 20 ms step's cost on average, for the
-last steps only (docs/experiments/stairs.md, 2026-12-25).
+With ``[finish] from_steps = N``, the last steps train on other episodes, for example
+at a physics step drawn per episode (``task.randomization.physics_dt_s``, 2.3 x a 20 ms
+step's cost on average; docs/experiments/stairs.md, 2026-12-25). At N env steps the
+training environments are rebuilt with ``[finish.env]`` on top of ``[env]`` (the same
+seeds; the observation statistics carry over, and each environment's curriculum level,
+or with ``restart_curriculum = true`` every level goes back to the start) and PPO goes
+on; ``best_model.zip`` is then chosen among the evaluations from the switch on.
 
 Rayon steps the worlds on ``num_threads`` threads and torch runs the MLP on
 ``torch_threads`` in the rollout: on two cores, one torch thread and two rayon
