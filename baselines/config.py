@@ -187,7 +187,7 @@ class FinishArgs:
     """from this many env steps on (a whole number of rollouts), training's environments
     are rebuilt with [finish.env] on top of [env]; the observation statistics carry over,
     and so do their curriculum levels unless ``restart_curriculum``. best_model.zip is
-    chosen among the evaluations from then on."""
+    chosen among the evaluations of a policy updated from then on."""
     restart_curriculum: bool = False
     """every training environment starts the finish at the curriculum's start level and
     climbs again, so the new episodes come first on the easiest terrain (off: each keeps

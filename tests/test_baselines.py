@@ -306,7 +306,7 @@ def test_finish_trains_its_last_steps_on_finish_env_and_carries_levels_and_stati
         '[env]\n"task.curriculum.enabled" = true\n"task.curriculum.start_level" = 0.3\n'
         '"task.terrain.rise_range_m" = [0.01, 0.03]\n'
         "[ppo]\nn_steps = 16\nbatch_size = 64\nn_epochs = 1\n"
-        "[eval]\nevery_steps = 128\nepisodes = 1\n[checkpoint]\nevery_steps = 128\n"
+        "[eval]\nevery_steps = 64\nepisodes = 1\n[checkpoint]\nevery_steps = 128\n"
         '[finish]\nfrom_steps = 128\nenv = { "task.randomization.physics_dt_s" = [0.01, 0.02] }\n'
     )
     args = train_ppo.parse_args(
@@ -338,7 +338,9 @@ def test_finish_trains_its_last_steps_on_finish_env_and_carries_levels_and_stati
     monkeypatch.setattr(train_ppo.GaitComparison, "judge", worse_after_the_switch)
     summary = train_ppo.train(args)
     assert summary["timesteps"] == 256
-    # best_model.zip is the finished policy's, however much better the one before scored.
+    # best_model.zip is the finished policy's, however much better the one before scored,
+    # and not the one judged at 192 steps, in the finish's first rollout before its update.
+    assert [h["timesteps"] for h in summary["history"]] == [64, 128, 192, 256, 256]
     assert PPO.load(tmp_path / "finish" / "best_model.zip").num_timesteps == 256
     [(at, carried_levels, task, counts, carried)] = switches
     assert at == 128

@@ -38,7 +38,9 @@ step's cost on average; docs/experiments/stairs.md, 2026-12-25). At N env steps 
 training environments are rebuilt with ``[finish.env]`` on top of ``[env]`` (the same
 seeds; the observation statistics carry over, and each environment's curriculum level,
 or with ``restart_curriculum = true`` every level goes back to the start) and PPO goes
-on; ``best_model.zip`` is then chosen among the evaluations from the switch on.
+on; ``best_model.zip`` is then chosen among the evaluations of a policy updated on
+``[finish.env]`` (not one inside the finish's first rollout, which runs before its first
+update).
 
 Rayon steps the worlds on ``num_threads`` threads and torch runs the MLP on
 ``torch_threads`` in the rollout: on two cores, one torch thread and two rayon
@@ -98,6 +100,9 @@ class GaitComparison(BaseCallback):
         if args.eval.select not in ("return", "success"):
             raise SystemExit(f'eval.select must be "return" or "success", got {args.eval.select!r}')
         self.best: tuple[float, ...] = (-np.inf,)
+        # PPO's update count before which no evaluation is a candidate for best_model.zip
+        # ([finish] moves it to the switch: see `candidates_from_now_on`).
+        self.candidates_after_updates = -1
         self.start: float | None = None
         self.wall_before_s = 0.0  # time spent before learn(): the clone's (pretrain.py)
         self.history: list[dict[str, float]] = []
@@ -151,7 +156,17 @@ class GaitComparison(BaseCallback):
         self.history.append(result)
         return result
 
+    def candidates_from_now_on(self, model: PPO) -> None:
+        """best_model.zip is chosen afresh among the policies updated from here on: at a
+        [finish] switch, the evaluations before it judged a policy never trained on
+        [finish.env], and so do those inside the finish's first rollout, which runs
+        before its first update."""
+        self.best = (-np.inf,)
+        self.candidates_after_updates = model._n_updates
+
     def keep_if_best(self, model: PPO, norm: VecNormalize, result: dict[str, float]) -> None:
+        if model._n_updates <= self.candidates_after_updates:
+            return
         score: tuple[float, ...] = (result["return"],)
         if self.args.eval.select == "success":
             score = (result["success_rate"], result["return"])
@@ -366,9 +381,7 @@ def train(args: Args) -> dict[str, Any]:
     for i, (until, finishing) in enumerate(learning_stages(args, model.num_timesteps)):
         if finishing:
             venv, norm = finish_on(args, model, norm, venv)
-            # best_model.zip is a finished policy: the evaluations before the switch
-            # judged one never trained on [finish.env].
-            comparison.best = (-np.inf,)
+            comparison.candidates_from_now_on(model)  # best_model.zip: a finished policy
             print(f"from {model.num_timesteps:,} steps on: [finish.env] {args.finish.env}")
         model.learn(
             until - model.num_timesteps,
