@@ -84,8 +84,9 @@ class PPOArgs:
     """stop an update's epochs once the approximate KL to the rollout's policy passes
     1.5 x this (SB3's early stop; None: every epoch runs)."""
     anneal_lr: bool = False
-    """the learning rate falls linearly from learning_rate to 0 over the run (cleanrl's
-    anneal_lr): the last updates move the policy less, so its last checkpoints differ less."""
+    """the learning rate falls linearly from learning_rate to 0 over the run, a [finish]
+    included (cleanrl's anneal_lr): the last updates move the policy less, so its last
+    checkpoints differ less."""
 
 
 @dataclass

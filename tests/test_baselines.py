@@ -305,7 +305,7 @@ def test_finish_trains_its_last_steps_on_finish_env_and_carries_levels_and_stati
         'task = "stairs"\nnum_envs = 4\ntotal_timesteps = 256\n'
         '[env]\n"task.curriculum.enabled" = true\n"task.curriculum.start_level" = 0.3\n'
         '"task.terrain.rise_range_m" = [0.01, 0.03]\n'
-        "[ppo]\nn_steps = 16\nbatch_size = 64\nn_epochs = 1\n"
+        "[ppo]\nn_steps = 16\nbatch_size = 64\nn_epochs = 1\nanneal_lr = true\n"
         "[eval]\nevery_steps = 64\nepisodes = 1\n[checkpoint]\nevery_steps = 128\n"
         '[finish]\nfrom_steps = 128\nenv = { "task.randomization.physics_dt_s" = [0.01, 0.02] }\n'
     )
@@ -314,12 +314,13 @@ def test_finish_trains_its_last_steps_on_finish_env_and_carries_levels_and_stati
     )
     assert train_ppo.learning_stages(args, 0) == [(128, False), (256, True)]
     assert train_ppo.learning_stages(args, 128) == [(256, True)]  # resumed past the switch
-    switches = []
+    switches, rates = [], []
     finish_on = train_ppo.finish_on
 
     def recording(args, model, norm, venv):
         venv.set_difficulty([0.1, 0.2, 0.5, 0.9])  # as if the environments had moved apart
         statistics, at = norm.obs_rms, model.num_timesteps
+        rates.append(model.policy.optimizer.param_groups[0]["lr"])  # the last update's
         finishing, carried = finish_on(args, model, norm, venv)
         task = finishing.config.to_dict()["task"]
         counts = (statistics.count, carried.obs_rms.count)
@@ -344,6 +345,10 @@ def test_finish_trains_its_last_steps_on_finish_env_and_carries_levels_and_stati
     assert PPO.load(tmp_path / "finish" / "best_model.zip").num_timesteps == 256
     [(at, carried_levels, task, counts, carried)] = switches
     assert at == 128
+    # The annealed rate falls over the whole run, not to 0 at the switch: the last update
+    # before it (at 128 of 256 steps, after the second rollout) ran at half the rate.
+    assert rates[0] == pytest.approx(3e-4 * (1 - 128 / 256))
+    assert summary["args"]["ppo"]["anneal_lr"]
     assert task["randomization"]["physics_dt_s"] == [0.01, 0.02]
     assert task["curriculum"]["enabled"]  # [env] still holds under [finish.env]
     np.testing.assert_array_equal(carried_levels, [0.1, 0.2, 0.5, 0.9])  # not 0.3 again

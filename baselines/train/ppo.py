@@ -56,6 +56,7 @@ import json
 import pickle
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any, cast
 
@@ -260,6 +261,15 @@ class CurriculumLevel(BaseCallback):
         return True
 
 
+def annealed_rate(start: float, share: float) -> Callable[[float], float]:
+    """The learning rate falling linearly from `start` to 0 over the run, for a learn()
+    call that ends at `share` of the run's steps: SB3's progress runs from 1 to 0 over
+    each call, so a [finish] switch would otherwise take the rate to 0 at the switch and
+    back up after it."""
+    # 1 - (1 - p) x share, written so that a share of 1 is SB3's own rate, bit for bit.
+    return lambda progress_remaining: start * (progress_remaining * share + (1.0 - share))
+
+
 def learning_stages(args: Args, done: int) -> list[tuple[int, bool]]:
     """From `done` steps on: each learn() call's end in env steps, and whether it trains
     on [finish.env] (one call, or two with a [finish] switch still ahead)."""
@@ -323,8 +333,7 @@ def new_model(
     policy_kwargs = {"net_arch": list(ppo.pop("net_arch")), "log_std_init": ppo.pop("log_std_init")}
     modulation_log_std = ppo.pop("log_std_init_modulation")
     if ppo.pop("anneal_lr"):
-        start = ppo["learning_rate"]
-        ppo["learning_rate"] = lambda progress_remaining: start * progress_remaining
+        ppo["learning_rate"] = annealed_rate(ppo["learning_rate"], 1.0)
     model = PPO(
         "MlpPolicy",
         norm,
@@ -383,6 +392,8 @@ def train(args: Args) -> dict[str, Any]:
             venv, norm = finish_on(args, model, norm, venv)
             comparison.candidates_from_now_on(model)  # best_model.zip: a finished policy
             print(f"from {model.num_timesteps:,} steps on: [finish.env] {args.finish.env}")
+        if args.ppo.anneal_lr:
+            model.lr_schedule = annealed_rate(args.ppo.learning_rate, until / args.total_timesteps)
         model.learn(
             until - model.num_timesteps,
             callback=callbacks,
