@@ -26,10 +26,11 @@ RUST_SOURCES := $(shell find env-core/src hexapod_gym/src configs -type f 2>/dev
 
 all: format lint test
 
-# The main job, about 10-15 minutes on 2 cores after the set-up: residual PPO on the hard
-# stairs (configs/train/stairs_hard_modulated.toml: 8 rises of 28 mm, where the paper's gait
+# The main job, about 13-17 minutes on 2 cores after the set-up: residual PPO on the hard
+# stairs (configs/train/stairs_hard_finish_10ms.toml: 8 rises of 28 mm, where the paper's gait
 # climbs none; the gait's modulation in the actions, start states along the plan and a
-# terrain curriculum; 1.25 M steps, 5-8 minutes of training), its best evaluated policy against the
+# terrain curriculum; 1.25 M steps, the last 0.5 M at a 10 ms physics step so that the climb
+# holds at finer steps, 8-10 minutes of training), its best evaluated policy against the
 # gait on 100 held-out seeds (runs/train/evaluate.md: success first, then return, joint
 # speeds, feet down, energy, and a video), then the gait on the paper's whole walking plan,
 # Table 2 and Figures 5, 7-10 redrawn (runs/eval_gait/report.md). SEED picks the training
@@ -38,7 +39,7 @@ all: format lint test
 SEED ?= 0
 TRAIN_NAME ?= train
 TRAIN_RUN := runs/$(TRAIN_NAME)
-TRAIN_CONFIG ?= configs/train/stairs_hard_modulated.toml
+TRAIN_CONFIG ?= configs/train/stairs_hard_finish_10ms.toml
 train: train-stairs
 	$(VPY) -m baselines.evaluate.gait --name eval_gait
 	@echo "reports: $(TRAIN_RUN)/evaluate.md (policy vs gait), $(TRAIN_RUN)/curve.png, runs/eval_gait/report.md (Table 2)"

@@ -26,9 +26,9 @@ def test_task_finds_its_recipe_by_name_or_as_the_tasks_only_one() -> None:
 def test_a_task_that_several_recipes_train_is_refused_with_their_names() -> None:
     names = (
         r"\(stairs_hard, stairs_hard_10ms, stairs_hard_curriculum, stairs_hard_dt, "
-        r"stairs_hard_modulated\)"
+        r"stairs_hard_finish_10ms, stairs_hard_modulated\)"
     )
-    several = r"--task stairs: 5 recipes train it " + names
+    several = r"--task stairs: 6 recipes train it " + names
     with pytest.raises(SystemExit, match=several):
         config.parse_args(["--task", "stairs"])
     with pytest.raises(SystemExit, match=r"neither a task \(straight, .*\) nor a recipe .*stairs_"):
