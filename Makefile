@@ -30,7 +30,7 @@ all: format lint test
 # stairs (configs/train/stairs_hard_finish_10ms.toml: 8 rises of 28 mm, where the paper's gait
 # climbs none; the gait's modulation in the actions, start states along the plan and a
 # terrain curriculum; 1.25 M steps, the last 0.5 M at a 10 ms physics step so that the climb
-# holds at finer steps, 8-10 minutes of training), its best evaluated policy against the
+# holds at finer steps, 8-11 minutes of training), its best evaluated policy against the
 # gait on 100 held-out seeds (runs/train/evaluate.md: success first, then return, joint
 # speeds, feet down, energy, and a video), then the gait on the paper's whole walking plan,
 # Table 2 and Figures 5, 7-10 redrawn (runs/eval_gait/report.md). SEED picks the training
