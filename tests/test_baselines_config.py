@@ -44,26 +44,27 @@ def test_every_recipe_loads_into_the_schema_and_names_a_task() -> None:
         assert isinstance(recipe.ppo, config.PPOArgs) and isinstance(recipe.ppo.net_arch, tuple)
 
 
+def _timing(task: str, env: dict) -> tuple[float, float, int]:
+    """The control period, the physics step and the episode's length in steps of `env`."""
+    physics = {k: env[k] for k in ("robot.physics.dt_s", "task.action_repeat") if k in env}
+    built = hexapod_gym.Config(task, physics or None)
+    return built.dt, built.to_dict()["robot"]["physics"]["dt_s"], built.max_episode_steps
+
+
 def test_a_finish_at_another_physics_step_keeps_the_control_period_and_the_judged_step() -> None:
     # A policy acts every action_repeat x dt; a [finish] that changed that would train its
     # last steps at another control rate than the one it is judged and deployed at.
-    physics = ("robot.physics.dt_s", "task.action_repeat")
     finished = 0
     for name, path in config.recipes().items():
         recipe = config.load(path)
         if recipe.finish.from_steps is None:
             continue
         finished += 1
-
-        def timing(env: dict, task: str = recipe.task) -> tuple[float, float, int]:
-            """The control period, the physics step and the episode's length in steps."""
-            built = hexapod_gym.Config(task, {k: env[k] for k in physics if k in env} or None)
-            return built.dt, built.to_dict()["robot"]["physics"]["dt_s"], built.max_episode_steps
-
-        trained, finishing = timing(recipe.training_env()), timing(recipe.training_env(True))
+        trained = _timing(recipe.task, recipe.training_env())
+        finishing = _timing(recipe.task, recipe.training_env(finishing=True))
         assert finishing[0] == pytest.approx(trained[0]), name
         assert finishing[2] == trained[2], name
-        assert timing(recipe.judged_env()) == trained, name  # judged at [env]'s step
+        assert _timing(recipe.task, recipe.judged_env()) == trained, name  # judged at [env]'s step
     assert finished >= 1  # make train's recipe has one
 
 

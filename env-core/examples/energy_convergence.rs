@@ -24,10 +24,10 @@ const DURATION_S: f64 = 24.0;
 
 #[derive(Default)]
 struct Work {
-    absolute_j: f64,
     positive_j: f64,
     net_j: f64,
     per_period_j: f64,
+    /// sum |tau w| dt by joint (coxa, femur, tibia); their sum is the task's energy.
     by_joint_j: [f64; 3],
 }
 
@@ -48,7 +48,6 @@ fn walk_at(dt_s: f64) -> (Work, f64) {
             for leg in 0..6 {
                 for joint in 0..3 {
                     let power = torques[leg][joint] * speeds[leg][joint];
-                    work.absolute_j += power.abs() * dt_s;
                     work.positive_j += power.max(0.0) * dt_s;
                     work.net_j += power * dt_s;
                     work.by_joint_j[joint] += power.abs() * dt_s;
@@ -78,7 +77,7 @@ fn main() {
             "| {} | {:.3} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
             dt_s * 1000.0,
             distance_m,
-            per_m(work.absolute_j),
+            per_m(work.by_joint_j.iter().sum()),
             per_m(work.positive_j),
             per_m(work.net_j),
             per_m(work.per_period_j),
